@@ -1,0 +1,56 @@
+// Form-factor kernels.
+//
+// Point to polygon: Lambert's contour integral (Lambert 1760; see Baum, Rushmeier and Winget
+// 1989, "Improving radiosity solutions through the use of analytically determined form
+// factors"), the polygon first clipped to the point's front half-space.
+// Area to area: adaptive quadrature of the point factor over the receiving polygon.
+// Estimates for oracles: the point-to-disc factor of Hanrahan, Salzman and Aupperle 1991
+// (also the SPLASH-2 radiosity program), and bounds of the point factor over an element.
+//
+// Conventions: F from a receiver r to a source s is the fraction of the power leaving r that
+// arrives at s; a polygon's front is the side its normal points to; only fronts exchange.
+#pragma once
+
+#include "scene/geometry.h"
+
+namespace hrad {
+
+// Exact form factor from the differential area at x (unit normal nx) to polygon s, counting
+// only the part of s in front of x and only if x is in front of s.
+double point_polygon_ff(const Vec3& x, const Vec3& nx, const Polygon& s);
+
+struct AreaFF {
+  double F = 0;            // form factor from r to s
+  double error = 0;        // estimated absolute error of F
+  long evaluations = 0;    // point_polygon_ff calls
+};
+
+// Unoccluded form factor from polygon r to polygon s by adaptive quadrature of the point
+// factor over r, to rel_tol relative (or abs_tol absolute, whichever is looser). Correct
+// where r and s share an edge or a vertex, where the integrand is singular.
+AreaFF area_form_factor(const Polygon& r, const Polygon& s, double rel_tol = 1e-6,
+                        double abs_tol = 1e-14);
+
+// Fixed-rule receiver average: the point factor averaged over an n x n grid of points of r
+// (Gauss-Legendre in the parameter square, area-weighted). n*n evaluations.
+double average_point_ff(const Polygon& r, const Polygon& s, int n);
+
+// Point-to-disc estimate: the factor from the differential area at x (normal nx) to a disc of
+// area `area` at y with normal ny facing it: area cos_x cos_y / (pi d^2 + area).
+double point_disc_ff(const Vec3& x, const Vec3& nx, const Vec3& y, const Vec3& ny, double area);
+
+// Cheap estimate of F from r to s and its spread: the disc factor from r's vertices and
+// centroid to s (as a disc at its centroid).
+struct FFEstimate {
+  double F = 0;       // the estimate at r's centroid
+  double F_min = 0;   // smallest over r's vertices and centroid
+  double F_max = 0;   // largest over r's vertices and centroid
+};
+FFEstimate estimate_ff(const Polygon& r, const Polygon& s);
+
+// Upper bound of the point factor from any point of r to s: the solid angle of the smallest
+// sphere around s, seen from the nearest point of r's bounding sphere, over pi. Returns 1 when
+// the spheres overlap.
+double point_ff_upper_bound(const Polygon& r, const Polygon& s);
+
+}  // namespace hrad

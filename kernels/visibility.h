@@ -1,0 +1,56 @@
+// Visibility between elements, over one Embree 3 scene of all patches.
+//
+// A pair's visible fraction is the fraction of stratified, jittered point pairs (one point on
+// each element) whose segment no patch blocks; each segment is shortened by a small relative
+// epsilon at both ends so that it cannot hit the two elements themselves. Rays are seeded
+// from the pair's identity (kernels/random.h), so the answer does not depend on threads.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <optional>
+
+#include "scene/scene.h"
+
+namespace hrad {
+
+struct RayHit {
+  int patch = -1;   // the patch hit
+  double t = 0;     // distance along the (unit) direction
+  Vec3 point = Vec3::Zero();
+};
+
+class Visibility {
+ public:
+  explicit Visibility(const Scene& scene);
+  ~Visibility();
+  Visibility(const Visibility&) = delete;
+  Visibility& operator=(const Visibility&) = delete;
+
+  // Fraction of the n point pairs between a and b that see each other (n rounded to a square
+  // for stratification). key names the pair (pair_key). Thread-safe.
+  double fraction(const Polygon& a, const Polygon& b, int n, uint64_t key) const;
+
+  // True if no patch blocks the open segment p..q (shortened by the relative epsilon).
+  bool segment_visible(const Vec3& p, const Vec3& q) const;
+
+  // Nearest hit along a ray (dir need not be unit); nullopt if none. Front and back faces.
+  std::optional<RayHit> intersect(const Vec3& origin, const Vec3& dir,
+                                  double t_max = 1e30) const;
+
+  uint64_t rays() const { return rays_.load(std::memory_order_relaxed); }
+  // For benchmarks: the raw Embree scene handle (RTCScene).
+  void* rtc_scene() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  mutable std::atomic<uint64_t> rays_{0};
+};
+
+// Set flush-to-zero and denormals-are-zero in the calling thread (Embree requires it in every
+// tracing thread); cheap, idempotent.
+void enable_ftz_daz();
+
+}  // namespace hrad

@@ -1,0 +1,29 @@
+// The flat constant-element reference: uniform subdivision of every patch, the dense
+// form-factor matrix (with reciprocity and visibility), and the system
+// (I - diag(rho) F) B = E solved per channel by Jacobi, Gauss-Seidel, Southwell shooting or a
+// direct LU factorization (Eigen) that is kept for new emission vectors.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "scene/scene.h"
+#include "solvers/solution.h"
+
+namespace hrad {
+
+struct FlatOptions {
+  int subdiv = 4;                   // n x n elements per patch
+  std::string solver = "direct";    // jacobi, gauss-seidel, southwell, direct
+  int rays = 16;                    // visibility rays per element pair
+  bool visibility = true;
+  uint64_t seed = 1;
+  double ff_tol = 1e-4;             // relative tolerance of each element-pair form factor
+  double tol = 1e-12;               // relative residual that stops an iteration
+  int max_iterations = 100000;
+  bool per_emitter = false;         // one back-substitution per emitting patch
+};
+
+Solution solve_flat(const Scene& scene, const FlatOptions& options);
+
+}  // namespace hrad

@@ -1,0 +1,53 @@
+// What every method returns: per-face radiosity, the power balance, the leaves it ended on
+// (for rendering and error metrics) and what it cost.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "scene/scene.h"
+
+namespace hrad {
+
+// The leaves of a solution: constant-radiosity polygons tiling every patch.
+struct LeafMesh {
+  std::vector<Polygon> poly;
+  std::vector<RGB> B;           // radiosity of the leaf
+  std::vector<int32_t> patch;   // patch the leaf lies on
+  std::vector<int32_t> level;   // quadtree level (0 = the patch; flat: 0)
+  std::vector<int64_t> id;      // element id within the method (index in its element array)
+  size_t size() const { return poly.size(); }
+  void add(const Polygon& p, const RGB& b, int32_t patch_id, int32_t lvl, int64_t elem_id) {
+    poly.push_back(p);
+    B.push_back(b);
+    patch.push_back(patch_id);
+    level.push_back(lvl);
+    id.push_back(elem_id);
+  }
+};
+
+struct Power {
+  RGB emitted = RGB::Zero();   // sum of E A
+  RGB absorbed = RGB::Zero();  // sum of (1 - rho) H A, H the irradiance
+  RGB escaped = RGB::Zero();   // power leaving surfaces that reaches no surface
+};
+
+struct Solution {
+  std::string method;
+  std::vector<RGB> face_B;  // area average of B per OBJ face
+  Power power;
+  LeafMesh leaves;
+  nlohmann::json stats = nlohmann::json::object();  // elements, form_factors, rays, ...
+  nlohmann::json extra = nlohmann::json::object();  // method-specific results (per_emitter, ...)
+};
+
+// Area-weighted per-face averages of the leaves' radiosity.
+std::vector<RGB> face_averages(const Scene& scene, const LeafMesh& leaves);
+
+// The JSON of `hrad solve`: patches (one per OBJ face), power, stats, and the extra keys.
+nlohmann::json solution_json(const Scene& scene, const Solution& solution);
+
+nlohmann::json to_json(const RGB& c);
+
+}  // namespace hrad
