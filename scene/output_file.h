@@ -1,0 +1,31 @@
+// Outputs are written to a temporary file beside the target and renamed into place on
+// commit(), so an interrupted or failed run never leaves a truncated file; an uncommitted
+// OutputFile removes its temporary on destruction.
+#pragma once
+
+#include <string>
+
+namespace hrad {
+
+class OutputFile {
+ public:
+  explicit OutputFile(std::string path);
+  ~OutputFile();
+  OutputFile(const OutputFile&) = delete;
+  OutputFile& operator=(const OutputFile&) = delete;
+
+  // Where to write: a file in the target's folder, unique to this process.
+  const std::string& temp_path() const { return temp_; }
+  const std::string& path() const { return path_; }
+  // Renames the temporary onto the target. Throws InputError if that fails.
+  void commit();
+
+ private:
+  std::string path_, temp_;
+  bool committed_ = false;
+};
+
+// Writes text through an OutputFile. Throws InputError naming the path if it cannot.
+void write_text_file(const std::string& path, const std::string& text);
+
+}  // namespace hrad
