@@ -63,7 +63,9 @@ foreach(stage scene kernels hierarchy solvers render experiments apps)
     target_link_libraries(test_${stage} PRIVATE hrad_lib embree OpenEXR::OpenEXR GTest::gtest_main)
     target_compile_definitions(test_${stage} PRIVATE HRAD_BINARY="$<TARGET_FILE:hrad>"
                                                      HRAD_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data")
-    add_dependencies(test_${stage} hrad)
+    if(stage STREQUAL "apps")
+      add_dependencies(test_${stage} hrad)  # these tests run the command itself
+    endif()
     gtest_discover_tests(test_${stage} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   endif()
 endforeach()

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "scene/scene.h"
 #include "solvers/solution.h"
@@ -25,5 +26,10 @@ struct FlatOptions {
 };
 
 Solution solve_flat(const Scene& scene, const FlatOptions& options);
+
+struct FFElement;
+// The uniform mesh solve_flat uses: every patch split into subdiv x subdiv elements (quads at
+// their parametric grid, triangles on their barycentric grid), in patch order.
+std::vector<FFElement> flat_elements(const Scene& scene, int subdiv);
 
 }  // namespace hrad

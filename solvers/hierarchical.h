@@ -18,7 +18,7 @@ struct HierarchicalOptions {
   double min_area_abs = -1;           // minimum element area in scene units; >= 0 overrides
   std::string solver = "gather-gs";   // gather-jacobi, gather-gs, shoot
   int quadrature = 4;                 // receiver points per side for link form factors
-  int rays = 16;                      // visibility rays per link
+  int rays = 16;                      // visibility rays per link; 0: all pairs unoccluded
   uint64_t seed = 1;
   double tol = 1e-6;                  // relative change of B that stops an iteration
   int max_iterations = 1000;          // per solve

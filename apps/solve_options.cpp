@@ -1,0 +1,112 @@
+#include "apps/solve_options.h"
+
+#include <tbb/global_control.h>
+
+#include <cstdio>
+
+#include "scene/check.h"
+
+namespace hrad::app {
+
+void add_solve_options(CLI::App* cmd, SolveSettings& s) {
+  cmd->add_option("scene", s.scene, "OBJ file, or a built-in scene: cornell, cube, furnace[:RHO]")
+      ->required();
+  cmd->add_option("--method", s.method, "hierarchical (default) or flat")
+      ->check(CLI::IsMember({"hierarchical", "flat"}));
+  cmd->add_option("--solver", s.solver,
+                  "flat: jacobi, gauss-seidel, southwell, direct (default); "
+                  "hierarchical: gather-jacobi, gather-gs (default), shoot");
+  cmd->add_option("--threads", s.threads, "worker threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", s.seed, "seed of every random number (default 1)");
+  cmd->add_option("--rays", s.rays, "visibility rays per element pair or link (default 16)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--no-visibility", s.no_visibility, "treat every pair as unoccluded");
+  // Flat reference.
+  cmd->add_option("--flat-subdiv", s.flat.subdiv, "flat: n x n elements per patch (default 4)")
+      ->check(CLI::Range(1, 256));
+  cmd->add_option("--ff-tol", s.flat.ff_tol,
+                  "flat: relative tolerance of each element form factor (default 1e-4)")
+      ->check(CLI::Range(1e-14, 1.0));
+  cmd->add_flag("--per-emitter", s.flat.per_emitter,
+                "flat: also solve once per emitting patch and report each light's share");
+  // Hierarchical.
+  cmd->add_option("--oracle", s.hier.oracle, "hierarchical: refinement oracle f, bf (default), error");
+  cmd->add_option("--eps", s.hier.eps, "hierarchical: oracle threshold (default: the oracle's)");
+  cmd->add_option("--min-area", s.hier.min_area,
+                  "hierarchical: minimum element area, fraction of the scene's area (default 1e-4)")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--min-area-abs", s.hier.min_area_abs,
+                  "hierarchical: minimum element area in scene units (overrides --min-area)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--quadrature", s.hier.quadrature,
+                  "hierarchical: receiver points per side for link form factors (default 4)")
+      ->check(CLI::Range(1, 16));
+  cmd->add_option("--max-refinements", s.hier.max_refinements,
+                  "hierarchical: multigridding rounds at most (default 12)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--dump-links", s.hier.dump_links, "hierarchical: write the links as OBJ lines");
+  // Both.
+  cmd->add_option("--tol", s.hier.tol,
+                  "relative change (hierarchical) or residual (flat) that stops an iteration");
+  cmd->add_option("--max-iterations", s.hier.max_iterations, "iterations per solve at most")
+      ->check(CLI::PositiveNumber);
+}
+
+void limit_threads(int n) {
+  static std::unique_ptr<tbb::global_control> control;
+  if (n > 0) {
+    control = std::make_unique<tbb::global_control>(
+        tbb::global_control::max_allowed_parallelism, static_cast<size_t>(n));
+  }
+}
+
+void print_warnings(const Scene& scene) {
+  for (const auto& w : scene.warnings) std::fprintf(stderr, "hrad: warning: %s\n", w.c_str());
+}
+
+SolveRun run_solve(SolveSettings& s) {
+  limit_threads(s.threads);
+  SolveRun run{load_scene(s.scene), {}};
+  print_warnings(run.scene);
+  if (!run.scene.has_emitter()) {
+    throw input_error(s.scene, 0,
+                      "the scene has no emitter (no material with a positive Ke), so every "
+                      "radiosity is zero; give a light a Ke");
+  }
+  if (s.method == "flat") {
+    FlatOptions o = s.flat;
+    o.solver = s.solver.empty() ? "direct" : s.solver;
+    if (o.solver != "jacobi" && o.solver != "gauss-seidel" && o.solver != "southwell" &&
+        o.solver != "direct") {
+      throw input_error("--solver", 0,
+                        "'" + o.solver + "' is not a flat solver: use jacobi, gauss-seidel, "
+                        "southwell or direct");
+    }
+    o.rays = s.rays;
+    o.visibility = !s.no_visibility;
+    o.seed = s.seed;
+    if (s.hier.tol != HierarchicalOptions{}.tol) o.tol = s.hier.tol;
+    if (s.hier.max_iterations != HierarchicalOptions{}.max_iterations) {
+      o.max_iterations = s.hier.max_iterations;
+    }
+    run.solution = solve_flat(run.scene, o);
+  } else {
+    HierarchicalOptions o = s.hier;
+    o.solver = s.solver.empty() ? "gather-gs" : s.solver;
+    if (o.solver != "gather-jacobi" && o.solver != "gather-gs" && o.solver != "shoot") {
+      throw input_error("--solver", 0,
+                        "'" + o.solver + "' is not a hierarchical solver: use gather-jacobi, "
+                        "gather-gs or shoot");
+    }
+    if (s.flat.per_emitter) {
+      throw input_error("--per-emitter", 0, "only the flat method solves per emitter: add --method flat");
+    }
+    o.rays = s.no_visibility ? 0 : s.rays;
+    o.seed = s.seed;
+    run.solution = solve_hierarchical(run.scene, o);
+  }
+  return run;
+}
+
+}  // namespace hrad::app

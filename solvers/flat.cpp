@@ -1,0 +1,162 @@
+#include "solvers/flat.h"
+
+#include "kernels/random.h"
+#include "kernels/visibility.h"
+#include "scene/check.h"
+#include "scene/timer.h"
+#include "solvers/flat_system.h"
+#include "solvers/form_factor_matrix.h"
+
+namespace hrad {
+namespace {
+
+// Uniform n x n subdivision of a patch: a quad into n^2 quads at its parametric grid, a
+// triangle into n^2 triangles on its barycentric grid, orientation kept.
+void subdivide(const Patch& patch, int patch_id, int n, std::vector<FFElement>& out) {
+  const Polygon& p = patch.poly;
+  const uint64_t base = hash_combine(hash_combine(0x666c6174ull, patch_id), n);
+  uint64_t index = 0;
+  auto add = [&](const Polygon& e) { out.push_back({e, patch_id, hash_combine(base, index++)}); };
+  if (p.n == 4) {
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < n; ++i) {
+        const double s0 = double(i) / n, s1 = double(i + 1) / n;
+        const double t0 = double(j) / n, t1 = double(j + 1) / n;
+        add(make_quad(p.point(s0, t0), p.point(s1, t0), p.point(s1, t1), p.point(s0, t1)));
+      }
+    }
+    return;
+  }
+  auto at = [&](int a, int b) {
+    return Vec3(p.v[0] + (double(a) / n) * (p.v[1] - p.v[0]) + (double(b) / n) * (p.v[2] - p.v[0]));
+  };
+  for (int b = 0; b < n; ++b) {
+    for (int a = 0; a + b < n; ++a) {
+      add(make_triangle(at(a, b), at(a + 1, b), at(a, b + 1)));
+      if (a + b + 1 < n) add(make_triangle(at(a + 1, b), at(a + 1, b + 1), at(a, b + 1)));
+    }
+  }
+}
+
+nlohmann::json report_json(const IterationReport& r) {
+  return {{"iterations", r.iterations}, {"residual", r.residual}, {"converged", r.converged}};
+}
+
+}  // namespace
+
+std::vector<FFElement> flat_elements(const Scene& scene, int subdiv) {
+  std::vector<FFElement> elements;
+  for (size_t p = 0; p < scene.patches.size(); ++p) {
+    subdivide(scene.patches[p], static_cast<int>(p), subdiv, elements);
+  }
+  return elements;
+}
+
+Solution solve_flat(const Scene& scene, const FlatOptions& o) {
+  HRAD_CHECK_GE(o.subdiv, 1);
+  Solution sol;
+  sol.method = "flat";
+  nlohmann::json seconds;
+  Stopwatch total;
+
+  Stopwatch phase;
+  const std::vector<FFElement> elements = flat_elements(scene, o.subdiv);
+  const long n = static_cast<long>(elements.size());
+  Channels rho(n, 3), E(n, 3);
+  Eigen::VectorXd area(n);
+  for (long i = 0; i < n; ++i) {
+    const Patch& patch = scene.patches[elements[i].patch];
+    rho.row(i) = patch.rho.matrix().transpose();
+    E.row(i) = patch.E.matrix().transpose();
+    area[i] = elements[i].poly.area;
+  }
+  seconds["mesh"] = phase.seconds();
+
+  phase = Stopwatch();
+  std::unique_ptr<Visibility> vis;
+  if (o.visibility) vis = std::make_unique<Visibility>(scene);
+  seconds["visibility_setup"] = phase.seconds();
+  phase = Stopwatch();
+  FFMatrixOptions fo;
+  fo.rel_tol = o.ff_tol;
+  fo.rays = o.rays;
+  fo.seed = o.seed;
+  const FFMatrix M = assemble_form_factors(elements, vis.get(), fo);
+  seconds["assembly"] = phase.seconds();
+
+  phase = Stopwatch();
+  const FlatSystem system(M.F, rho, area);
+  Channels B = E;
+  const IterationReport rep = system.solve(o.solver, E, B, o.tol, o.max_iterations);
+  seconds["solve"] = phase.seconds();
+  if (!rep.converged) {
+    sol.stats["warning"] = o.solver + " did not converge within " +
+                           std::to_string(o.max_iterations) + " iterations (residual " +
+                           std::to_string(rep.residual) + ")";
+  }
+
+  // Power balance: emitted = absorbed + escaped when B solves the system and F is reciprocal.
+  const Channels H = system.irradiance(B);
+  const Eigen::VectorXd row_sum = M.F.rowwise().sum();
+  for (long i = 0; i < n; ++i) {
+    const RGB Bi = B.row(i).transpose().array(), Hi = H.row(i).transpose().array();
+    const RGB rhoi = rho.row(i).transpose().array(), Ei = E.row(i).transpose().array();
+    sol.power.emitted += Ei * area[i];
+    sol.power.absorbed += (1 - rhoi) * Hi * area[i];
+    sol.power.escaped += Bi * area[i] * (1 - row_sum[i]);
+  }
+
+  for (long i = 0; i < n; ++i) {
+    sol.leaves.add(elements[i].poly, B.row(i).transpose().array(), elements[i].patch, 0, i);
+  }
+  sol.face_B = face_averages(scene, sol.leaves);
+
+  if (o.per_emitter) {
+    phase = Stopwatch();
+    nlohmann::json lights = nlohmann::json::array();
+    for (size_t f = 0; f < scene.faces.size(); ++f) {
+      Channels Ek = Channels::Zero(n, 3);
+      bool emits = false;
+      for (long i = 0; i < n; ++i) {
+        if (scene.patches[elements[i].patch].face == static_cast<int>(f)) {
+          Ek.row(i) = E.row(i);
+          emits = emits || E.row(i).maxCoeff() > 0;
+        }
+      }
+      if (!emits) continue;
+      Channels Bk = Ek;
+      const IterationReport rk = system.solve(o.solver, Ek, Bk, o.tol, o.max_iterations);
+      LeafMesh part;
+      for (long i = 0; i < n; ++i) {
+        part.add(elements[i].poly, Bk.row(i).transpose().array(), elements[i].patch, 0, i);
+      }
+      const std::vector<RGB> faceB = face_averages(scene, part);
+      nlohmann::json radiosity = nlohmann::json::array();
+      for (size_t g = 0; g < faceB.size(); ++g) radiosity.push_back(to_json(faceB[g]));
+      lights.push_back({{"emitter", f}, {"radiosity", radiosity}, {"solve", report_json(rk)}});
+    }
+    sol.extra["per_emitter"] = lights;
+    seconds["per_emitter"] = phase.seconds();
+  }
+
+  seconds["total"] = total.seconds();
+  sol.stats["elements"] = n;
+  sol.stats["leaves"] = n;
+  sol.stats["element_pairs"] = M.pairs;
+  sol.stats["form_factors"] = M.pairs;
+  sol.stats["kernel_evaluations"] = M.evaluations;
+  sol.stats["partly_occluded_pairs"] = M.partial.size();
+  sol.stats["rays"] = vis ? vis->rays() : 0;
+  sol.stats["solver"] = o.solver;
+  sol.stats["iterations"] = rep.iterations;
+  if (o.solver == "southwell") sol.stats["shots"] = rep.shots;
+  sol.stats["residual"] = rep.residual;
+  sol.stats["converged"] = rep.converged;
+  sol.stats["factorizations"] = system.factorizations();
+  sol.stats["matrix_bytes"] = static_cast<uint64_t>(n) * n * sizeof(double);
+  sol.stats["seconds"] = seconds;
+  sol.stats["peak_memory_bytes"] = peak_memory_bytes();
+  return sol;
+}
+
+}  // namespace hrad

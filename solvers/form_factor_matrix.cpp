@@ -1,0 +1,67 @@
+#include "solvers/form_factor_matrix.h"
+
+#include <tbb/combinable.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <mutex>
+
+#include "kernels/form_factor.h"
+#include "kernels/random.h"
+#include "kernels/visibility.h"
+
+namespace hrad {
+
+FFMatrix assemble_form_factors(const std::vector<FFElement>& elements, const Visibility* vis,
+                               const FFMatrixOptions& options) {
+  const int n = static_cast<int>(elements.size());
+  FFMatrix out;
+  out.F = RowMatrix::Zero(n, n);
+  struct Tally {
+    long evaluations = 0, pairs = 0;
+    std::vector<std::pair<int, int>> partial;
+    std::vector<double> fraction;
+  };
+  tbb::combinable<Tally> tally;
+  // Each task owns row i's upper part and column i's lower part: no two tasks write one cell.
+  tbb::parallel_for(tbb::blocked_range<int>(0, n, 1), [&](const tbb::blocked_range<int>& range) {
+    Tally& t = tally.local();
+    for (int i = range.begin(); i != range.end(); ++i) {
+      const FFElement& a = elements[i];
+      for (int j = i + 1; j < n; ++j) {
+        const FFElement& b = elements[j];
+        if (!has_part_in_front(a.poly, b.poly) || !has_part_in_front(b.poly, a.poly)) continue;
+        double v = 1;
+        if (vis != nullptr) {
+          v = vis->fraction(a.poly, b.poly, options.rays, pair_key(options.seed, a.key, b.key));
+          if (v == 0) continue;
+          if (v < 1) {
+            t.partial.emplace_back(i, j);
+            t.fraction.push_back(v);
+          }
+        }
+        const AreaFF ff = area_form_factor(a.poly, b.poly, options.rel_tol);
+        t.evaluations += ff.evaluations;
+        ++t.pairs;
+        const double Fij = ff.F * v;
+        out.F(i, j) = Fij;
+        out.F(j, i) = Fij * a.poly.area / b.poly.area;
+      }
+    }
+  });
+  // Merge in a fixed order so the partial list does not depend on scheduling.
+  std::vector<std::pair<std::pair<int, int>, double>> partial;
+  tally.combine_each([&](const Tally& t) {
+    out.evaluations += t.evaluations;
+    out.pairs += t.pairs;
+    for (size_t k = 0; k < t.partial.size(); ++k) partial.push_back({t.partial[k], t.fraction[k]});
+  });
+  std::sort(partial.begin(), partial.end());
+  for (const auto& p : partial) {
+    out.partial.push_back(p.first);
+    out.partial_fraction.push_back(p.second);
+  }
+  return out;
+}
+
+}  // namespace hrad

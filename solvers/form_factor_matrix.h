@@ -1,0 +1,43 @@
+// The dense form-factor matrix between a set of elements: F(i, j) from element i to j, by the
+// adaptive area-to-area kernel times the visible fraction, assembled in parallel, one kernel
+// call per unordered pair and the other direction by reciprocity (A_i F_ij = A_j F_ji).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "scene/scene.h"
+
+namespace hrad {
+
+class Visibility;
+
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+struct FFElement {
+  Polygon poly;
+  int patch = -1;
+  uint64_t key = 0;  // geometric identity, seeds its visibility rays
+};
+
+struct FFMatrixOptions {
+  double rel_tol = 1e-4;
+  int rays = 16;               // visibility rays per pair; ignored without a Visibility
+  uint64_t seed = 1;
+};
+
+struct FFMatrix {
+  RowMatrix F;
+  long evaluations = 0;        // point-to-polygon kernel calls
+  long pairs = 0;              // unordered pairs that face each other (kernel calls)
+  // Unordered pairs (i < j) whose visible fraction was strictly between 0 and 1.
+  std::vector<std::pair<int, int>> partial;
+  std::vector<double> partial_fraction;
+};
+
+// vis may be null: every pair unoccluded.
+FFMatrix assemble_form_factors(const std::vector<FFElement>& elements, const Visibility* vis,
+                               const FFMatrixOptions& options);
+
+}  // namespace hrad

@@ -1,0 +1,52 @@
+#include "solvers/solution.h"
+
+#include "scene/check.h"
+
+namespace hrad {
+
+nlohmann::json to_json(const RGB& c) { return nlohmann::json::array({c[0], c[1], c[2]}); }
+
+std::vector<RGB> face_averages(const Scene& scene, const LeafMesh& leaves) {
+  std::vector<RGB> sum(scene.faces.size(), RGB::Zero());
+  std::vector<double> area(scene.faces.size(), 0.0);
+  for (size_t k = 0; k < leaves.size(); ++k) {
+    const int f = scene.patches[leaves.patch[k]].face;
+    sum[f] += leaves.B[k] * leaves.poly[k].area;
+    area[f] += leaves.poly[k].area;
+  }
+  for (size_t f = 0; f < sum.size(); ++f) {
+    if (area[f] > 0) sum[f] /= area[f];
+  }
+  return sum;
+}
+
+nlohmann::json solution_json(const Scene& scene, const Solution& s) {
+  nlohmann::json patches = nlohmann::json::array();
+  for (size_t f = 0; f < scene.faces.size(); ++f) {
+    const Face& face = scene.faces[f];
+    HRAD_CHECK(face.material >= 0 && face.material < int(scene.materials.size()));
+    const Material& m = scene.materials[face.material];
+    patches.push_back({{"index", f},
+                       {"material", m.name},
+                       {"area", face.area},
+                       {"reflectance", to_json(m.rho)},
+                       {"emission", to_json(kPi * m.Ke)},
+                       {"radiosity", to_json(s.face_B[f])}});
+  }
+  nlohmann::json j = {
+      {"scene", scene.name},
+      {"scene_hash", scene.content_hash},
+      {"method", s.method},
+      {"patches", patches},
+      {"power",
+       {{"emitted", to_json(s.power.emitted)},
+        {"absorbed", to_json(s.power.absorbed)},
+        {"escaped", to_json(s.power.escaped)}}},
+      {"stats", s.stats},
+      {"warnings", scene.warnings},
+  };
+  for (auto it = s.extra.begin(); it != s.extra.end(); ++it) j[it.key()] = it.value();
+  return j;
+}
+
+}  // namespace hrad

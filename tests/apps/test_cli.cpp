@@ -1,0 +1,123 @@
+// The `hrad` command as a user runs it: JSON layout, help, determinism across threads.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace {
+
+struct Run {
+  int status = -1;
+  std::string out;
+};
+
+// Runs hrad with arguments (shell syntax), capturing stdout and stderr together.
+Run hrad(const std::string& args) {
+  const std::string cmd = std::string(HRAD_BINARY) + " " + args + " 2>&1";
+  Run r;
+  FILE* p = popen(cmd.c_str(), "r");
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int w = pclose(p);
+  r.status = WIFEXITED(w) ? WEXITSTATUS(w) : -1;
+  return r;
+}
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream f(path);
+  return nlohmann::json::parse(f);
+}
+
+std::string temp(const std::string& name) { return ::testing::TempDir() + "/" + name; }
+
+TEST(Cli, HelpOnEverySubcommand) {
+  for (const std::string sub : {"", "solve", "formfactors"}) {
+    const Run r = hrad(sub + " --help");
+    EXPECT_EQ(r.status, 0) << sub;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub << r.out;
+  }
+  EXPECT_EQ(hrad("").status, 2) << "a subcommand is required";
+  EXPECT_EQ(hrad("solve cornell --no-such-flag").status, 2);
+  EXPECT_EQ(hrad("solve cornell --method flat --solver gather-gs").status, 2);
+}
+
+TEST(Cli, FlatSolveJsonLayout) {
+  const std::string out = temp("flat.json");
+  const Run r = hrad("solve cornell --method flat --flat-subdiv 2 --solver gauss-seidel --json " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = read_json(out);
+  ASSERT_EQ(j["patches"].size(), 20u);
+  for (const auto& p : j["patches"]) {
+    for (const char* key : {"index", "material", "area", "reflectance", "emission", "radiosity"}) {
+      EXPECT_TRUE(p.contains(key)) << key;
+    }
+  }
+  EXPECT_EQ(j["patches"][0]["material"], "light");
+  // E = pi Ke for the light (Ke 17 12 4).
+  EXPECT_NEAR(j["patches"][0]["emission"][0].get<double>(), 17 * 3.14159265358979, 1e-9);
+  for (const char* key : {"elements", "form_factors", "rays", "iterations", "residual", "seconds",
+                          "peak_memory_bytes"}) {
+    EXPECT_TRUE(j["stats"].contains(key)) << key;
+  }
+  for (int c = 0; c < 3; ++c) {
+    const double e = j["power"]["emitted"][c], a = j["power"]["absorbed"][c],
+                 x = j["power"]["escaped"][c];
+    EXPECT_NEAR(a + x, e, 1e-6 * e);
+  }
+}
+
+TEST(Cli, FormFactorsOfTheFurnaceRowsSumToOne) {
+  const std::string out = temp("ff.json");
+  const Run r = hrad("formfactors furnace --json " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = read_json(out);
+  ASSERT_EQ(j["F"].size(), 6u);
+  ASSERT_EQ(j["areas"].size(), 6u);
+  for (const auto& row : j["F"]) {
+    double sum = 0;
+    for (double f : row) sum += f;
+    EXPECT_NEAR(sum, 1.0, 1e-6);
+  }
+  EXPECT_EQ(j["partly_occluded"].size(), 0u) << "nothing occludes inside a convex box";
+  // Opposite faces of a unit cube: Howell C-11 with X = Y = 1.
+  EXPECT_NEAR(j["F"][0][1].get<double>() + j["F"][0][2].get<double>() +
+                  j["F"][0][3].get<double>() + j["F"][0][4].get<double>() +
+                  j["F"][0][5].get<double>(),
+              1.0, 1e-6);
+}
+
+TEST(Cli, FormFactorsReportPartialOcclusion) {
+  const std::string out = temp("ff_cornell.json");
+  const Run r = hrad("formfactors cornell --json " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = read_json(out);
+  EXPECT_GT(j["partly_occluded"].size(), 0u);
+  for (const auto& p : j["partly_occluded"]) {
+    EXPECT_GT(p["visible_fraction"].get<double>(), 0);
+    EXPECT_LT(p["visible_fraction"].get<double>(), 1);
+  }
+}
+
+// Same input and seed, same answer with any number of threads (costs aside).
+TEST(Cli, ThreadCountDoesNotChangeTheAnswer) {
+  for (const std::string method : {"flat --flat-subdiv 3", "hierarchical"}) {
+    nlohmann::json results[2];
+    for (int t = 1; t <= 2; ++t) {
+      const std::string out = temp("threads" + std::to_string(t) + ".json");
+      const Run r = hrad("solve cornell --method " + method + " --threads " + std::to_string(t) +
+                         " --seed 7 --json " + out);
+      ASSERT_EQ(r.status, 0) << r.out;
+      results[t - 1] = read_json(out);
+    }
+    EXPECT_EQ(results[0]["patches"], results[1]["patches"]) << method;
+    EXPECT_EQ(results[0]["power"], results[1]["power"]) << method;
+    EXPECT_EQ(results[0]["stats"]["rays"], results[1]["stats"]["rays"]) << method;
+  }
+}
+
+}  // namespace

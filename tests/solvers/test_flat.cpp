@@ -1,0 +1,181 @@
+// The flat constant-element reference: furnace (analytic), solver agreement, per-emitter
+// superposition, power balance, iteration limits.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+
+#include "kernels/visibility.h"
+#include "solvers/flat.h"
+#include "solvers/flat_system.h"
+#include "solvers/form_factor_matrix.h"
+
+namespace hrad {
+namespace {
+
+double rel(double a, double b) { return std::abs(a - b) / std::max(std::abs(b), 1e-300); }
+
+// Furnace: sum_j F_ij = 1 in a closed box, so B = E/(1-rho) on every element of every mesh.
+// If the row sums are 1 - delta, B = E/(1 - rho(1 - delta)): a relative error of about
+// rho delta/(1-rho), 9 delta at rho = 0.9. A form-factor tolerance of 1e-9 keeps delta well below
+// 1e-7, and every solver's stopping residual (1e-12) is far below 1e-6.
+class FlatFurnace : public ::testing::TestWithParam<std::tuple<double, std::string>> {};
+
+TEST_P(FlatFurnace, BEqualsEOverOneMinusRho) {
+  const auto [rho, solver] = GetParam();
+  char name[32];
+  std::snprintf(name, sizeof name, "furnace:%g", rho);
+  const Scene scene = load_scene(name);
+  FlatOptions o;
+  o.subdiv = 2;
+  o.solver = solver;
+  o.ff_tol = 1e-9;
+  const Solution s = solve_flat(scene, o);
+  ASSERT_TRUE(s.stats["converged"].get<bool>());
+  const double expected = 1.0 / (1.0 - rho);
+  ASSERT_EQ(s.leaves.size(), 6u * 4u);
+  for (size_t k = 0; k < s.leaves.size(); ++k) {
+    for (int c = 0; c < 3; ++c) EXPECT_LT(rel(s.leaves.B[k][c], expected), 1e-6) << "leaf " << k;
+  }
+  for (const RGB& b : s.face_B) EXPECT_LT(rel(b[0], expected), 1e-6);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllSolvers, FlatFurnace,
+                         ::testing::Combine(::testing::Values(0.5, 0.9),
+                                            ::testing::Values("jacobi", "gauss-seidel",
+                                                              "southwell", "direct")));
+
+// One assembly of the Cornell Box at 8 x 8 elements a patch, four solvers on it.
+class CornellFlat : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    scene_ = new Scene(load_scene("cornell"));
+    elements_ = new std::vector<FFElement>(flat_elements(*scene_, 8));
+    Visibility vis(*scene_);
+    FFMatrixOptions fo;
+    matrix_ = new FFMatrix(assemble_form_factors(*elements_, &vis, fo));
+    const long n = long(elements_->size());
+    rho_ = new Channels(n, 3);
+    E_ = new Channels(n, 3);
+    area_ = new Eigen::VectorXd(n);
+    for (long i = 0; i < n; ++i) {
+      const Patch& p = scene_->patches[(*elements_)[i].patch];
+      rho_->row(i) = p.rho.matrix().transpose();
+      E_->row(i) = p.E.matrix().transpose();
+      (*area_)[i] = (*elements_)[i].poly.area;
+    }
+  }
+  static void TearDownTestSuite() {
+    delete scene_;
+    delete elements_;
+    delete matrix_;
+    delete rho_;
+    delete E_;
+    delete area_;
+  }
+  static Scene* scene_;
+  static std::vector<FFElement>* elements_;
+  static FFMatrix* matrix_;
+  static Channels *rho_, *E_;
+  static Eigen::VectorXd* area_;
+};
+Scene* CornellFlat::scene_;
+std::vector<FFElement>* CornellFlat::elements_;
+FFMatrix* CornellFlat::matrix_;
+Channels* CornellFlat::rho_;
+Channels* CornellFlat::E_;
+Eigen::VectorXd* CornellFlat::area_;
+
+// Each iterative solver stops at a residual of 1e-12; with a spectral radius of rho F below
+// 0.8 the error is within a few times that, so 1e-8 relative agreement has a wide margin.
+TEST_F(CornellFlat, FourSolversAgree) {
+  const FlatSystem system(matrix_->F, *rho_, *area_);
+  Channels ref;
+  ASSERT_TRUE(system.direct(*E_, ref).converged);
+  const double scale = ref.cwiseAbs().maxCoeff();
+  for (const std::string solver : {"jacobi", "gauss-seidel", "southwell"}) {
+    Channels B = *E_;
+    const IterationReport r = system.solve(solver, *E_, B, 1e-12, 100000);
+    EXPECT_TRUE(r.converged) << solver;
+    EXPECT_LT(r.residual, 1e-12) << solver;
+    for (long i = 0; i < B.rows(); ++i) {
+      for (int c = 0; c < 3; ++c) {
+        // Relative per element, with the largest B as the floor for elements near zero.
+        EXPECT_LT(std::abs(B(i, c) - ref(i, c)) / std::max(std::abs(ref(i, c)), 1e-3 * scale),
+                  1e-8)
+            << solver << " element " << i << " channel " << c;
+      }
+    }
+  }
+}
+
+TEST_F(CornellFlat, ReciprocityAndRowSums) {
+  const RowMatrix& F = matrix_->F;
+  const long n = F.rows();
+  for (long i = 0; i < n; ++i) {
+    EXPECT_EQ(F(i, i), 0.0);
+    // The box is open at the front, so light escapes: row sums are at most 1.
+    EXPECT_LE(F.row(i).sum(), 1 + 1e-4) << i;
+    for (long j = i + 1; j < n; ++j) {
+      EXPECT_NEAR((*area_)[i] * F(i, j), (*area_)[j] * F(j, i),
+                  1e-12 * (*area_)[i] * std::abs(F(i, j)) + 1e-300);
+    }
+  }
+  EXPECT_GT(matrix_->partial.size(), 0u) << "the blocks must shadow something";
+}
+
+TEST_F(CornellFlat, IterationLimitIsReported) {
+  const FlatSystem system(matrix_->F, *rho_, *area_);
+  for (const std::string solver : {"jacobi", "gauss-seidel", "southwell"}) {
+    Channels B = *E_;
+    const IterationReport r = system.solve(solver, *E_, B, 1e-12, 2);
+    EXPECT_FALSE(r.converged) << solver;
+    EXPECT_GT(r.residual, 1e-12) << solver;
+  }
+}
+
+// Power balance holds to rounding when B solves the system and F is reciprocal.
+TEST(Flat, PowerBalanceCornell) {
+  const Scene scene = load_scene("cornell");
+  FlatOptions o;
+  o.subdiv = 3;
+  const Solution s = solve_flat(scene, o);
+  for (int c = 0; c < 3; ++c) {
+    const double emitted = s.power.emitted[c];
+    EXPECT_GT(emitted, 0);
+    EXPECT_NEAR(s.power.absorbed[c] + s.power.escaped[c], emitted, 1e-6 * emitted);
+    EXPECT_GT(s.power.escaped[c], 0) << "the Cornell Box is open at the front";
+  }
+}
+
+// Two lights: the per-emitter solutions, each one back-substitution on the kept LU, add up to
+// the full solution (linearity; rounding only).
+TEST(Flat, PerEmitterSolutionsAddUp) {
+  const std::string dir = ::testing::TempDir();
+  const std::string obj = dir + "/two_lights.obj", mtl = dir + "/two_lights.mtl";
+  std::ofstream(mtl) << "newmtl wall\nKd 0.5 0.6 0.7\nnewmtl lamp\nKd 0.3 0.3 0.3\nKe 1 2 3\n"
+                        "newmtl lamp2\nKd 0.2 0.2 0.2\nKe 3 1 0.5\n";
+  // A closed unit box, faces inward; floor and ceiling emit.
+  std::ofstream(obj) << "mtllib two_lights.mtl\n"
+                        "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n"
+                        "usemtl lamp\nf 1 5 6 2\nusemtl lamp2\nf 4 3 7 8\n"
+                        "usemtl wall\nf 1 4 8 5\nf 2 6 7 3\nf 1 2 3 4\nf 5 8 7 6\n";
+  const Scene scene = load_scene(obj);
+  FlatOptions o;
+  o.subdiv = 2;
+  o.per_emitter = true;
+  const Solution s = solve_flat(scene, o);
+  const auto& lights = s.extra["per_emitter"];
+  ASSERT_EQ(lights.size(), 2u);
+  EXPECT_EQ(s.stats["factorizations"].get<int>(), 3);
+  for (size_t f = 0; f < scene.faces.size(); ++f) {
+    for (int c = 0; c < 3; ++c) {
+      double sum = 0;
+      for (const auto& l : lights) sum += l["radiosity"][f][c].get<double>();
+      EXPECT_NEAR(sum, s.face_B[f][c], 1e-10 * s.face_B[f][c]) << "face " << f;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace hrad
