@@ -10,15 +10,15 @@
 
 namespace {
 
-struct Run {
+struct CmdResult {
   int status = -1;
   std::string out;
 };
 
 // Runs hrad with arguments (shell syntax), capturing stdout and stderr together.
-Run hrad(const std::string& args) {
+CmdResult hrad(const std::string& args) {
   const std::string cmd = std::string(HRAD_BINARY) + " " + args + " 2>&1";
-  Run r;
+  CmdResult r;
   FILE* p = popen(cmd.c_str(), "r");
   char buf[4096];
   size_t n;
@@ -37,7 +37,7 @@ std::string temp(const std::string& name) { return ::testing::TempDir() + "/" + 
 
 TEST(Cli, HelpOnEverySubcommand) {
   for (const std::string sub : {"", "solve", "formfactors"}) {
-    const Run r = hrad(sub + " --help");
+    const CmdResult r = hrad(sub + " --help");
     EXPECT_EQ(r.status, 0) << sub;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub << r.out;
   }
@@ -48,7 +48,7 @@ TEST(Cli, HelpOnEverySubcommand) {
 
 TEST(Cli, FlatSolveJsonLayout) {
   const std::string out = temp("flat.json");
-  const Run r = hrad("solve cornell --method flat --flat-subdiv 2 --solver gauss-seidel --json " + out);
+  const CmdResult r = hrad("solve cornell --method flat --flat-subdiv 2 --solver gauss-seidel --json " + out);
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = read_json(out);
   ASSERT_EQ(j["patches"].size(), 20u);
@@ -73,7 +73,7 @@ TEST(Cli, FlatSolveJsonLayout) {
 
 TEST(Cli, FormFactorsOfTheFurnaceRowsSumToOne) {
   const std::string out = temp("ff.json");
-  const Run r = hrad("formfactors furnace --json " + out);
+  const CmdResult r = hrad("formfactors furnace --json " + out);
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = read_json(out);
   ASSERT_EQ(j["F"].size(), 6u);
@@ -93,7 +93,7 @@ TEST(Cli, FormFactorsOfTheFurnaceRowsSumToOne) {
 
 TEST(Cli, FormFactorsReportPartialOcclusion) {
   const std::string out = temp("ff_cornell.json");
-  const Run r = hrad("formfactors cornell --json " + out);
+  const CmdResult r = hrad("formfactors cornell --json " + out);
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = read_json(out);
   EXPECT_GT(j["partly_occluded"].size(), 0u);
@@ -109,7 +109,7 @@ TEST(Cli, ThreadCountDoesNotChangeTheAnswer) {
     nlohmann::json results[2];
     for (int t = 1; t <= 2; ++t) {
       const std::string out = temp("threads" + std::to_string(t) + ".json");
-      const Run r = hrad("solve cornell --method " + method + " --threads " + std::to_string(t) +
+      const CmdResult r = hrad("solve cornell --method " + method + " --threads " + std::to_string(t) +
                          " --seed 7 --json " + out);
       ASSERT_EQ(r.status, 0) << r.out;
       results[t - 1] = read_json(out);

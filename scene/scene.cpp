@@ -1,0 +1,97 @@
+#include "scene/scene.h"
+
+#include <cerrno>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+
+#include "scene/builtin.h"
+#include "scene/check.h"
+#include "scene/obj_import.h"
+
+namespace hrad {
+namespace {
+
+// FNV-1a, 64 bit: a stable, platform-independent hash of the scene's bytes (little-endian
+// doubles), so reference files can say which scene they belong to.
+struct Fnv1a {
+  std::uint64_t h = 14695981039346656037ull;
+  void bytes(const void* p, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (std::size_t i = 0; i < n; ++i) {
+      h ^= b[i];
+      h *= 1099511628211ull;
+    }
+  }
+  void number(double x) {
+    if (x == 0) x = 0;  // -0 and +0 are the same geometry
+    std::uint64_t u;
+    std::memcpy(&u, &x, sizeof u);
+    for (int i = 0; i < 8; ++i) {
+      const unsigned char b = static_cast<unsigned char>(u >> (8 * i));
+      bytes(&b, 1);
+    }
+  }
+  void integer(std::int64_t i) { number(static_cast<double>(i)); }
+};
+
+}  // namespace
+
+double Scene::total_area() const {
+  double a = 0;
+  for (const auto& p : patches) a += p.poly.area;
+  return a;
+}
+
+bool Scene::has_emitter() const {
+  for (const auto& p : patches) {
+    if (p.E.maxCoeff() > 0) return true;
+  }
+  return false;
+}
+
+Scene load_scene(const std::string& spec) {
+  if (auto scene = builtin_scene(spec)) return std::move(*scene);
+  if (!std::ifstream(spec)) {
+    throw input_error(spec, 0,
+                      std::string("cannot read the scene file: ") + std::strerror(errno) +
+                          "; give the path of an OBJ file or a built-in name (" +
+                          builtin_scene_names() + ")");
+  }
+  return import_obj_file(spec);
+}
+
+void finish_scene(Scene& scene) {
+  Fnv1a hash;
+  hash.integer(static_cast<std::int64_t>(scene.faces.size()));
+  hash.integer(static_cast<std::int64_t>(scene.patches.size()));
+  for (std::size_t f = 0; f < scene.faces.size(); ++f) {
+    Face& face = scene.faces[f];
+    HRAD_CHECK_GE(face.num_patches, 1);
+    HRAD_CHECK_LE(static_cast<std::size_t>(face.first_patch + face.num_patches),
+                  scene.patches.size());
+    face.area = 0;
+    for (int i = face.first_patch; i < face.first_patch + face.num_patches; ++i) {
+      HRAD_CHECK_EQ(scene.patches[i].face, static_cast<int>(f));
+      face.area += scene.patches[i].poly.area;
+    }
+  }
+  for (const Patch& p : scene.patches) {
+    HRAD_CHECK(p.poly.n == 3 || p.poly.n == 4);
+    hash.integer(p.face);
+    hash.integer(p.poly.n);
+    for (int k = 0; k < p.poly.n; ++k) {
+      for (int d = 0; d < 3; ++d) hash.number(p.poly.v[k][d]);
+    }
+    for (int c = 0; c < 3; ++c) {
+      hash.number(p.rho[c]);
+      hash.number(p.E[c]);
+    }
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(hash.h));
+  scene.content_hash = hex;
+}
+
+}  // namespace hrad

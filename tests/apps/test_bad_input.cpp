@@ -1,0 +1,89 @@
+// The `hrad` binary on bad input: exit status 2, a message on stderr that names the file, the
+// line and the problem, and no output file left behind.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "tests/scene/bad_input_cases.h"
+
+namespace hrad {
+namespace {
+
+using testing::TempDir;
+
+struct HradRun {
+  int status = -1;
+  std::string err;
+};
+
+// Runs `hrad ARGS` with stderr captured; stdout is discarded.
+HradRun run_hrad(TempDir& dir, const std::string& args) {
+  const std::string err_path = dir.file("stderr.txt");
+  const std::string cmd =
+      std::string("'") + HRAD_BINARY + "' " + args + " >/dev/null 2>'" + err_path + "'";
+  const int raw = std::system(cmd.c_str());
+  HradRun r;
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  std::ifstream in(err_path);
+  std::ostringstream s;
+  s << in.rdbuf();
+  r.err = s.str();
+  return r;
+}
+
+bool exists(const std::string& path) { return std::ifstream(path).good(); }
+
+// Both subcommands that read a scene, with the cheapest settings.
+std::vector<std::string> commands(const std::string& scene, const std::string& out) {
+  return {"solve '" + scene + "' --method flat --flat-subdiv 1 --json '" + out + "'",
+          "formfactors '" + scene + "' --json '" + out + "'"};
+}
+
+TEST(BadInput, EveryCaseExitsWithStatusTwoAndNamesFileLineProblem) {
+  for (const auto& c : testing::bad_inputs()) {
+    TempDir dir;
+    dir.write("test.mtl", c.mtl);
+    const std::string obj = dir.write("test.obj", c.obj);
+    const std::string out = dir.file("out.json");
+    for (const auto& args : commands(obj, out)) {
+      const HradRun r = run_hrad(dir, args);
+      EXPECT_EQ(r.status, 2) << c.name << ": hrad " << args << "\n" << r.err;
+      const std::string where = dir.path() + "/" + c.file + ":" + std::to_string(c.line) + ":";
+      EXPECT_NE(r.err.find(where), std::string::npos) << c.name << ": " << r.err;
+      EXPECT_NE(r.err.find(c.problem), std::string::npos) << c.name << ": " << r.err;
+      EXPECT_FALSE(exists(out)) << c.name << ": hrad " << args << " left " << out;
+    }
+  }
+}
+
+TEST(BadInput, MissingSceneFile) {
+  TempDir dir;
+  const std::string missing = dir.path() + "/missing.obj";
+  const std::string out = dir.file("out.json");
+  for (const auto& args : commands(missing, out)) {
+    const HradRun r = run_hrad(dir, args);
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find(missing), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("No such file"), std::string::npos) << r.err;
+    EXPECT_FALSE(exists(out));
+  }
+}
+
+TEST(BadInput, SolveNeedsAnEmitter) {
+  TempDir dir;
+  dir.write("test.mtl", testing::kGoodMtl);
+  const std::string obj = dir.write("test.obj", std::string(testing::kHead) + "f 1 2 3 4\n");
+  const std::string out = dir.file("out.json");
+  const HradRun r = run_hrad(dir, commands(obj, out)[0]);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find(obj), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("emit"), std::string::npos) << r.err;
+  EXPECT_FALSE(exists(out));
+}
+
+}  // namespace
+}  // namespace hrad
