@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "scene/scene.h"
 
@@ -17,7 +18,7 @@ namespace hrad {
 
 struct RayHit {
   int patch = -1;   // the patch hit
-  double t = 0;     // distance along the (unit) direction
+  double t = 0;     // ray parameter: point = origin + t * dir (the distance if dir is unit)
   Vec3 point = Vec3::Zero();
 };
 
@@ -38,6 +39,11 @@ class Visibility {
   // Nearest hit along a ray (dir need not be unit); nullopt if none. Front and back faces.
   std::optional<RayHit> intersect(const Vec3& origin, const Vec3& dir,
                                   double t_max = 1e30) const;
+
+  // The shortened segments fraction(a, b, n, key) traces, in its order: the same rays without
+  // the sampling around them, for benchmarks and tests. A pair too close to shorten is left out.
+  std::vector<std::array<Vec3, 2>> segments(const Polygon& a, const Polygon& b, int n,
+                                            uint64_t key) const;
 
   uint64_t rays() const { return rays_.load(std::memory_order_relaxed); }
   // For benchmarks: the raw Embree scene handle (RTCScene).

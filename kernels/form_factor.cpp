@@ -1,0 +1,457 @@
+// Form-factor kernels.
+//
+// Point to polygon: Lambert's contour integral (Lambert 1760; Baum, Rushmeier and Winget
+// 1989, eq. 7): F = 1/(2 pi) sum_i gamma_i n_x . (R_{i+1} x R_i) / |R_{i+1} x R_i|, with the
+// polygon first clipped to the front half-space of x (Sutherland and Hodgman 1974).
+// Area to area: globally adaptive cubature over the receiver (in the manner of Berntsen,
+// Espelid and Genz 1991): cells in a heap keyed by |Q(cell) - sum Q(children)|, the cell
+// with the largest estimate split with split4 until the total is below the tolerance.
+// Estimates: the point-to-disc factor of Hanrahan, Salzman and Aupperle 1991.
+#include "kernels/form_factor.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <vector>
+
+#include "scene/check.h"
+
+namespace hrad {
+
+double point_polygon_ff(const Vec3& x, const Vec3& nx, const Polygon& s) {
+  if (s.n < 3 || !(s.area > 0)) return 0;
+  // One-sided source: only x strictly in front of s sees it.
+  if (!((x - s.centroid).dot(s.normal) > 0)) return 0;
+
+  double h[4];
+  bool all_front = true, any_front = false;
+  for (int i = 0; i < s.n; ++i) {
+    h[i] = (s.v[i] - x).dot(nx);
+    const bool front = h[i] > 0;
+    all_front = all_front && front;
+    any_front = any_front || front;
+  }
+  if (!any_front) return 0;
+
+  // R_i = v_i - x of the clipped polygon; clipping a convex n-gon by one plane adds at most
+  // one vertex.
+  Vec3 R[5];
+  int m = 0;
+  if (all_front) {
+    for (int i = 0; i < s.n; ++i) R[m++] = s.v[i] - x;
+  } else {
+    for (int i = 0; i < s.n; ++i) {
+      const int j = (i + 1) % s.n;
+      const Vec3 Ri = s.v[i] - x;
+      if (h[i] > 0) R[m++] = Ri;
+      if ((h[i] > 0) != (h[j] > 0)) {
+        const double t = h[i] / (h[i] - h[j]);
+        R[m++] = Ri + t * (s.v[j] - s.v[i]);
+      }
+    }
+  }
+
+  double sum = 0;
+  for (int i = 0; i < m; ++i) {
+    const Vec3& a = R[i];
+    const Vec3& b = R[(i + 1) % m];
+    const Vec3 c = b.cross(a);
+    const double c_norm = c.norm();
+    // A zero cross product is an edge through x's line of sight: it spans no solid angle.
+    if (c_norm > 0) sum += nx.dot(c) * (std::atan2(c_norm, a.dot(b)) / c_norm);
+  }
+  return std::max(0.0, sum / (2 * kPi));
+}
+
+namespace {
+
+// Degree-5 rules, one per cell shape. Quads: 3 x 3 Gauss-Legendre on the bilinear map.
+// Triangles: Radon's 7-point symmetric rule (Stroud 1971, T2:5-1).
+constexpr double kG3Node[3] = {0.5 - 0.5 * 0.77459666924148337704, 0.5,
+                               0.5 + 0.5 * 0.77459666924148337704};
+constexpr double kG3Weight[3] = {5.0 / 18, 8.0 / 18, 5.0 / 18};
+constexpr double kSqrt15 = 3.87298334620741688518;
+constexpr double kRadonA1 = (6 - kSqrt15) / 21, kRadonA2 = (6 + kSqrt15) / 21;
+constexpr double kRadonW0 = 9.0 / 40, kRadonW1 = (155 - kSqrt15) / 1200,
+                 kRadonW2 = (155 + kSqrt15) / 1200;
+
+struct Counter {
+  long evaluations = 0;
+};
+
+// Integral over the cell (not the average) of the point factor to s.
+double cell_rule(const Polygon& cell, const Vec3& nx, const Polygon& s, Counter& count) {
+  const auto f = [&](const Vec3& x) {
+    ++count.evaluations;
+    return point_polygon_ff(x, nx, s);
+  };
+  if (cell.n == 3) {
+    const Vec3 &a = cell.v[0], &b = cell.v[1], &c = cell.v[2];
+    double q = kRadonW0 * f((a + b + c) / 3.0);
+    const double a1 = kRadonA1, b1 = 1 - 2 * kRadonA1;
+    q += kRadonW1 * (f(a1 * a + a1 * b + b1 * c) + f(a1 * a + b1 * b + a1 * c) +
+                     f(b1 * a + a1 * b + a1 * c));
+    const double a2 = kRadonA2, b2 = 1 - 2 * kRadonA2;
+    q += kRadonW2 * (f(a2 * a + a2 * b + b2 * c) + f(a2 * a + b2 * b + a2 * c) +
+                     f(b2 * a + a2 * b + a2 * c));
+    return cell.area * q;
+  }
+  const Vec3 &v0 = cell.v[0], &v1 = cell.v[1], &v2 = cell.v[2], &v3 = cell.v[3];
+  double q = 0;
+  for (int j = 0; j < 3; ++j) {
+    const double t = kG3Node[j];
+    const Vec3 xs = (1 - t) * (v1 - v0) + t * (v2 - v3);
+    for (int i = 0; i < 3; ++i) {
+      const double u = kG3Node[i];
+      const Vec3 xt = (1 - u) * (v3 - v0) + u * (v2 - v1);
+      const Vec3 x = (1 - u) * (1 - t) * v0 + u * (1 - t) * v1 + u * t * v2 + (1 - u) * t * v3;
+      q += kG3Weight[i] * kG3Weight[j] * xs.cross(xt).norm() * f(x);
+    }
+  }
+  return q;
+}
+
+// |Q(cell) - sum Q(children)| estimates the error of Q(cell); for the children's sum, which
+// is the value used, it is an overestimate once the cell is fine enough (by 64 where the
+// point factor is smooth, by about 3 along a shared edge, where it goes as d log d in the
+// distance d to the edge). Cells not yet that fine, wide ones along a shared edge, can
+// under-estimate; the factor covers them (measured on random closed-form cases, see the tests).
+constexpr double kSafety = 2;
+
+// A cell of the adaptive cubature: its own rule value and those of its four children, whose
+// sum is the cell's value and whose difference from q is its error estimate.
+struct Cell {
+  Polygon p;
+  double q = 0;
+  std::array<double, 4> q_child{};
+  double value = 0;
+  double error = 0;
+};
+
+Cell make_cell(const Polygon& p, double q, const Vec3& nx, const Polygon& s, Counter& count) {
+  Cell cell;
+  cell.p = p;
+  cell.q = q;
+  const auto children = split4(p);
+  for (int k = 0; k < 4; ++k) {
+    cell.q_child[k] = cell_rule(children[k], nx, s, count);
+    cell.value += cell.q_child[k];
+  }
+  cell.error = kSafety * std::abs(cell.value - q);
+  return cell;
+}
+
+bool by_error(const Cell& a, const Cell& b) { return a.error < b.error; }
+
+// The part of r strictly in front of s's plane, as at most two cells (a clipped quad can be a
+// pentagon: a quad and a triangle).
+struct Pieces {
+  Polygon p[2];
+  int count = 0;
+};
+
+// A quad longer one way than the other by more than 3/2 as strips of aspect near 1 (images
+// of parameter strips, so each is again a planar convex quad); triangles as they are.
+void near_square_cells(const Polygon& p, std::vector<Polygon>& cells) {
+  if (p.n != 4) {
+    cells.push_back(p);
+    return;
+  }
+  const double ls = 0.5 * ((p.v[1] - p.v[0]).norm() + (p.v[2] - p.v[3]).norm());
+  const double lt = 0.5 * ((p.v[3] - p.v[0]).norm() + (p.v[2] - p.v[1]).norm());
+  const int ns = ls > 1.5 * lt ? static_cast<int>(std::lround(ls / lt)) : 1;
+  const int nt = lt > 1.5 * ls ? static_cast<int>(std::lround(lt / ls)) : 1;
+  if (ns == 1 && nt == 1) {
+    cells.push_back(p);
+    return;
+  }
+  for (int j = 0; j < nt; ++j) {
+    for (int i = 0; i < ns; ++i) {
+      const double s0 = double(i) / ns, s1 = double(i + 1) / ns;
+      const double t0 = double(j) / nt, t1 = double(j + 1) / nt;
+      cells.push_back(make_quad(p.point(s0, t0), p.point(s1, t0), p.point(s1, t1), p.point(s0, t1)));
+    }
+  }
+}
+
+Pieces front_pieces(const Polygon& r, const Polygon& s) {
+  Pieces out;
+  double h[4];
+  bool all_front = true, any_front = false;
+  for (int i = 0; i < r.n; ++i) {
+    h[i] = (r.v[i] - s.centroid).dot(s.normal);
+    all_front = all_front && h[i] > 0;
+    any_front = any_front || h[i] > 0;
+  }
+  if (all_front) {
+    out.p[out.count++] = r;
+    return out;
+  }
+  if (!any_front) return out;
+  Vec3 v[5];
+  int m = 0;
+  for (int i = 0; i < r.n; ++i) {
+    const int j = (i + 1) % r.n;
+    if (h[i] > 0) v[m++] = r.v[i];
+    if ((h[i] > 0) != (h[j] > 0)) v[m++] = r.v[i] + h[i] / (h[i] - h[j]) * (r.v[j] - r.v[i]);
+  }
+  if (m < 3) return out;
+  const auto add = [&](const Vec3* w, int n) {
+    const Polygon p = make_polygon(w, n);
+    if (p.area > 0) out.p[out.count++] = p;
+  };
+  if (m <= 4) {
+    add(v, m);
+  } else {
+    add(v, 4);
+    const Vec3 t[3] = {v[0], v[3], v[4]};
+    add(t, 3);
+  }
+  return out;
+}
+
+// Beyond this the answer comes back with its (too large) honest error estimate rather than
+// running on; it is reached only by degenerate input, never by the tolerances in use.
+constexpr long kMaxEvaluations = 4'000'000;
+
+}  // namespace
+
+AreaFF area_form_factor(const Polygon& r, const Polygon& s, double rel_tol, double abs_tol) {
+  AreaFF out;
+  if (r.n < 3 || s.n < 3 || !(r.area > 0) || !(s.area > 0)) return out;
+  // Exchange needs some of each polygon in front of the other; a relative tolerance makes
+  // coplanar pairs exactly zero (within it, what is in front is a sliver of relative width
+  // 1e-12 and carries at most that fraction of the factor).
+  const double eps = 1e-12 * std::max(polygon_size(r), polygon_size(s));
+  const auto front_of = [eps](const Polygon& a, const Polygon& b) {
+    for (int i = 0; i < b.n; ++i) {
+      if ((b.v[i] - a.centroid).dot(a.normal) > eps) return true;
+    }
+    return false;
+  };
+  if (!front_of(r, s) || !front_of(s, r)) return out;
+
+  Counter count;
+  const Vec3& nx = r.normal;
+  // Integrals over r; divided by A_r at the end.
+  const double abs_floor = abs_tol * r.area;
+  const auto target = [&](double value) { return std::max(rel_tol * std::abs(value), abs_floor); };
+
+  // The point factor vanishes on the part of r behind s's plane and can jump there (to 1/2
+  // where r meets s's edge), a jump no cell rule would see; so integrate over the part of r
+  // in front of s only. (The source needs no such care: every x of r clips s by the same
+  // plane, r's own.)
+  const auto pieces = front_pieces(r, s);
+  if (pieces.count == 0) return out;
+  // split4 keeps a cell's shape, and a long thin cell along a shared edge samples the
+  // singular direction too coarsely for its estimate to hold: start from near-square cells.
+  thread_local std::vector<Polygon> roots;
+  roots.clear();
+  for (int k = 0; k < pieces.count; ++k) near_square_cells(pieces.p[k], roots);
+  thread_local std::vector<Cell> heap;  // reused: this runs for millions of element pairs
+  heap.clear();
+  double value = 0, error = 0;
+  for (const Polygon& p : roots) {
+    heap.push_back(make_cell(p, cell_rule(p, nx, s, count), nx, s, count));
+    value += heap.back().value;
+    error += heap.back().error;
+    std::push_heap(heap.begin(), heap.end(), by_error);
+  }
+  if (error <= target(value)) {
+    out.F = value / r.area;
+    out.error = error / r.area;
+    out.evaluations = count.evaluations;
+    return out;
+  }
+
+  while (count.evaluations < kMaxEvaluations) {
+    if (error <= target(value)) {
+      // The running sums drift by rounding; decide on exact sums.
+      value = error = 0;
+      for (const Cell& c : heap) {
+        value += c.value;
+        error += c.error;
+      }
+      if (error <= target(value)) break;
+    }
+    std::pop_heap(heap.begin(), heap.end(), by_error);
+    const Cell worst = heap.back();
+    heap.pop_back();
+    value -= worst.value;
+    error -= worst.error;
+    const auto children = split4(worst.p);
+    for (int k = 0; k < 4; ++k) {
+      heap.push_back(make_cell(children[k], worst.q_child[k], nx, s, count));
+      value += heap.back().value;
+      error += heap.back().error;
+      std::push_heap(heap.begin(), heap.end(), by_error);
+    }
+  }
+  value = error = 0;
+  for (const Cell& c : heap) {
+    value += c.value;
+    error += c.error;
+  }
+  out.F = value / r.area;
+  out.error = error / r.area;
+  out.evaluations = count.evaluations;
+  return out;
+}
+
+namespace {
+
+// Gauss-Legendre nodes and weights on [0, 1] (Newton on the three-term recurrence).
+struct GaussRule {
+  std::vector<double> node, weight;
+};
+
+GaussRule compute_gauss_legendre(int n) {
+  GaussRule g;
+  g.node.resize(n);
+  g.weight.resize(n);
+  for (int i = 0; i < n; ++i) {
+    double z = std::cos(kPi * (i + 0.75) / (n + 0.5));
+    double dp = 1;
+    for (int iter = 0; iter < 100; ++iter) {
+      double p0 = 1, p1 = z;
+      for (int k = 1; k < n; ++k) {
+        const double p2 = ((2 * k + 1) * z * p1 - k * p0) / (k + 1);
+        p0 = p1;
+        p1 = p2;
+      }
+      dp = n * (z * p1 - p0) / (z * z - 1);
+      const double dz = p1 / dp;
+      z -= dz;
+      if (std::abs(dz) < 1e-16) break;
+    }
+    g.node[n - 1 - i] = 0.5 * (1 + z);
+    g.weight[n - 1 - i] = 1.0 / ((1 - z * z) * dp * dp);  // 2/((1-z^2)p'^2), halved for [0,1]
+  }
+  return g;
+}
+
+const GaussRule& gauss_legendre(int n) {
+  constexpr int kCached = 32;
+  static const std::vector<GaussRule> cache = [] {
+    std::vector<GaussRule> c(kCached + 1);
+    for (int k = 1; k <= kCached; ++k) c[k] = compute_gauss_legendre(k);
+    return c;
+  }();
+  if (n <= kCached) return cache[n];
+  thread_local GaussRule big;
+  if (static_cast<int>(big.node.size()) != n) big = compute_gauss_legendre(n);
+  return big;
+}
+
+}  // namespace
+
+double average_point_ff(const Polygon& r, const Polygon& s, int n) {
+  HRAD_CHECK_GE(n, 1);
+  if (r.n < 3 || !(r.area > 0)) return 0;
+  const GaussRule& g = gauss_legendre(n);
+  double sum = 0, weight_sum = 0;
+  if (r.n == 3) {
+    // Duffy's collapse of the square onto the triangle at v0: x = v0 + u (v1 - v0) +
+    // u w (v2 - v1), Jacobian 2 A u, smooth where Polygon::point folds.
+    const Vec3 e1 = r.v[1] - r.v[0], e2 = r.v[2] - r.v[1];
+    for (int i = 0; i < n; ++i) {
+      const double u = g.node[i];
+      for (int j = 0; j < n; ++j) {
+        const double w = g.weight[i] * g.weight[j] * u;
+        sum += w * point_polygon_ff(r.v[0] + u * e1 + u * g.node[j] * e2, r.normal, s);
+        weight_sum += w;
+      }
+    }
+  } else {
+    const Vec3 &v0 = r.v[0], &v1 = r.v[1], &v2 = r.v[2], &v3 = r.v[3];
+    for (int j = 0; j < n; ++j) {
+      const double t = g.node[j];
+      const Vec3 xs = (1 - t) * (v1 - v0) + t * (v2 - v3);
+      for (int i = 0; i < n; ++i) {
+        const double u = g.node[i];
+        const Vec3 xt = (1 - u) * (v3 - v0) + u * (v2 - v1);
+        const double w = g.weight[i] * g.weight[j] * xs.cross(xt).norm();
+        sum += w * point_polygon_ff(r.point(u, t), r.normal, s);
+        weight_sum += w;
+      }
+    }
+  }
+  // The rule integrates the (linear) Jacobian exactly, so weight_sum is the area.
+  return weight_sum > 0 ? sum / weight_sum : 0;
+}
+
+double point_disc_ff(const Vec3& x, const Vec3& nx, const Vec3& y, const Vec3& ny, double area) {
+  const Vec3 d = y - x;
+  const double d2 = d.squaredNorm();
+  if (!(d2 > 0)) return 0;
+  const double inv_d = 1 / std::sqrt(d2);
+  const double cos_x = nx.dot(d) * inv_d;
+  const double cos_y = -ny.dot(d) * inv_d;
+  if (cos_x <= 0 || cos_y <= 0) return 0;
+  return area * cos_x * cos_y / (kPi * d2 + area);
+}
+
+FFEstimate estimate_ff(const Polygon& r, const Polygon& s) {
+  FFEstimate e;
+  const auto at = [&](const Vec3& x) {
+    return point_disc_ff(x, r.normal, s.centroid, s.normal, s.area);
+  };
+  e.F = e.F_min = e.F_max = at(r.centroid);
+  for (int i = 0; i < r.n; ++i) {
+    const double f = at(r.v[i]);
+    e.F_min = std::min(e.F_min, f);
+    e.F_max = std::max(e.F_max, f);
+  }
+  return e;
+}
+
+namespace {
+
+struct Sphere {
+  Vec3 center;
+  double radius;
+};
+
+// Smallest sphere around a triangle's or a convex quad's vertices: it is fixed by two
+// (a diameter) or three (a circumcircle) of them, so try all such candidates.
+Sphere bounding_sphere(const Polygon& p) {
+  const auto encloses = [&](const Sphere& b) {
+    for (int i = 0; i < p.n; ++i) {
+      if ((p.v[i] - b.center).norm() > b.radius * (1 + 1e-12)) return false;
+    }
+    return true;
+  };
+  Sphere best{p.centroid, 0};
+  for (int i = 0; i < p.n; ++i) best.radius = std::max(best.radius, (p.v[i] - p.centroid).norm());
+  for (int i = 0; i < p.n; ++i) {
+    for (int j = i + 1; j < p.n; ++j) {
+      const Sphere b{0.5 * (p.v[i] + p.v[j]), 0.5 * (p.v[i] - p.v[j]).norm()};
+      if (b.radius < best.radius && encloses(b)) best = b;
+      for (int k = j + 1; k < p.n; ++k) {
+        const Vec3 u = p.v[j] - p.v[i], w = p.v[k] - p.v[i];
+        const Vec3 uw = u.cross(w);
+        const double uw2 = uw.squaredNorm();
+        if (!(uw2 > 0)) continue;
+        const Vec3 offset = (u.squaredNorm() * w - w.squaredNorm() * u).cross(uw) / (2 * uw2);
+        const Sphere c{p.v[i] + offset, offset.norm()};
+        if (c.radius < best.radius && encloses(c)) best = c;
+      }
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+double point_ff_upper_bound(const Polygon& r, const Polygon& s) {
+  const Sphere sr = bounding_sphere(r), ss = bounding_sphere(s);
+  const double D = (ss.center - sr.center).norm() - sr.radius;
+  if (D <= ss.radius) return 1;
+  // The point factor is the cosine-weighted solid angle over pi, at most the solid angle of
+  // the sphere around s, 2 pi (1 - cos alpha), over pi.
+  const double sin_alpha = ss.radius / D;
+  const double one_minus_cos = sin_alpha * sin_alpha / (1 + std::sqrt(1 - sin_alpha * sin_alpha));
+  return std::min(1.0, 2 * one_minus_cos);
+}
+
+}  // namespace hrad

@@ -1,0 +1,324 @@
+// Visibility between elements by ray casting over Embree 3.
+//
+// Hanrahan, Salzman and Aupperle 1991 ("A rapid hierarchical radiosity algorithm"): the
+// visible fraction of a link is estimated from rays between jittered points of the two
+// elements. Points are stratified on each element and the strata are paired by a random
+// permutation, a Latin hypercube design over the two elements (McKay, Beckman and Conover
+// 1979), whose variance never exceeds sigma^2 / (N - 1) (Owen 1997). Rays are traced by
+// Embree (Wald et al. 2014) with the watertight triangle test of Woop, Benthin and Wald 2013.
+#include "kernels/visibility.h"
+
+#include <embree3/rtcore.h>
+
+#if defined(__SSE__) || defined(_M_X64)
+#include <pmmintrin.h>
+#include <xmmintrin.h>
+#define HRAD_HAVE_SSE_CSR 1
+#endif
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+#include "kernels/random.h"
+#include "scene/check.h"
+
+namespace hrad {
+
+namespace {
+
+// Each segment loses at least this fraction of its length at both ends, so that it cannot hit
+// the two elements themselves, nor their neighbours across a shared edge, whose planes it
+// crosses just outside the shortened segment.
+constexpr double kRelativeEpsilon = 1e-4;
+
+// Embree works in single precision: a point is known to about one float ulp (2^-23 relative)
+// of the largest coordinate, u. An end must also end up this many u off its own element's
+// plane, or a segment arriving at a grazing angle finds its crossing of that plane (a ray
+// parameter known only to about u / |n . d|) inside the shortened segment.
+constexpr double kFloatResolution = 0x1.0p-23;
+constexpr double kEndClearance = 32;
+
+const char* error_name(RTCError code) {
+  switch (code) {
+    case RTC_ERROR_NONE: return "no error";
+    case RTC_ERROR_UNKNOWN: return "unknown error";
+    case RTC_ERROR_INVALID_ARGUMENT: return "invalid argument";
+    case RTC_ERROR_INVALID_OPERATION: return "invalid operation";
+    case RTC_ERROR_OUT_OF_MEMORY: return "out of memory";
+    case RTC_ERROR_UNSUPPORTED_CPU: return "unsupported CPU";
+    case RTC_ERROR_CANCELLED: return "cancelled";
+  }
+  return "unrecognised error";
+}
+
+// FTZ/DAZ once per thread; Embree's kernels assume it, and re-writing MXCSR on every call
+// would cost more than a short occlusion query.
+void ensure_ftz_daz() {
+  thread_local bool done = false;
+  if (!done) {
+    enable_ftz_daz();
+    done = true;
+  }
+}
+
+// Uniform in (0, 1) from one 32-bit draw: finer than any stratum needs, half the cost of a
+// 53-bit uniform in the hot loop, and never exactly on an element's edge, where the point
+// would also lie on the neighbour's plane.
+inline double jitter(Rng& rng) { return (static_cast<double>(rng.next()) + 0.5) * 0x1.0p-32; }
+
+inline void set_ray(RTCRay& ray, const Vec3& org, const Vec3& dir, float tnear, float tfar) {
+  ray.org_x = static_cast<float>(org.x());
+  ray.org_y = static_cast<float>(org.y());
+  ray.org_z = static_cast<float>(org.z());
+  ray.tnear = tnear;
+  ray.dir_x = static_cast<float>(dir.x());
+  ray.dir_y = static_cast<float>(dir.y());
+  ray.dir_z = static_cast<float>(dir.z());
+  ray.time = 0.0f;
+  ray.tfar = tfar;
+  ray.mask = 0xffffffffu;
+  ray.id = 0;
+  ray.flags = 0;
+}
+
+}  // namespace
+
+void enable_ftz_daz() {
+#ifdef HRAD_HAVE_SSE_CSR
+  _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+  _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+#endif
+}
+
+struct Visibility::Impl {
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  double extent = 0;  // largest coordinate magnitude of the patches
+
+  std::mutex error_mutex;
+  std::string first_error;  // from the error callback, which may run on Embree's threads
+
+  ~Impl() {
+    if (scene) rtcReleaseScene(scene);
+    if (device) rtcReleaseDevice(device);
+  }
+
+  static void on_error(void* user, RTCError code, const char* message) {
+    auto* self = static_cast<Impl*>(user);
+    std::lock_guard<std::mutex> lock(self->error_mutex);
+    if (self->first_error.empty()) {
+      self->first_error = std::string(error_name(code)) + (message ? std::string(": ") + message : "");
+    }
+  }
+
+  // Throws if Embree reported anything since the device was made (callback or error code).
+  void throw_if_failed(const char* during) {
+    const RTCError code = rtcGetDeviceError(device);
+    std::lock_guard<std::mutex> lock(error_mutex);
+    if (code == RTC_ERROR_NONE && first_error.empty()) return;
+    const std::string what = first_error.empty() ? error_name(code) : first_error;
+    throw std::runtime_error(std::string("Embree failed while ") + during + ": " + what);
+  }
+
+  // The segment p..q shortened at both ends (p', q'), p on a plane of normal n_p and q on one
+  // of normal n_q (zero if unknown); false if it is too short or too grazing to shorten, when
+  // the ends are within float resolution of each other's planes and nothing between them can
+  // be told from them.
+  bool shorten(const Vec3& p, const Vec3& q, const Vec3& n_p, const Vec3& n_q, Vec3& p_short,
+               Vec3& q_short) const {
+    const Vec3 d = q - p;
+    const double clearance =
+        kEndClearance * kFloatResolution *
+        std::max(extent, std::max(p.cwiseAbs().maxCoeff(), q.cwiseAbs().maxCoeff()));
+    // How fast the segment leaves each end's plane, per unit of ray parameter; the division
+    // only where the relative epsilon would leave an end too close to its plane.
+    const double length = (n_p.isZero() || n_q.isZero()) ? d.norm() : 0;
+    const double rate_p = n_p.isZero() ? length : std::abs(n_p.dot(d));
+    const double rate_q = n_q.isZero() ? length : std::abs(n_q.dot(d));
+    const double e_p = kRelativeEpsilon * rate_p >= clearance ? kRelativeEpsilon : clearance / rate_p;
+    const double e_q = kRelativeEpsilon * rate_q >= clearance ? kRelativeEpsilon : clearance / rate_q;
+    if (!(e_p + e_q < 0.5)) return false;  // also catches 0 / 0 and x / 0
+    p_short = p + e_p * d;
+    q_short = q - e_q * d;
+    return true;
+  }
+
+  bool occluded(RTCIntersectContext& context, const Vec3& p_short, const Vec3& q_short) const {
+    alignas(16) RTCRay ray;
+    set_ray(ray, p_short, q_short - p_short, 0.0f, 1.0f);
+    rtcOccluded1(scene, &context, &ray);
+    return ray.tfar < 0.0f;  // Embree sets tfar to -inf on a hit
+  }
+
+  // Calls f(p', q') for every shortened segment of the stratified pairs of a and b, in a
+  // fixed order drawn from the pair's key; returns the number of pairs (m * m).
+  template <class F>
+  int for_each_segment(const Polygon& a, const Polygon& b, int n, uint64_t key, F&& f) const {
+    HRAD_CHECK_GT(n, 0);
+    const int m = std::max(1, static_cast<int>(std::lround(std::sqrt(static_cast<double>(n)))));
+    const int N = m * m;
+    Rng rng(key);
+    // The stratum on b paired with stratum k on a: a Fisher-Yates shuffle, bounded draws by
+    // Lemire's multiply-shift (its bias, below 2^-32 * N, is far under the sampling noise).
+    thread_local std::vector<uint32_t> partner;
+    partner.resize(static_cast<size_t>(N));
+    for (int k = 0; k < N; ++k) partner[static_cast<size_t>(k)] = static_cast<uint32_t>(k);
+    for (int k = N - 1; k > 0; --k) {
+      const auto j = static_cast<size_t>((static_cast<uint64_t>(rng.next()) *
+                                          static_cast<uint64_t>(k + 1)) >> 32);
+      std::swap(partner[static_cast<size_t>(k)], partner[j]);
+    }
+    const double inv_m = 1.0 / m;
+    for (int k = 0; k < N; ++k) {
+      const int ka = k, kb = static_cast<int>(partner[static_cast<size_t>(k)]);
+      const double sa = ((ka % m) + jitter(rng)) * inv_m, ta = ((ka / m) + jitter(rng)) * inv_m;
+      const double sb = ((kb % m) + jitter(rng)) * inv_m, tb = ((kb / m) + jitter(rng)) * inv_m;
+      Vec3 p_short, q_short;
+      if (shorten(a.point(sa, ta), b.point(sb, tb), a.normal, b.normal, p_short, q_short))
+        f(p_short, q_short);
+    }
+    return N;
+  }
+};
+
+Visibility::Visibility(const Scene& scene) : impl_(std::make_unique<Impl>()) {
+  ensure_ftz_daz();
+  impl_->device = rtcNewDevice(nullptr);
+  if (!impl_->device) {
+    // Embree 3 has no message for a device that failed to exist, only the code.
+    throw std::runtime_error(std::string("Embree: rtcNewDevice failed: ") +
+                             error_name(rtcGetDeviceError(nullptr)));
+  }
+  rtcSetDeviceErrorFunction(impl_->device, &Impl::on_error, impl_.get());
+
+  impl_->scene = rtcNewScene(impl_->device);
+  // Robust traversal: rays through the shared edges of neighbouring patches must not leak.
+  rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
+
+  double extent = 0;
+  const size_t num_patches = scene.patches.size();
+  HRAD_CHECK_LE(num_patches, static_cast<size_t>(std::numeric_limits<uint32_t>::max() / 4));
+  if (num_patches > 0) {
+    // One quad mesh, one primitive per patch (primID = patch index); a triangle is the quad
+    // (v0, v1, v2, v2), whose second half (v2, v3, v1) Embree sees as degenerate and skips.
+    RTCGeometry mesh = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_QUAD);
+    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
+        mesh, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 4 * num_patches));
+    auto* indices = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
+        mesh, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT4, 4 * sizeof(uint32_t), num_patches));
+    if (!vertices || !indices) {
+      rtcReleaseGeometry(mesh);
+      impl_->throw_if_failed("allocating the patch buffers");
+      throw std::runtime_error("Embree failed while allocating the patch buffers");
+    }
+    for (size_t i = 0; i < num_patches; ++i) {
+      const Polygon& poly = scene.patches[i].poly;
+      HRAD_CHECK(poly.n == 3 || poly.n == 4);
+      for (int c = 0; c < 4; ++c) {
+        const Vec3& v = poly.v[static_cast<size_t>(std::min(c, poly.n - 1))];
+        for (int axis = 0; axis < 3; ++axis) {
+          vertices[12 * i + 3 * static_cast<size_t>(c) + static_cast<size_t>(axis)] =
+              static_cast<float>(v[axis]);
+          extent = std::max(extent, std::abs(v[axis]));
+        }
+        indices[4 * i + static_cast<size_t>(c)] = static_cast<uint32_t>(4 * i) + static_cast<uint32_t>(c);
+      }
+    }
+    rtcCommitGeometry(mesh);
+    const unsigned geom_id = rtcAttachGeometry(impl_->scene, mesh);
+    rtcReleaseGeometry(mesh);
+    HRAD_CHECK_EQ(geom_id, 0u);
+  }
+  rtcCommitScene(impl_->scene);
+  impl_->throw_if_failed("building the scene");
+  impl_->extent = extent;
+}
+
+Visibility::~Visibility() = default;
+
+double Visibility::fraction(const Polygon& a, const Polygon& b, int n, uint64_t key) const {
+  ensure_ftz_daz();
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  // The rays of one pair start in one small region and aim at another: coherent enough that
+  // 16-wide packets beat single rays (Embree takes every packet size on every CPU). Embree
+  // wants the packet and its valid mask aligned to 64 bytes.
+  alignas(64) RTCRay16 packet{};
+  alignas(64) int valid[16] = {};
+  int lanes = 0, cast = 0, blocked = 0;
+  auto trace = [&] {
+    for (int l = lanes; l < 16; ++l) valid[l] = 0;
+    rtcOccluded16(valid, impl_->scene, &context, &packet);
+    for (int l = 0; l < lanes; ++l) blocked += packet.tfar[l] < 0.0f ? 1 : 0;  // -inf on a hit
+    cast += lanes;
+    lanes = 0;
+  };
+  const int N = impl_->for_each_segment(a, b, n, key, [&](const Vec3& p, const Vec3& q) {
+    const Vec3 d = q - p;
+    packet.org_x[lanes] = static_cast<float>(p.x());
+    packet.org_y[lanes] = static_cast<float>(p.y());
+    packet.org_z[lanes] = static_cast<float>(p.z());
+    packet.dir_x[lanes] = static_cast<float>(d.x());
+    packet.dir_y[lanes] = static_cast<float>(d.y());
+    packet.dir_z[lanes] = static_cast<float>(d.z());
+    packet.tnear[lanes] = 0.0f;
+    packet.tfar[lanes] = 1.0f;
+    packet.time[lanes] = 0.0f;
+    packet.mask[lanes] = 0xffffffffu;
+    packet.id[lanes] = 0;
+    packet.flags[lanes] = 0;
+    valid[lanes] = -1;
+    if (++lanes == 16) trace();
+  });
+  if (lanes > 0) trace();
+  rays_.fetch_add(static_cast<uint64_t>(cast), std::memory_order_relaxed);
+  return static_cast<double>(N - blocked) / N;
+}
+
+std::vector<std::array<Vec3, 2>> Visibility::segments(const Polygon& a, const Polygon& b, int n,
+                                                      uint64_t key) const {
+  std::vector<std::array<Vec3, 2>> out;
+  impl_->for_each_segment(a, b, n, key,
+                          [&](const Vec3& p, const Vec3& q) { out.push_back({p, q}); });
+  return out;
+}
+
+bool Visibility::segment_visible(const Vec3& p, const Vec3& q) const {
+  ensure_ftz_daz();
+  Vec3 p_short, q_short;
+  if (!impl_->shorten(p, q, Vec3::Zero(), Vec3::Zero(), p_short, q_short)) return true;
+  rays_.fetch_add(1, std::memory_order_relaxed);
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  return !impl_->occluded(context, p_short, q_short);
+}
+
+std::optional<RayHit> Visibility::intersect(const Vec3& origin, const Vec3& dir,
+                                            double t_max) const {
+  ensure_ftz_daz();
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  alignas(16) RTCRayHit rayhit;
+  set_ray(rayhit.ray, origin, dir, 0.0f, static_cast<float>(std::min(t_max, double(FLT_MAX))));
+  rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rayhit.hit.primID = RTC_INVALID_GEOMETRY_ID;
+  rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(impl_->scene, &context, &rayhit);
+  rays_.fetch_add(1, std::memory_order_relaxed);
+  if (rayhit.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
+  RayHit hit;
+  hit.patch = static_cast<int>(rayhit.hit.primID);
+  hit.t = rayhit.ray.tfar;
+  hit.point = origin + hit.t * dir;
+  return hit;
+}
+
+void* Visibility::rtc_scene() const { return impl_->scene; }
+
+}  // namespace hrad

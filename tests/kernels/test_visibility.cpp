@@ -1,0 +1,359 @@
+// Tests of the visibility kernel: exact answers where geometry fixes them (convex enclosures,
+// full blockers, hit distances), a statistical bound where it does not, and determinism.
+#include "kernels/visibility.h"
+
+#include <gtest/gtest.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "kernels/random.h"
+
+namespace hrad {
+namespace {
+
+Scene scene_of(const std::vector<Polygon>& polys) {
+  Scene scene;
+  scene.name = "test";
+  for (const Polygon& poly : polys) {
+    Patch patch;
+    patch.poly = poly;
+    patch.face = static_cast<int>(scene.patches.size());
+    scene.patches.push_back(patch);
+  }
+  return scene;
+}
+
+// The faces of the convex hull of `corners` (given as index lists), turned to face `inside`.
+std::vector<Polygon> enclosure(const std::vector<Vec3>& corners,
+                               const std::vector<std::vector<int>>& faces, const Vec3& inside,
+                               bool triangulate) {
+  std::vector<Polygon> out;
+  for (const auto& face : faces) {
+    std::vector<Vec3> v;
+    for (int i : face) v.push_back(corners[static_cast<size_t>(i)]);
+    Polygon p = make_polygon(v.data(), static_cast<int>(v.size()));
+    if (p.normal.dot(inside - p.centroid) < 0) {
+      std::reverse(v.begin(), v.end());
+      p = make_polygon(v.data(), static_cast<int>(v.size()));
+    }
+    if (triangulate && p.n == 4) {
+      out.push_back(make_triangle(p.v[0], p.v[1], p.v[2]));
+      out.push_back(make_triangle(p.v[0], p.v[2], p.v[3]));
+    } else {
+      out.push_back(p);
+    }
+  }
+  return out;
+}
+
+const std::vector<std::vector<int>> kCubeFaces = {{0, 1, 3, 2}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                                                  {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 3, 7, 5}};
+
+std::vector<Vec3> cube_corners(const Eigen::Matrix3d& R, double size, const Vec3& offset) {
+  std::vector<Vec3> c;
+  for (int i = 0; i < 8; ++i) c.push_back(offset + size * R * Vec3(i & 1, (i >> 1) & 1, (i >> 2) & 1));
+  return c;
+}
+
+std::vector<Polygon> leaves(const Polygon& p, int levels) {
+  std::vector<Polygon> out{p};
+  for (int l = 0; l < levels; ++l) {
+    std::vector<Polygon> next;
+    for (const Polygon& e : out)
+      for (const Polygon& c : split4(e)) next.push_back(c);
+    out.swap(next);
+  }
+  return out;
+}
+
+// True if some vertex of e lies on the plane of `other` (e touches the shared edge).
+bool touches_plane(const Polygon& e, const Polygon& other) {
+  const double tol = 1e-9 * polygon_size(other);
+  for (int i = 0; i < e.n; ++i)
+    if (std::abs((e.v[static_cast<size_t>(i)] - other.centroid).dot(other.normal)) < tol) return true;
+  return false;
+}
+
+bool share_edge(const Polygon& a, const Polygon& b) {
+  int common = 0;
+  for (int i = 0; i < a.n; ++i)
+    for (int j = 0; j < b.n; ++j)
+      if ((a.v[static_cast<size_t>(i)] - b.v[static_cast<size_t>(j)]).norm() < 1e-12 * polygon_size(a)) ++common;
+  return common >= 2;
+}
+
+// Inside a convex enclosure no segment between two faces can be blocked, so every estimate
+// must be exactly 1: any false hit (an element itself, a neighbour across the shared edge at
+// a grazing angle, a float rounding of a point just outside) shows up as a value below 1.
+void expect_enclosure_visible(const std::vector<Polygon>& faces) {
+  const Scene scene = scene_of(faces);
+  const Visibility vis(scene);
+  int pairs = 0, adjacent_pairs = 0;
+  for (size_t i = 0; i < faces.size(); ++i) {
+    for (size_t j = 0; j < faces.size(); ++j) {
+      const Polygon &A = faces[i], &B = faces[j];
+      // Coplanar pieces of one face never exchange light and are never linked.
+      if (i == j || !has_part_in_front(A, B) || !has_part_in_front(B, A)) continue;
+      ++pairs;
+      EXPECT_EQ(vis.fraction(A, B, 64, pair_key(1, i, j)), 1.0) << "faces " << i << " " << j;
+      // Sub-elements two levels down, every pair.
+      const auto la = leaves(A, 2), lb = leaves(B, 2);
+      for (size_t x = 0; x < la.size(); ++x)
+        for (size_t y = 0; y < lb.size(); ++y)
+          ASSERT_EQ(vis.fraction(la[x], lb[y], 16, pair_key(2, 100 * i + x, 100 * j + y)), 1.0)
+              << "faces " << i << " " << j << " elements " << x << " " << y;
+      if (!share_edge(A, B)) continue;
+      // Small elements five levels down along the shared edge: the grazing cases.
+      ++adjacent_pairs;
+      std::vector<Polygon> ea, eb;
+      for (const Polygon& e : leaves(A, 5))
+        if (touches_plane(e, B)) ea.push_back(e);
+      for (const Polygon& e : leaves(B, 5))
+        if (touches_plane(e, A)) eb.push_back(e);
+      ASSERT_GE(ea.size(), 32u);
+      for (size_t x = 0; x < ea.size(); ++x)
+        for (size_t y = 0; y < eb.size(); ++y)
+          ASSERT_EQ(vis.fraction(ea[x], eb[y], 16, pair_key(3, 10000 * i + x, 10000 * j + y)), 1.0)
+              << "faces " << i << " " << j << " edge elements " << x << " " << y;
+    }
+  }
+  EXPECT_GT(pairs, 0);
+  EXPECT_GT(adjacent_pairs, 0);
+}
+
+TEST(Visibility, UnitCubeIsExactlyVisible) {
+  const auto corners = cube_corners(Eigen::Matrix3d::Identity(), 1.0, Vec3::Zero());
+  expect_enclosure_visible(enclosure(corners, kCubeFaces, Vec3(0.5, 0.5, 0.5), false));
+}
+
+TEST(Visibility, RotatedTriangulatedCubeFarFromOriginIsExactlyVisible) {
+  // Off-axis and offset, so no coordinate is exact in float and the float resolution (of the
+  // offset of 100) is coarse next to the level-5 elements (3 / 32).
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()).toRotationMatrix();
+  const Vec3 offset(100, -50, 20);
+  const auto corners = cube_corners(R, 3.0, offset);
+  expect_enclosure_visible(enclosure(corners, kCubeFaces, offset + R * Vec3(1.5, 1.5, 1.5), true));
+}
+
+TEST(Visibility, TetrahedronIsExactlyVisible) {
+  // Acute dihedral angles (70.5 degrees): neighbours meet at a sharper edge than in a cube.
+  const std::vector<Vec3> corners = {Vec3(1, 1, 1), Vec3(1, -1, -1), Vec3(-1, 1, -1), Vec3(-1, -1, 1)};
+  expect_enclosure_visible(
+      enclosure(corners, {{0, 1, 2}, {0, 1, 3}, {0, 2, 3}, {1, 2, 3}}, Vec3::Zero(), false));
+}
+
+// Two unit squares facing each other at z = 0 and z = 1 and a square blocker of side w
+// centred at z = 1/2.
+struct ParallelSquares {
+  Polygon bottom, top, blocker;
+  Scene scene;
+  explicit ParallelSquares(double w) {
+    bottom = make_quad(Vec3(-0.5, -0.5, 0), Vec3(0.5, -0.5, 0), Vec3(0.5, 0.5, 0), Vec3(-0.5, 0.5, 0));
+    top = make_quad(Vec3(-0.5, -0.5, 1), Vec3(-0.5, 0.5, 1), Vec3(0.5, 0.5, 1), Vec3(0.5, -0.5, 1));
+    const double h = w / 2;
+    blocker = make_quad(Vec3(-h, -h, 0.5), Vec3(h, -h, 0.5), Vec3(h, h, 0.5), Vec3(-h, h, 0.5));
+    scene = scene_of({bottom, top, blocker});
+  }
+};
+
+// The half-width eps of a confidence interval at significance level alpha for the mean of K
+// independent estimates in [0, 1] of variance at most s2: Bernstein's inequality
+// P(|mean - mu| >= eps) <= 2 exp(-K eps^2 / (2 s2 + 2 eps / 3)), solved for eps. The file makes
+// three such checks at 1e-6 each: 3e-6 overall (Bonferroni).
+double bernstein_bound(int K, double s2, double alpha = 1e-6) {
+  const double L = std::log(2 / alpha);
+  return (2 * L / 3 + std::sqrt(4 * L * L / 9 + 8 * K * L * s2)) / (2 * K);
+}
+
+TEST(Visibility, CentralBlockerMatchesAnalyticFraction) {
+  // A segment from p (z = 0) to q (z = 1) crosses z = 1/2 at (p + q) / 2; per axis the sum of
+  // two uniforms on [-1/2, 1/2] is triangular, so P(|p_x + q_x| < w) = 1 - (1 - w)^2, and the
+  // two axes are independent: visible fraction V = 1 - (1 - (1 - w)^2)^2.
+  const double w = 0.5;
+  const double V = 1 - std::pow(1 - (1 - w) * (1 - w), 2);
+  const ParallelSquares squares(w);
+  const Visibility vis(squares.scene);
+  const int K = 1024, N = 64;
+  double sum = 0;
+  for (int k = 0; k < K; ++k) sum += vis.fraction(squares.bottom, squares.top, N, pair_key(7, k, 1));
+  // Each estimate is a Latin hypercube over the two squares' N strata (strata of the bottom
+  // paired with a random permutation of the top's), unbiased with variance at most
+  // sigma^2 / (N - 1), sigma^2 = V (1 - V) (Owen 1997); the K keys make them independent.
+  EXPECT_NEAR(sum / K, V, bernstein_bound(K, V * (1 - V) / (N - 1)));
+}
+
+TEST(Visibility, StratifiesBothEnds) {
+  // A tiny square (side 1e-3) at the centre of one end and the full unit square at the other;
+  // the blocker covers x < 0.05 of the mid-plane. A segment from (or to) a point r of the unit
+  // square crosses it at about r / 2, so whether it is blocked depends on r_x alone:
+  // blocked iff r_x < 0.1, V = 0.4 (the tiny square's size moves the crossing by 5e-4, which
+  // changes V by 1e-3 at most, far inside the bound below). With r stratified on an 8 x 8 grid
+  // only the column of strata straddling r_x = 0.1 is uncertain, so the variance of an
+  // estimate is at most 8 / 4 / N^2, an eighth of the V (1 - V) / N of independent points;
+  // that holds whether r is on a (strata in order) or on b (strata permuted).
+  const Polygon full =
+      make_quad(Vec3(-0.5, -0.5, 0), Vec3(0.5, -0.5, 0), Vec3(0.5, 0.5, 0), Vec3(-0.5, 0.5, 0));
+  const double h = 0.5e-3;
+  const Polygon tiny = make_quad(Vec3(-h, -h, 1), Vec3(-h, h, 1), Vec3(h, h, 1), Vec3(h, -h, 1));
+  const Polygon blocker =
+      make_quad(Vec3(-1, -1, 0.5), Vec3(0.05, -1, 0.5), Vec3(0.05, 1, 0.5), Vec3(-1, 1, 0.5));
+  const Visibility vis(scene_of({full, tiny, blocker}));
+  const double V = 0.4;
+  const int K = 1024, N = 64;
+  for (int direction = 0; direction < 2; ++direction) {
+    double sum = 0, sum2 = 0;
+    for (int k = 0; k < K; ++k) {
+      const uint64_t key = pair_key(8, k, direction);
+      const double f =
+          direction == 0 ? vis.fraction(full, tiny, N, key) : vis.fraction(tiny, full, N, key);
+      sum += f;
+      sum2 += f * f;
+    }
+    const double mean = sum / K, variance = (sum2 - K * mean * mean) / (K - 1);
+    EXPECT_NEAR(mean, V, bernstein_bound(K, V * (1 - V) / (N - 1))) << "direction " << direction;
+    // The sample variance of K = 1024 estimates is within a few times sqrt(2 / K) = 4.4% of
+    // the true one; half the independent variance leaves a factor of four above the
+    // stratified bound and of two below independent sampling.
+    EXPECT_LT(variance, 0.5 * V * (1 - V) / N) << "direction " << direction;
+  }
+}
+
+TEST(Visibility, FullBlockerGivesZero) {
+  // The blocker (3 x 3) covers every segment between the squares: each segment crosses
+  // z = 1/2 within [-1/2, 1/2]^2, far from the blocker's edges.
+  const ParallelSquares squares(3.0);
+  const Visibility vis(squares.scene);
+  for (int k = 0; k < 8; ++k) {
+    EXPECT_EQ(vis.fraction(squares.bottom, squares.top, 64, pair_key(3, k, 0)), 0.0);
+    EXPECT_EQ(vis.fraction(squares.top, squares.bottom, 64, pair_key(3, k, 1)), 0.0);
+  }
+}
+
+TEST(Visibility, SameKeySameAnswerOtherKeyOtherSamples) {
+  const ParallelSquares squares(0.5);
+  const Visibility vis(squares.scene), other(squares.scene);
+  int differing = 0;
+  for (int k = 0; k < 32; ++k) {
+    const uint64_t key = pair_key(11, k, 0);
+    const double f = vis.fraction(squares.bottom, squares.top, 16, key);
+    EXPECT_EQ(f, vis.fraction(squares.bottom, squares.top, 16, key));
+    EXPECT_EQ(f, other.fraction(squares.bottom, squares.top, 16, key));
+    EXPECT_EQ(vis.segments(squares.bottom, squares.top, 16, key),
+              other.segments(squares.bottom, squares.top, 16, key));
+    if (f != vis.fraction(squares.bottom, squares.top, 16, pair_key(12, k, 0))) ++differing;
+  }
+  // With 16 samples of a fraction near 0.44 two independent keys agree with probability about
+  // 0.2 (the estimate takes a handful of likely values); all 32 agreeing means the key is
+  // ignored.
+  EXPECT_GT(differing, 8);
+}
+
+TEST(Visibility, ThreadsGiveTheSerialAnswer) {
+  const ParallelSquares squares(0.5);
+  const auto lb = leaves(squares.bottom, 2), lt = leaves(squares.top, 2);
+  std::vector<std::pair<size_t, size_t>> pairs;
+  for (size_t i = 0; i < lb.size(); ++i)
+    for (size_t j = 0; j < lt.size(); ++j) pairs.emplace_back(i, j);
+  auto key = [](const std::pair<size_t, size_t>& p) {
+    return pair_key(5, element_key(0, p.first, 2), element_key(1, p.second, 2));
+  };
+  const Visibility vis(squares.scene);
+  std::vector<double> serial(pairs.size()), parallel(pairs.size());
+  for (size_t k = 0; k < pairs.size(); ++k)
+    serial[k] = vis.fraction(lb[pairs[k].first], lt[pairs[k].second], 16, key(pairs[k]));
+  const uint64_t before = vis.rays();
+  // More threads than cores, so pairs really do land on different threads in any order.
+  tbb::task_arena arena(4);
+  arena.execute([&] {
+    tbb::parallel_for(size_t(0), pairs.size(), [&](size_t k) {
+      parallel[k] = vis.fraction(lb[pairs[k].first], lt[pairs[k].second], 16, key(pairs[k]));
+    });
+  });
+  EXPECT_EQ(serial, parallel);
+  EXPECT_EQ(vis.rays() - before, 16u * pairs.size());
+  // Not all pairs are trivially 0 or 1, or the comparison would say little.
+  int partial = 0;
+  for (double f : serial) partial += (f > 0 && f < 1) ? 1 : 0;
+  EXPECT_GT(partial, 10);
+}
+
+TEST(Visibility, CountsTheRaysAsked) {
+  const ParallelSquares squares(0.5);
+  const Visibility vis(squares.scene);
+  EXPECT_EQ(vis.rays(), 0u);
+  vis.fraction(squares.bottom, squares.top, 16, 1);
+  EXPECT_EQ(vis.rays(), 16u);
+  vis.fraction(squares.bottom, squares.top, 10, 2);  // rounds to 3 x 3
+  EXPECT_EQ(vis.rays(), 25u);
+  vis.fraction(squares.bottom, squares.top, 20, 3);  // rounds to 4 x 4
+  EXPECT_EQ(vis.rays(), 41u);
+  vis.fraction(squares.bottom, squares.top, 1, 4);
+  EXPECT_EQ(vis.rays(), 42u);
+  EXPECT_EQ(vis.segments(squares.bottom, squares.top, 20, 3).size(), 16u);
+  EXPECT_EQ(vis.rays(), 42u);  // segments() traces nothing
+  vis.segment_visible(Vec3(0, 0, 0), Vec3(0, 0, 1));
+  EXPECT_EQ(vis.rays(), 43u);
+  vis.intersect(Vec3(0, 0, 0.25), Vec3(0, 0, 1));
+  EXPECT_EQ(vis.rays(), 44u);
+}
+
+TEST(Visibility, SegmentVisibleIgnoresItsEndsButNotABlocker) {
+  const ParallelSquares squares(0.5);
+  const Visibility vis(squares.scene);
+  // Both ends lie on patches; only the blocker may stop the segment.
+  EXPECT_FALSE(vis.segment_visible(Vec3(0, 0, 0), Vec3(0, 0, 1)));
+  EXPECT_FALSE(vis.segment_visible(Vec3(0.2, -0.2, 0), Vec3(0.2, 0.2, 1)));
+  EXPECT_TRUE(vis.segment_visible(Vec3(0.4, 0.4, 0), Vec3(0.4, 0.4, 1)));
+  EXPECT_TRUE(vis.segment_visible(Vec3(-0.45, 0, 0), Vec3(-0.3, 0.1, 1)));
+  // A segment ending short of the blocker.
+  EXPECT_TRUE(vis.segment_visible(Vec3(0, 0, 0), Vec3(0, 0, 0.4)));
+}
+
+TEST(Visibility, IntersectFindsTheNearestPatchAndDistance) {
+  const auto corners = cube_corners(Eigen::Matrix3d::Identity(), 1.0, Vec3::Zero());
+  const auto faces = enclosure(corners, kCubeFaces, Vec3(0.5, 0.5, 0.5), false);
+  const Visibility vis(scene_of(faces));
+  auto face_at = [&](int axis, double value) {
+    for (size_t i = 0; i < faces.size(); ++i)
+      if (std::abs(faces[i].centroid[axis] - value) < 1e-12) return static_cast<int>(i);
+    return -1;
+  };
+  // Embree works in float: distances and points are good to a few float ulps of 1.
+  const double tol = 1e-6;
+  // Non-unit direction: t is the ray parameter, hit = origin + t dir.
+  auto hit = vis.intersect(Vec3(0.5, 0.5, 0.5), Vec3(0, 0, 2));
+  ASSERT_TRUE(hit);
+  EXPECT_EQ(hit->patch, face_at(2, 1.0));
+  EXPECT_NEAR(hit->t, 0.25, tol);
+  EXPECT_NEAR((hit->point - Vec3(0.5, 0.5, 1)).norm(), 0, tol);
+  // Unit direction: t is the distance; the nearer of the two walls on the line.
+  hit = vis.intersect(Vec3(0.25, 0.3, 0.6), Vec3(-1, 0, 0));
+  ASSERT_TRUE(hit);
+  EXPECT_EQ(hit->patch, face_at(0, 0.0));
+  EXPECT_NEAR(hit->t, 0.25, tol);
+  EXPECT_NEAR((hit->point - Vec3(0, 0.3, 0.6)).norm(), 0, tol);
+  // From outside the faces are seen from their backs, and still hit.
+  hit = vis.intersect(Vec3(0.3, 0.7, -2), Vec3(0, 0, 1));
+  ASSERT_TRUE(hit);
+  EXPECT_EQ(hit->patch, face_at(2, 0.0));
+  EXPECT_NEAR(hit->t, 2, tol);
+  // Pointing away, or stopping short of the wall: no hit.
+  EXPECT_FALSE(vis.intersect(Vec3(0.3, 0.7, -2), Vec3(0, 0, -1)));
+  EXPECT_FALSE(vis.intersect(Vec3(0.5, 0.5, 0.5), Vec3(0, 0, 1), 0.4));
+  EXPECT_TRUE(vis.intersect(Vec3(0.5, 0.5, 0.5), Vec3(0, 0, 1), 0.6));
+}
+
+TEST(Visibility, EmptySceneBlocksNothing) {
+  const Visibility vis(Scene{});
+  const Polygon a = make_triangle(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0));
+  const Polygon b = make_triangle(Vec3(0, 0, 1), Vec3(0, 1, 1), Vec3(1, 0, 1));
+  EXPECT_EQ(vis.fraction(a, b, 16, 9), 1.0);
+  EXPECT_FALSE(vis.intersect(Vec3(0, 0, 0), Vec3(0, 0, 1)));
+}
+
+}  // namespace
+}  // namespace hrad
