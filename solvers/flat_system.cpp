@@ -73,36 +73,38 @@ IterationReport FlatSystem::southwell(const Channels& E, Channels& B, double tol
                                       long max_iterations) const {
   IterationReport rep;
   const long n = F_.rows();
-  // R is the unshot radiosity, which is exactly the residual E + rho F B - B.
-  Channels R = E + rho_.cwiseProduct(F_ * B) - B;
+  // Progressive refinement (Cohen, Chen, Wallace and Greenberg 1988): with the unshot
+  // radiosity dB the invariant is B = E + rho F (B - dB), so the residual is rho F dB and
+  // max|dB| bounds it (row sums of F are at most 1). The initial guess is not used.
+  B = E;
+  Channels dB = E;
   const long max_shots = max_iterations * std::max<long>(n, 1);
   for (; rep.shots < max_shots; ++rep.shots) {
     long i = 0;
     double best = -1;
     for (long k = 0; k < n; ++k) {
-      const double power = R.row(k).cwiseAbs().sum() * area_[k];
+      const double power = dB.row(k).cwiseAbs().sum() * area_[k];
       if (power > best) best = power, i = k;
     }
-    if (max_abs(R) / std::max(max_abs(B), 1e-300) < tol) {
+    if (max_abs(dB) / std::max(max_abs(B), 1e-300) < tol) {
       rep.converged = true;
       break;
     }
     // Shooting from i reaches j with F_ji = F_ij A_i / A_j (reciprocity): a row access.
-    const Eigen::RowVector3d dB = R.row(i);
-    R.row(i).setZero();
+    const Eigen::RowVector3d shot = dB.row(i);
+    dB.row(i).setZero();
     const double Ai = area_[i];
     for (long j = 0; j < n; ++j) {
       const double Fij = F_(i, j);
       if (Fij == 0) continue;
-      const Eigen::RowVector3d d = rho_.row(j).cwiseProduct(dB) * (Fij * Ai / area_[j]);
+      const Eigen::RowVector3d d = rho_.row(j).cwiseProduct(shot) * (Fij * Ai / area_[j]);
       B.row(j) += d;
-      R.row(j) += d;
+      dB.row(j) += d;
     }
   }
   rep.iterations = n > 0 ? (rep.shots + n - 1) / n : 0;
   rep.residual = residual(E, B);
-  // The incrementally kept R drifts by rounding only; the true residual decides.
-  rep.converged = rep.converged && rep.residual < std::max(tol, 1e-13);
+  rep.converged = rep.converged && rep.residual < tol;
   return rep;
 }
 

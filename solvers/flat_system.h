@@ -30,8 +30,8 @@ class FlatSystem {
   IterationReport jacobi(const Channels& E, Channels& B, double tol, long max_iterations) const;
   IterationReport gauss_seidel(const Channels& E, Channels& B, double tol,
                                long max_iterations) const;
-  // Southwell: shoots the element with the largest unshot power each step; max_iterations
-  // counts sweeps of `elements` shots.
+  // Southwell: shoots the element with the largest unshot power each step, from B = E (the
+  // guess is not used); max_iterations counts sweeps of `elements` shots.
   IterationReport southwell(const Channels& E, Channels& B, double tol, long max_iterations) const;
   // Direct LU per channel, factorized on first use and kept: a new E costs a back-substitution.
   IterationReport direct(const Channels& E, Channels& B) const;
