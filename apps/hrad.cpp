@@ -5,6 +5,7 @@
 
 #include "apps/commands.h"
 #include "scene/check.h"
+#include "scene/output_file.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"hrad: hierarchical radiosity with flat and analytic references"};
@@ -12,16 +13,24 @@ int main(int argc, char** argv) {
   hrad::app::Action action;
   hrad::app::add_formfactors(app, action);
   hrad::app::add_solve(app, action);
+  hrad::app::add_render(app, action);
+  hrad::app::add_compare(app, action);
+  hrad::app::add_reference(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
   }
+  hrad::install_interrupt_cleanup();
   try {
     return action ? action() : 2;
   } catch (const hrad::InputError& e) {
     std::fprintf(stderr, "hrad: error: %s\n", e.what());
     return 2;
+  } catch (const std::exception& e) {
+    // Not the user's input: a resource (memory, Embree device) failed.
+    std::fprintf(stderr, "hrad: failed: %s\n", e.what());
+    return 1;
   }
 }

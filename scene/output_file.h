@@ -22,8 +22,14 @@ class OutputFile {
 
  private:
   std::string path_, temp_;
+  int slot_ = -1;  // in the registry the signal handler cleans up
   bool committed_ = false;
 };
+
+// Installs SIGINT and SIGTERM handlers that remove every uncommitted temporary and exit with
+// status 130 (SIGINT) or 143 (SIGTERM): an interrupted run stops at once and leaves no
+// partial file, since targets only ever appear by rename.
+void install_interrupt_cleanup();
 
 // Writes text through an OutputFile. Throws InputError naming the path if it cannot.
 void write_text_file(const std::string& path, const std::string& text);
