@@ -11,5 +11,8 @@ namespace hrad::app {
 using Action = std::function<int()>;
 void add_formfactors(CLI::App& app, Action& action);
 void add_solve(CLI::App& app, Action& action);
+void add_render(CLI::App& app, Action& action);
+void add_compare(CLI::App& app, Action& action);
+void add_reference(CLI::App& app, Action& action);
 
 }  // namespace hrad::app
