@@ -64,6 +64,7 @@ int run_render(SolveSettings& s, const RenderSettings& r) {
   if (!r.size.empty()) parse_size(r.size, size_only);
 
   const SolveRun run = run_solve(s);
+  write_solve_outputs(s, run, /*to_stdout=*/false);
   Camera c = default_camera(run.scene);
   if (from) c.from = *from;
   if (at) c.at = *at;

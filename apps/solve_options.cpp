@@ -4,7 +4,10 @@
 
 #include <cstdio>
 
+#include "experiments/error_metrics.h"
+#include "render/ply.h"
 #include "scene/check.h"
+#include "scene/output_file.h"
 
 namespace hrad::app {
 
@@ -51,6 +54,11 @@ void add_solve_options(CLI::App* cmd, SolveSettings& s) {
                   "relative change (hierarchical) or residual (flat) that stops an iteration");
   cmd->add_option("--max-iterations", s.hier.max_iterations, "iterations per solve at most")
       ->check(CLI::PositiveNumber);
+  // Outputs.
+  cmd->add_option("--json", s.json, "write the solve JSON here");
+  cmd->add_option("--reference", s.reference,
+                  "add the error against this reference file (hrad reference) as \"error\"");
+  cmd->add_option("--ply", s.ply, "write the leaf mesh with vertex radiosity as PLY");
 }
 
 void limit_threads(int n) {
@@ -67,12 +75,18 @@ void print_warnings(const Scene& scene) {
 
 SolveRun run_solve(SolveSettings& s) {
   limit_threads(s.threads);
-  SolveRun run{load_scene(s.scene), {}};
+  SolveRun run{load_scene(s.scene), {}, {}};
   print_warnings(run.scene);
   if (!run.scene.has_emitter()) {
     throw input_error(s.scene, 0,
                       "the scene has no emitter (no material with a positive Ke), so every "
                       "radiosity is zero; give a light a Ke");
+  }
+  // A wrong reference is refused before the solve, which may be long.
+  Reference reference;
+  if (!s.reference.empty()) {
+    reference = read_reference_file(s.reference);
+    check_reference_scene(reference, run.scene, s.reference);
   }
   if (s.method == "flat") {
     FlatOptions o = s.flat;
@@ -106,7 +120,41 @@ SolveRun run_solve(SolveSettings& s) {
     o.seed = s.seed;
     run.solution = solve_hierarchical(run.scene, o);
   }
+  run.json = solution_json(run.scene, run.solution);
+  if (!s.reference.empty()) {
+    run.json["error"] = error_json(solution_error(run.scene, run.solution, reference), reference);
+    run.json["error"]["reference"]["file"] = s.reference;
+  }
   return run;
+}
+
+void write_solve_outputs(const SolveSettings& s, const SolveRun& run, bool to_stdout) {
+  const nlohmann::json& j = run.json;
+  const nlohmann::json& st = j["stats"];
+  if (st.contains("warning")) {
+    std::fprintf(stderr, "hrad: warning: %s\n", st["warning"].get<std::string>().c_str());
+  }
+  if (!s.json.empty()) {
+    write_text_file(s.json, j.dump(1) + "\n");
+  } else if (to_stdout) {
+    std::printf("%s\n", j.dump(1).c_str());
+  }
+  if (!s.ply.empty()) write_ply(s.ply, run.scene, run.solution.leaves);
+  // One screen: what was solved, what it cost, whether power balances.
+  auto count = [&](const char* key) { return st.contains(key) ? st[key].dump() : std::string("-"); };
+  const Power& p = run.solution.power;
+  const RGB balance = (p.emitted - p.absorbed - p.escaped).abs() / p.emitted.max(1e-300);
+  std::fprintf(stderr,
+               "hrad: %s by %s (%s): %s elements, %s leaves, %s links, %s form factors, %s rays\n"
+               "hrad: %s iterations, residual %s, %.3f s, peak memory %.1f MB\n"
+               "hrad: power emitted %.6g, absorbed %.6g, escaped %.6g (R+G+B); balance error %.2e\n",
+               run.scene.name.c_str(), run.solution.method.c_str(),
+               st.value("solver", std::string("-")).c_str(),
+               count("elements").c_str(), count("leaves").c_str(), count("links").c_str(),
+               count("form_factors").c_str(), count("rays").c_str(), count("iterations").c_str(),
+               count("residual").c_str(), st["seconds"].value("total", 0.0),
+               st.value("peak_memory_bytes", 0.0) / 1e6, p.emitted.sum(), p.absorbed.sum(),
+               p.escaped.sum(), balance.maxCoeff());
 }
 
 }  // namespace hrad::app

@@ -23,18 +23,28 @@ struct SolveSettings {
   bool no_visibility = false;
   FlatOptions flat;
   HierarchicalOptions hier;
+  // Outputs of the solve (both `solve` and `render` take them).
+  std::string json;       // solve JSON; `solve` prints it to stdout when empty
+  std::string reference;  // reference file: adds "error" to the JSON
+  std::string ply;        // leaf mesh with vertex radiosity
 };
 
 // Adds SCENE and the solve flags to a subcommand.
 void add_solve_options(CLI::App* cmd, SolveSettings& s);
 
-// Loads the scene (warnings to stderr), checks it can be solved, runs the method. The thread
-// limit stays in force for the rest of the process (so rendering obeys it too).
+// Loads the scene (warnings to stderr), checks it can be solved and that the reference (if
+// any) is of this scene, runs the method. The thread limit stays in force for the rest of the
+// process (so rendering obeys it too).
 struct SolveRun {
   Scene scene;
   Solution solution;
+  nlohmann::json json;  // solution_json, with "error" when a reference was given
 };
 SolveRun run_solve(SolveSettings& s);
+
+// Writes the --json and --ply outputs of a run (the JSON to stdout if to_stdout and no --json)
+// and prints a short summary to stderr.
+void write_solve_outputs(const SolveSettings& s, const SolveRun& run, bool to_stdout);
 
 // Limits TBB to n threads (n <= 0: no limit) for the rest of the process.
 void limit_threads(int n);
