@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <vector>
 
 #include "scene/geometry.h"
@@ -34,6 +35,10 @@ struct FaceIntersection {
 // reported, nor crossings that stay within a relative 1e-5 of either face's outline (vertices
 // that were meant to coincide but were printed with too few digits). Exact predicates and
 // constructions, so an exact touch is never mistaken for a crossing.
+// The search stops once kMaxFaceIntersections pairs are found: a few hundred faces that all
+// overlap would otherwise cost hundreds of thousands of exact intersections (a hang found by
+// fuzzing), and a list that long says no more than its first entries.
+inline constexpr std::size_t kMaxFaceIntersections = 100;
 std::vector<FaceIntersection> find_face_intersections(const std::vector<FaceTriangle>& triangles);
 
 }  // namespace hrad

@@ -78,6 +78,7 @@ std::vector<FaceIntersection> find_face_intersections(const std::vector<FaceTria
   }
 
   std::map<std::pair<int, int>, FaceContact> found;
+  struct Enough {};  // thrown to leave box_self_intersection_d, which cannot be stopped otherwise
   auto test_pair = [&](const Box& ba, const Box& bb) {
     const std::size_t ia = ba.info(), ib = bb.info();
     const FaceTriangle& fa = triangles[ia];
@@ -110,11 +111,15 @@ std::vector<FaceIntersection> find_face_intersections(const std::vector<FaceTria
     auto it = found.find(key);
     if (it == found.end()) {
       found.emplace(key, *contact);
+      if (found.size() >= kMaxFaceIntersections) throw Enough{};
     } else if (*contact == FaceContact::kCrossing) {
       it->second = FaceContact::kCrossing;
     }
   };
-  CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), test_pair);
+  try {
+    CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), test_pair);
+  } catch (const Enough&) {
+  }
 
   std::vector<FaceIntersection> out;
   out.reserve(found.size());

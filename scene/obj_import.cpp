@@ -43,20 +43,27 @@ std::optional<std::string> read_file(const std::string& path, std::string* why) 
 }
 
 // The lines of a text with comments removed, so that tinyobjloader never sees a trailing
-// comment it would misread (it takes `f 1 2 3 # x` for a fourth index).
-std::vector<std::string> clean_lines(const std::string& text) {
+// comment it would misread (it takes `f 1 2 3 # x` for a fourth index). Lines end where
+// tinyobjloader ends them: at \n, \r\n or a lone \r; otherwise a statement hidden behind a lone
+// \r would reach the parser unchecked. A NUL byte ends a line early for tinyobjloader but not
+// for this scanner, so text with one is refused.
+std::vector<std::string> clean_lines(const std::string& file, const std::string& text) {
   std::vector<std::string> lines;
   std::size_t start = 0;
   while (start <= text.size()) {
-    std::size_t end = text.find('\n', start);
+    std::size_t end = text.find_first_of("\r\n", start);
     if (end == std::string::npos) end = text.size();
     std::string line = text.substr(start, end - start);
-    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.find('\0') != std::string::npos) {
+      throw input_error(file, static_cast<int>(lines.size() + 1),
+                        "the line holds a NUL byte: this is not a text file");
+    }
     const std::size_t hash = line.find('#');
     if (hash != std::string::npos) line.erase(hash);
     lines.push_back(line);
     if (end == text.size()) break;
     start = end + 1;
+    if (text[end] == '\r' && start < text.size() && text[start] == '\n') ++start;
   }
   return lines;
 }
@@ -70,17 +77,29 @@ std::string join_lines(const std::vector<std::string>& lines) {
   return out;
 }
 
+// Blanks and tabs separate tokens, as in tinyobjloader: other white space (\v, \f) is part of
+// a token, so the scanner and the parser always see the same statements.
+bool is_blank(char c) { return c == ' ' || c == '\t'; }
+
 std::vector<std::string> tokens_of(const std::string& line) {
   std::vector<std::string> tokens;
   std::size_t i = 0;
   while (i < line.size()) {
-    while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i]))) ++i;
+    while (i < line.size() && is_blank(line[i])) ++i;
     std::size_t j = i;
-    while (j < line.size() && !std::isspace(static_cast<unsigned char>(line[j]))) ++j;
+    while (j < line.size() && !is_blank(line[j])) ++j;
     if (j > i) tokens.push_back(line.substr(i, j - i));
     i = j;
   }
   return tokens;
+}
+
+// A statement as tinyobjloader gets it: its tokens, one blank apart, so a name is read the
+// same by both (tinyobjloader keeps the blanks after `newmtl` in the name).
+std::string normalized(const std::vector<std::string>& tokens) {
+  std::string out;
+  for (const auto& t : tokens) out += (out.empty() ? "" : " ") + t;
+  return out;
 }
 
 // Reports problems at one line of one file.
@@ -152,6 +171,11 @@ void expect_count(const Where& at, const std::vector<std::string>& t, std::size_
 struct MaterialSite {
   std::string file;
   int line = 0;
+  // The values as the scanner read them (strtod, correctly rounded) and checked them; the
+  // import uses these, not tinyobjloader's, whose own number parser can differ (an overflow to
+  // infinity in `Ke 0.1e309`, a last-bit rounding above 1 in a reflectance).
+  RGB Kd = RGB::Zero();
+  RGB Ke = RGB::Zero();
 };
 
 struct FaceRecord {
@@ -166,17 +190,19 @@ struct Scan {
   std::vector<FaceRecord> faces;
   std::vector<NamedText> libraries;  // comment-free text
   std::map<std::string, MaterialSite> materials;
+  std::vector<Vec3> vertices;  // as the scanner read them; see MaterialSite
   std::vector<std::string> warnings;
   std::string obj_text;  // comment-free text
 };
 
 void scan_mtl(const NamedText& lib, Scan& scan) {
-  const auto lines = clean_lines(lib.text);
+  auto lines = clean_lines(lib.name, lib.text);
   std::string current;
   bool warned_textures = false;
   for (std::size_t li = 0; li < lines.size(); ++li) {
     const Where at{lib.name, static_cast<int>(li + 1)};
     const auto t = tokens_of(lines[li]);
+    lines[li] = normalized(t);
     if (t.empty()) continue;
     if (t.back() == "\\")
       throw at.error("line continuation ('\\') is not supported; join the lines");
@@ -199,6 +225,8 @@ void scan_mtl(const NamedText& lib, Scan& scan) {
       expect_count(at, t, 3, 3, "three numbers (r g b)");
       double c[3];
       for (int k = 0; k < 3; ++k) c[k] = parse_number(at, t[k + 1]);
+      if (s == "Kd") scan.materials[current].Kd = RGB(c[0], c[1], c[2]);
+      if (s == "Ke") scan.materials[current].Ke = RGB(c[0], c[1], c[2]);
       if (s == "Kd") {
         for (int k = 0; k < 3; ++k) {
           if (c[k] < 0 || c[k] > 1) {
@@ -219,6 +247,10 @@ void scan_mtl(const NamedText& lib, Scan& scan) {
           if (c[k] < 0) {
             throw at.error("emission Ke " + t[k + 1] + " of material '" + current +
                            "' is negative; emitted radiance must be >= 0");
+          }
+          if (!std::isfinite(kPi * c[k])) {
+            throw at.error("emission Ke " + t[k + 1] + " of material '" + current +
+                           "' is too large: the emitted radiosity pi * Ke overflows");
           }
         }
       }
@@ -248,9 +280,9 @@ void scan_mtl(const NamedText& lib, Scan& scan) {
 
 Scan scan_obj(const NamedText& obj, const MtlLookup& find_mtl) {
   Scan scan;
-  const auto lines = clean_lines(obj.text);
+  const auto lines = clean_lines(obj.name, obj.text);
   // tinyobjloader parses what the scanner accepted, less what hrad ignores.
-  auto lines_for_parser = lines;
+  std::vector<std::string> lines_for_parser(lines.size());
   // Positive indices may refer forward (tinyobjloader resolves them after the whole file), so
   // they are checked against the totals.
   int total_v = 0, total_vt = 0, total_vn = 0;
@@ -267,6 +299,7 @@ Scan scan_obj(const NamedText& obj, const MtlLookup& find_mtl) {
   for (std::size_t li = 0; li < lines.size(); ++li) {
     const Where at{obj.name, static_cast<int>(li + 1)};
     const auto t = tokens_of(lines[li]);
+    lines_for_parser[li] = normalized(t);
     if (t.empty()) continue;
     if (t.back() == "\\")
       throw at.error("line continuation ('\\') is not supported; join the lines");
@@ -278,6 +311,7 @@ Scan scan_obj(const NamedText& obj, const MtlLookup& find_mtl) {
         throw at.error("'v' needs three coordinates (x y z), got " + std::to_string(n) +
                        (n == 1 ? " value" : " values"));
       }
+      Vec3 position;
       for (std::size_t k = 1; k <= n; ++k) {
         errno = 0;
         char* end = nullptr;
@@ -289,7 +323,9 @@ Scan scan_obj(const NamedText& obj, const MtlLookup& find_mtl) {
           throw at.error("vertex coordinate '" + t[k] +
                          "' is not finite (NaN or infinite); fix the vertex");
         }
+        if (k <= 3) position[k - 1] = x;
       }
+      scan.vertices.push_back(position);
       ++nv;
     } else if (s == "vt") {
       expect_count(at, t, 1, 3, "one to three texture coordinates");
@@ -619,7 +655,13 @@ void check_overlaps(const std::string& file, const std::vector<std::vector<Vec3>
         (opposite ? " (same vertices, facing the other way)" : " (same vertices)") +
         "; remove one of them"));
   }
-  for (const auto& hit : find_face_intersections(triangles)) {
+  const auto hits = find_face_intersections(triangles);
+  if (hits.size() >= kMaxFaceIntersections) {
+    scene.warnings.push_back(file + ": at least " + std::to_string(hits.size()) +
+                             " pairs of faces pass through or overlap each other; the check "
+                             "stopped there (light-leak risk)");
+  }
+  for (const auto& hit : hits) {
     if (original[hit.face_a] == original[hit.face_b]) continue;  // reported as duplicates
     const Where at{file, scene.faces[hit.face_a].line};
     const std::string other = std::to_string(scene.faces[hit.face_b].line);
@@ -657,14 +699,17 @@ Scene import_obj(const NamedText& obj, const MtlLookup& find_mtl) {
   scene.warnings = scan.warnings;
   std::map<std::string, int> material_index;
   for (const auto& m : tmaterials) {
+    const auto site = scan.materials.find(m.name);
+    HRAD_CHECK(site != scan.materials.end());
     Material mat;
     mat.name = m.name;
-    mat.rho = RGB(m.diffuse[0], m.diffuse[1], m.diffuse[2]);
-    mat.Ke = RGB(m.emission[0], m.emission[1], m.emission[2]);
+    mat.rho = site->second.Kd;
+    mat.Ke = site->second.Ke;
     material_index[m.name] = static_cast<int>(scene.materials.size());
     scene.materials.push_back(mat);
   }
   HRAD_CHECK_EQ(scene.materials.size(), scan.materials.size());
+  HRAD_CHECK_EQ(attrib.vertices.size(), 3 * scan.vertices.size());
 
   std::vector<FaceTriangle> triangles;
   std::vector<std::vector<Vec3>> outlines;
@@ -680,8 +725,7 @@ Scene import_obj(const NamedText& obj, const MtlLookup& find_mtl) {
       for (int k = 0; k < nverts; ++k) {
         const int vi = shape.mesh.indices[offset + k].vertex_index;
         HRAD_CHECK_EQ(vi, record.v[k]);
-        p.emplace_back(attrib.vertices[3 * vi], attrib.vertices[3 * vi + 1],
-                       attrib.vertices[3 * vi + 2]);
+        p.push_back(scan.vertices[vi]);
       }
       offset += nverts;
       const int mid = shape.mesh.material_ids[f];
