@@ -84,6 +84,43 @@ foreach(stage scene kernels hierarchy solvers render experiments apps)
   endif()
 endforeach()
 
+# Stability studies (experiments/stability/*.py): each experiments/studies/NAME.cpp is a small
+# program study_NAME with kernel-level access, linked to the library.
+option(HRAD_STUDIES "Build the stability-study programs study_*" ON)
+if(HRAD_STUDIES)
+  file(GLOB study_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/experiments/studies/*.cpp)
+  foreach(src ${study_sources})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(study_${name} ${src})
+    target_compile_options(study_${name} PRIVATE ${HRAD_WARNINGS})
+    target_link_libraries(study_${name} PRIVATE hrad_lib)
+  endforeach()
+endif()
+
+# Fuzzing (scripts/fuzz; clang only): the libFuzzer target of the OBJ/MTL import and scene checks,
+# on its own copy of the scene sources instrumented for coverage with address and
+# undefined-behaviour sanitizers. Off by default; nothing else changes when it is off.
+option(HRAD_FUZZ "Build the libFuzzer target fuzz_import (clang)" OFF)
+if(HRAD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "HRAD_FUZZ needs clang++ (-DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  set(HRAD_FUZZ_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  file(GLOB scene_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/scene/*.cpp)
+  add_library(hrad_scene_fuzz STATIC ${scene_sources})
+  target_include_directories(hrad_scene_fuzz PUBLIC ${CMAKE_SOURCE_DIR}
+                             PRIVATE ${CMAKE_BINARY_DIR}/generated)
+  target_compile_options(hrad_scene_fuzz PRIVATE ${HRAD_WARNINGS} ${HRAD_FUZZ_FLAGS}
+                         -fsanitize=fuzzer-no-link)
+  target_link_libraries(hrad_scene_fuzz PUBLIC Eigen3::Eigen
+                        PRIVATE tinyobjloader::tinyobjloader_double CGAL::CGAL)
+  add_executable(fuzz_import ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz_import.cpp)
+  target_compile_options(fuzz_import PRIVATE ${HRAD_WARNINGS} ${HRAD_FUZZ_FLAGS} -fsanitize=fuzzer)
+  target_link_options(fuzz_import PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_import PRIVATE hrad_scene_fuzz)
+endif()
+
 # Benchmarks: one Google Benchmark program per file in benchmarks/.
 if(HRAD_BENCHMARKS)
   file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/benchmarks/*.cpp)
