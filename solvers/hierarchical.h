@@ -14,7 +14,7 @@ namespace hrad {
 struct HierarchicalOptions {
   std::string oracle = "bf";          // registered oracle name: f, bf, error
   double eps = -1;                    // oracle threshold; < 0: the oracle's default
-  double min_area = 1e-4;             // minimum element area, fraction of the scene's area
+  double min_area = 2e-4;             // minimum element area, fraction of the scene's area
   double min_area_abs = -1;           // minimum element area in scene units; >= 0 overrides
   std::string solver = "gather-gs";   // gather-jacobi, gather-gs, shoot
   int quadrature = 4;                 // receiver points per side for link form factors

@@ -1,0 +1,343 @@
+#include "hierarchy/hierarchy.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+
+#include "kernels/form_factor.h"
+#include "kernels/random.h"
+#include "scene/check.h"
+#include "scene/timer.h"
+
+namespace hrad {
+
+namespace {
+// Enough work per task to amortise scheduling, small enough to balance two cores.
+constexpr size_t kGrain = 64;
+
+template <class Body>
+void parallel_over(size_t n, const Body& body) {
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, kGrain),
+                    [&](const tbb::blocked_range<size_t>& range) {
+                      for (size_t i = range.begin(); i != range.end(); ++i) body(i);
+                    });
+}
+}  // namespace
+
+namespace {
+
+// The convex pieces (at most two: a quad cut across a corner leaves a pentagon) of the part of
+// p strictly in front of the plane of q. p itself when all of it is in front.
+struct Pieces {
+  std::array<Polygon, 2> p;
+  int count = 0;
+};
+
+Pieces front_part(const Polygon& p, const Polygon& q) {
+  Pieces out;
+  const double tol = 1e-9 * std::max(polygon_size(p), polygon_size(q));
+  std::array<double, 4> d{};
+  bool all_in_front = true;
+  for (int i = 0; i < p.n; ++i) {
+    d[i] = (p.v[i] - q.centroid).dot(q.normal);
+    all_in_front = all_in_front && d[i] > -tol;
+  }
+  if (all_in_front) {
+    out.p[out.count++] = p;
+    return out;
+  }
+  Vec3 v[8];
+  int m = 0;
+  for (int i = 0; i < p.n; ++i) {
+    const int j = (i + 1) % p.n;
+    if (d[i] > tol) v[m++] = p.v[i];
+    if ((d[i] > tol) != (d[j] > tol) && std::abs(d[i] - d[j]) > 0) {
+      const double t = d[i] / (d[i] - d[j]);
+      v[m++] = p.v[i] + t * (p.v[j] - p.v[i]);
+    }
+  }
+  auto add = [&](const Vec3* w, int n) {
+    if (n < 3) return;
+    const Polygon piece = make_polygon(w, n);
+    if (piece.area > 0) out.p[out.count++] = piece;
+  };
+  if (m <= 4) {
+    add(v, m);
+  } else {
+    add(v, 4);
+    const Vec3 t[3] = {v[0], v[3], v[4]};
+    add(t, 3);
+  }
+  return out;
+}
+
+// True if p has vertices strictly on both sides of q's plane.
+bool straddles(const Polygon& p, const Polygon& q) {
+  const double tol = 1e-9 * std::max(polygon_size(p), polygon_size(q));
+  bool front = false, back = false;
+  for (int i = 0; i < p.n; ++i) {
+    const double d = (p.v[i] - q.centroid).dot(q.normal);
+    front = front || d > tol;
+    back = back || d < -tol;
+  }
+  return front && back;
+}
+
+}  // namespace
+
+double link_visibility(const Visibility& visibility, const Polygon& r, const Polygon& s,
+                       int rays, uint64_t key) {
+  // Only point pairs in front of each other exchange light (the point factor is zero for the
+  // rest), so only they may count: a block face standing on the floor sees the floor in front
+  // of it; the floor behind its plane would add hidden pairs and halve its light.
+  const Pieces pr = front_part(r, s), ps = front_part(s, r);
+  double visible = 0, weight = 0;
+  for (int i = 0; i < pr.count; ++i) {
+    for (int j = 0; j < ps.count; ++j) {
+      const double w = pr.p[i].area * ps.p[j].area;
+      visible += w * visibility.fraction(pr.p[i], ps.p[j], rays, hash_combine(key, 2 * i + j));
+      weight += w;
+    }
+  }
+  return weight > 0 ? visible / weight : 0;
+}
+
+LinkFF link_form_factor(const Polygon& r, const Polygon& s, int quadrature) {
+  // The point factor is smooth over r, and the fixed rule good, only while s is far compared
+  // with the sizes of the two; nearer (a shared edge above all, where the integrand is
+  // singular) the fixed rule misses by percents, which a closed scene turns into lost energy.
+  const double d = (r.centroid - s.centroid).norm();
+  // Polygons passing through each other (a modelling error the scene checks warn about) make
+  // the integrand singular along a line inside r, where the adaptive rule would spend its whole
+  // budget; the fixed rule keeps such a pair cheap, and its error stays on that pair.
+  if (d >= polygon_size(r) + polygon_size(s) || (straddles(r, s) && straddles(s, r))) {
+    return {average_point_ff(r, s, quadrature), static_cast<long>(quadrature) * quadrature};
+  }
+  // The exact factors obey A_r F_rs = A_s F_sr, so integrate over the smaller of the two: a
+  // large wall with a small panel a millimetre in front of it needs cells at the gap's scale
+  // over the whole wall, but only over the panel the other way round.
+  if (s.area < r.area) {
+    const AreaFF a = area_form_factor(s, r, kNearFormFactorTolerance, kNearFormFactorAbsTolerance);
+    return {a.F * s.area / r.area, a.evaluations};
+  }
+  const AreaFF a = area_form_factor(r, s, kNearFormFactorTolerance, kNearFormFactorAbsTolerance);
+  return {a.F, a.evaluations};
+}
+
+Hierarchy::Hierarchy(const Scene& scene, const RefineParams& params)
+    : scene_(scene), params_(params) {
+  HRAD_CHECK(params_.oracle != nullptr);
+  HRAD_CHECK_GT(params_.quadrature, 0);
+  HRAD_CHECK_GE(params_.rays, 0);
+  visibility_ = std::make_unique<Visibility>(scene);
+  for (uint32_t p = 0; p < scene.patches.size(); ++p) {
+    elements_.add_root(p, scene.patches[p].poly);
+    B.push_back(scene.patches[p].E);
+  }
+  // Mean emitted radiosity: the scale that makes the radiosity oracles' eps dimensionless.
+  RGB emitted = RGB::Zero();
+  double area = 0;
+  for (const Patch& p : scene.patches) {
+    emitted += p.E * p.poly.area;
+    area += p.poly.area;
+  }
+  const double scale = area > 0 ? emitted.maxCoeff() / area : 0;
+  B_scale_ = scale > 0 ? scale : 1;
+  ranges_.begin.resize(scene.patches.size() + 1);
+  for (uint32_t p = 0; p <= scene.patches.size(); ++p) ranges_.begin[p] = p;
+}
+
+Hierarchy::~Hierarchy() = default;
+Hierarchy::Hierarchy(Hierarchy&&) noexcept = default;
+
+bool Hierarchy::splittable(uint32_t e) const {
+  return elements_.level[e] < kMaxElementLevel &&
+         0.25 * elements_.area(e) >= params_.min_area;
+}
+
+LinkEstimate Hierarchy::estimate(const Candidate& c) const {
+  LinkEstimate l;
+  const Polygon& r = elements_.poly[c.r];
+  const Polygon& s = elements_.poly[c.s];
+  l.rs = estimate_ff(r, s);
+  l.sr = estimate_ff(s, r);
+  l.V = c.V;
+  l.partial = c.V > 0 && c.V < 1;
+  const RGB& rho = scene_.patches[elements_.patch[c.r]].rho;
+  l.rho_B = (rho * B[c.s]).maxCoeff() / B_scale_;
+  l.receiver_splittable = splittable(c.r);
+  l.source_splittable = splittable(c.s);
+  return l;
+}
+
+uint64_t Hierarchy::link_and_refine() {
+  HRAD_CHECK_EQ(links_.size(), 0u);
+  Stopwatch linking;
+  const uint32_t n = static_cast<uint32_t>(scene_.patches.size());
+  std::vector<Candidate> candidates;
+  for (uint32_t r = 0; r < n; ++r) {
+    for (uint32_t s = 0; s < n; ++s) {
+      if (r == s) continue;
+      const Polygon& pr = scene_.patches[r].poly;
+      const Polygon& ps = scene_.patches[s].poly;
+      if (has_part_in_front(pr, ps) && has_part_in_front(ps, pr)) {
+        candidates.push_back({r, s, 0.f, -1.f});
+      }
+    }
+  }
+  counters_.seconds_linking += linking.seconds();
+  Stopwatch visibility;
+  parallel_over(candidates.size(), [&](size_t i) {
+    enable_ftz_daz();
+    Candidate& c = candidates[i];
+    const uint64_t key =
+        pair_key(params_.seed, elements_.key(c.r), elements_.key(c.s));
+    c.V = params_.rays == 0 ? 1.f
+                            : static_cast<float>(link_visibility(
+                                  *visibility_, elements_.poly[c.r], elements_.poly[c.s],
+                                  params_.rays, key));
+  });
+  counters_.seconds_visibility += visibility.seconds();
+  Links out;
+  const uint64_t refined = refine(std::move(candidates), out);
+  links_ = std::move(out);
+  finish_round();
+  return refined;
+}
+
+uint64_t Hierarchy::refine_again() {
+  std::vector<Candidate> candidates(links_.size());
+  for (size_t i = 0; i < links_.size(); ++i) {
+    candidates[i] = {links_.receiver[i], links_.source[i], links_.V[i], links_.F[i]};
+  }
+  Links out;
+  const uint64_t refined = refine(std::move(candidates), out);
+  links_ = std::move(out);
+  finish_round();
+  return refined;
+}
+
+uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
+  uint64_t refined = 0, splits = 0;
+  std::vector<OracleAnswer> answers;
+  std::vector<float> F;
+  std::vector<long> evaluations;
+  std::vector<std::array<Candidate, 4>> children;
+  std::vector<uint8_t> num_children;
+  while (!candidates.empty()) {
+    Stopwatch refinement;
+    const size_t n = candidates.size();
+    answers.assign(n, OracleAnswer{});
+    parallel_over(n, [&](size_t i) {
+      answers[i] = ask_oracle(*params_.oracle, estimate(candidates[i]), params_.eps);
+    });
+    counters_.estimates += n;
+
+    // Splits in candidate order, so element indices follow from the input alone.
+    for (size_t i = 0; i < n; ++i) {
+      if (answers[i].action == Refinement::keep) continue;
+      ++refined;
+      const uint32_t e =
+          answers[i].action == Refinement::split_receiver ? candidates[i].r : candidates[i].s;
+      if (!elements_.is_leaf(e)) continue;
+      elements_.split(e);
+      const RGB parent_B = B[e];  // push_back may move B
+      for (int k = 0; k < 4; ++k) B.push_back(parent_B);
+      ++splits;
+    }
+
+    F.assign(n, -1.f);
+    evaluations.assign(n, 0);
+    children.resize(n);
+    num_children.assign(n, 0);
+    const int q = params_.quadrature;
+    parallel_over(n, [&](size_t i) {
+      const Candidate& c = candidates[i];
+      if (answers[i].action == Refinement::keep) {
+        if (c.V <= 0) return;  // fully hidden: carries nothing
+        if (c.F >= 0) {
+          F[i] = c.F;
+        } else {
+          const LinkFF ff = link_form_factor(elements_.poly[c.r], elements_.poly[c.s], q);
+          F[i] = static_cast<float>(ff.F * c.V);
+          evaluations[i] = ff.evaluations;
+        }
+        return;
+      }
+      const bool split_r = answers[i].action == Refinement::split_receiver;
+      const uint32_t first = elements_.first_child[split_r ? c.r : c.s];
+      uint8_t m = 0;
+      for (uint32_t k = 0; k < 4; ++k) {
+        const uint32_t r = split_r ? first + k : c.r;
+        const uint32_t s = split_r ? c.s : first + k;
+        const Polygon& pr = elements_.poly[r];
+        const Polygon& ps = elements_.poly[s];
+        if (has_part_in_front(pr, ps) && has_part_in_front(ps, pr)) {
+          children[i][m++] = Candidate{r, s, 0.f, -1.f};
+        }
+      }
+      num_children[i] = m;
+    });
+
+    std::vector<Candidate> next;
+    for (size_t i = 0; i < n; ++i) {
+      const Candidate& c = candidates[i];
+      if (answers[i].action == Refinement::keep) {
+        if (F[i] < 0) {
+          ++counters_.occluded_dropped;
+          continue;
+        }
+        if (c.F < 0) {
+          ++counters_.form_factors;
+          counters_.ff_point_evaluations += static_cast<uint64_t>(evaluations[i]);
+          ++counters_.links_created;
+        }
+        out.add(c.r, c.s, F[i], c.V, static_cast<float>(answers[i].measure));
+      } else {
+        for (int k = 0; k < num_children[i]; ++k) next.push_back(children[i][k]);
+      }
+    }
+    counters_.seconds_refinement += refinement.seconds();
+
+    Stopwatch visibility;
+    parallel_over(next.size(), [&](size_t i) {
+      enable_ftz_daz();
+      Candidate& c = next[i];
+      const uint64_t key = pair_key(params_.seed, elements_.key(c.r), elements_.key(c.s));
+      c.V = params_.rays == 0 ? 1.f
+                              : static_cast<float>(link_visibility(
+                                    *visibility_, elements_.poly[c.r], elements_.poly[c.s],
+                                    params_.rays, key));
+    });
+    counters_.seconds_visibility += visibility.seconds();
+    candidates.swap(next);
+  }
+  counters_.splits += splits;
+  return refined;
+}
+
+void Hierarchy::finish_round() {
+  Stopwatch refinement;
+  const std::vector<uint32_t> old_to_new =
+      renumber_by_patch(elements_, scene_.patches.size(), ranges_);
+  std::vector<RGB> B_new(B.size());
+  for (size_t e = 0; e < B.size(); ++e) B_new[old_to_new[e]] = B[e];
+  B.swap(B_new);
+  links_.renumber(old_to_new);
+  links_.group_by_receiver(elements_.size());
+  counters_.seconds_refinement += refinement.seconds();
+}
+
+int Hierarchy::max_depth() const {
+  int d = 0;
+  for (uint8_t l : elements_.level) d = std::max(d, static_cast<int>(l));
+  return d;
+}
+
+size_t Hierarchy::leaves() const {
+  size_t n = 0;
+  for (uint32_t e = 0; e < elements_.size(); ++e) n += elements_.is_leaf(e);
+  return n;
+}
+
+}  // namespace hrad

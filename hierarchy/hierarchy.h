@@ -1,0 +1,121 @@
+// The hierarchy of one scene: element quadtrees over its patches, the links between them, the
+// radiosity held at every element, and refinement (Hanrahan, Salzman and Aupperle 1991).
+//
+// Refinement runs breadth-first over candidate links, in passes that are each parallel and
+// deterministic: (1) the oracle answers every candidate from cheap estimates; (2) the
+// elements to split are split serially, in candidate order; (3) kept candidates get their form
+// factor, split ones their four child pairs; (4) the child pairs get their visible fraction.
+// Every result lands in the slot of its candidate, and random numbers derive from the
+// elements' geometric identity, so the hierarchy does not depend on the thread count.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "hierarchy/element.h"
+#include "hierarchy/link.h"
+#include "hierarchy/oracle.h"
+#include "kernels/visibility.h"
+#include "scene/scene.h"
+
+namespace hrad {
+
+// Relative tolerance of the adaptive form factor of near pairs: in a closed scene of
+// reflectance rho an error dF in the row sums moves B by rho / (1 - rho) dF, so 1e-4 in B at
+// rho = 0.9 needs the factors to about 1e-5.
+constexpr double kNearFormFactorTolerance = 1e-5;
+// Absolute floor of that tolerance: a factor below 1e-3 needs no more than 1e-8, and pairs
+// with a singular line inside the receiver (a polygon standing on another's interior) would
+// otherwise take the adaptive rule to its evaluation limit.
+constexpr double kNearFormFactorAbsTolerance = 1e-8;
+
+struct LinkFF {
+  double F = 0;           // unoccluded form factor from r to s
+  long evaluations = 0;   // point-to-polygon evaluations it took
+};
+
+// The unoccluded link form factor F_rs: the receiver average of the exact point factor
+// (kernels/form_factor.h), by the fixed quadrature x quadrature rule when s is far compared
+// with the two elements' sizes, else adaptively to kNearFormFactorTolerance over the smaller
+// of the two (by reciprocity).
+LinkFF link_form_factor(const Polygon& r, const Polygon& s, int quadrature);
+
+// The visible fraction of a link: Visibility::fraction between the parts of r and s in front
+// of each other (each of r and s clipped by the other's plane).
+double link_visibility(const Visibility& visibility, const Polygon& r, const Polygon& s,
+                       int rays, uint64_t key);
+
+struct RefineParams {
+  const Oracle* oracle = nullptr;
+  double eps = 0;
+  double min_area = 0;  // in scene units; no element is split into children smaller than it
+  int quadrature = 4;   // receiver points a side for link form factors
+  int rays = 16;        // visibility rays a candidate link; 0: every pair unoccluded
+  uint64_t seed = 1;
+};
+
+struct HierarchyCounters {
+  uint64_t form_factors = 0;        // link form factors computed (average_point_ff calls)
+  uint64_t ff_point_evaluations = 0;  // point-to-polygon evaluations inside them
+  uint64_t estimates = 0;           // candidate links the oracle was asked about
+  uint64_t links_created = 0;       // links that were kept after being computed
+  uint64_t occluded_dropped = 0;    // candidates the rays found fully hidden (no link)
+  uint64_t splits = 0;              // elements split
+  double seconds_linking = 0;       // initial patch pairs (without their visibility)
+  double seconds_refinement = 0;    // oracle, splits and form factors
+  double seconds_visibility = 0;    // every visible fraction, initial pairs included
+};
+
+class Hierarchy {
+ public:
+  Hierarchy(const Scene& scene, const RefineParams& params);
+  ~Hierarchy();
+  Hierarchy(Hierarchy&&) noexcept;
+
+  // Initial links (every ordered pair of patches each with a part in front of the other),
+  // refined at once with the radiosity held now (B = E to begin with). Returns the number of
+  // links the oracle refined.
+  uint64_t link_and_refine();
+
+  // Re-runs the oracle on every link with the radiosity held now, refines, and regroups.
+  // Returns the number of links refined (0: the oracle is satisfied everywhere).
+  uint64_t refine_again();
+
+  const Scene& scene() const { return scene_; }
+  const Elements& elements() const { return elements_; }
+  const Links& links() const { return links_; }
+  const PatchRanges& ranges() const { return ranges_; }
+  const HierarchyCounters& counters() const { return counters_; }
+  const Visibility& visibility() const { return *visibility_; }
+  const RefineParams& params() const { return params_; }
+  double radiosity_scale() const { return B_scale_; }
+  int max_depth() const;
+  size_t leaves() const;
+
+  // Radiosity of every element (area average over its leaves after push-pull), indexed like
+  // elements(). Solvers own the values; refinement gives new children their parent's value.
+  std::vector<RGB> B;
+
+ private:
+  struct Candidate {
+    uint32_t r, s;
+    float V;
+    float F;  // < 0: not computed yet
+  };
+  uint64_t refine(std::vector<Candidate> candidates, Links& out);
+  LinkEstimate estimate(const Candidate& c) const;
+  bool splittable(uint32_t e) const;
+  void finish_round();
+
+  const Scene& scene_;
+  RefineParams params_;
+  Elements elements_;
+  Links links_;
+  PatchRanges ranges_;
+  HierarchyCounters counters_;
+  std::unique_ptr<Visibility> visibility_;
+  double B_scale_ = 1;
+};
+
+}  // namespace hrad

@@ -1,0 +1,63 @@
+// Links between element pairs (Hanrahan, Salzman and Aupperle 1991): a link r <- s carries
+// F_rs, the form factor from receiver r to source s times their visible fraction, so that
+// gathering over it adds rho_r F_rs B_s to r (DESIGN.md, "Algorithms, precisely").
+//
+// Structure of arrays, float storage for per-link data, grouped by receiver: after
+// group_by_receiver() the links of receiver r are [receiver_begin[r], receiver_begin[r+1]),
+// so a gather sweep streams through source and F.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace hrad {
+
+struct Links {
+  std::vector<uint32_t> receiver;
+  std::vector<uint32_t> source;
+  std::vector<float> F;      // form factor from receiver to source, visibility included
+  std::vector<float> V;      // visible fraction of the pair
+  std::vector<float> error;  // the oracle's measure of the link when it was kept
+  // Per element (size elements + 1), valid after group_by_receiver.
+  std::vector<uint32_t> receiver_begin;
+
+  // Bytes of per-link storage (the five arrays above); receiver_begin is per element.
+  static constexpr size_t kBytesPerLink =
+      2 * sizeof(uint32_t) + 3 * sizeof(float);
+
+  size_t size() const { return receiver.size(); }
+  void clear();
+  void reserve(size_t n);
+  void add(uint32_t r, uint32_t s, float f, float v, float err) {
+    receiver.push_back(r);
+    source.push_back(s);
+    F.push_back(f);
+    V.push_back(v);
+    error.push_back(err);
+  }
+  // Appends link i of other.
+  void add_from(const Links& other, size_t i) {
+    add(other.receiver[i], other.source[i], other.F[i], other.V[i], other.error[i]);
+  }
+
+  // Maps element indices through old_to_new (see renumber_by_patch).
+  void renumber(const std::vector<uint32_t>& old_to_new);
+
+  // Sorts by (receiver, source) and fills receiver_begin for num_elements elements.
+  void group_by_receiver(size_t num_elements);
+
+  // Total bytes held, including the per-element receiver index.
+  size_t bytes() const;
+};
+
+static_assert(Links::kBytesPerLink <= 32, "a link must fit in 32 bytes");
+
+// Link indices grouped by source: links of source s are order[begin[s] .. begin[s+1]).
+struct LinksBySource {
+  std::vector<uint32_t> begin;
+  std::vector<uint32_t> order;
+  void build(const Links& links, size_t num_elements);
+};
+
+}  // namespace hrad

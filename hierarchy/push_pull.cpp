@@ -1,0 +1,69 @@
+#include "hierarchy/push_pull.h"
+
+#include <tbb/parallel_for.h>
+
+namespace hrad {
+
+LeafSums push_pull(const Elements& el, const PatchRanges& ranges, uint32_t patch, const RGB& E,
+                   const RGB& rho, const std::vector<RGB>& H, std::vector<RGB>& H_total,
+                   std::vector<RGB>& B) {
+  LeafSums sums;
+  const uint32_t begin = ranges.root(patch), end = ranges.end(patch);
+  // Breadth-first order: a parent's H_total is final before its children read it.
+  H_total[begin] = H[begin];
+  for (uint32_t e = begin; e < end; ++e) {
+    if (e != begin) H_total[e] = H[e] + H_total[el.parent[e]];
+    if (el.is_leaf(e)) {
+      const RGB b = E + rho * H_total[e];
+      const double A = el.area(e);
+      sums.area_change += A * (b - B[e]).abs().sum();
+      sums.area_B += A * b.abs().sum();
+      B[e] = b;
+    }
+  }
+  pull(el, ranges, patch, B);
+  return sums;
+}
+
+void push(const Elements& el, const PatchRanges& ranges, uint32_t patch,
+          const std::vector<RGB>& X, std::vector<RGB>& X_total) {
+  const uint32_t begin = ranges.root(patch), end = ranges.end(patch);
+  X_total[begin] = X[begin];
+  for (uint32_t e = begin + 1; e < end; ++e) X_total[e] = X[e] + X_total[el.parent[e]];
+}
+
+void pull(const Elements& el, const PatchRanges& ranges, uint32_t patch, std::vector<RGB>& X) {
+  const uint32_t begin = ranges.root(patch), end = ranges.end(patch);
+  // Children follow their parents, so a backward sweep finishes every child first.
+  for (uint32_t e = end; e-- > begin;) {
+    if (el.is_leaf(e)) continue;
+    const uint32_t c = el.first_child[e];
+    RGB sum = RGB::Zero();
+    double area = 0;
+    for (uint32_t k = 0; k < 4; ++k) {
+      sum += el.area(c + k) * X[c + k];
+      area += el.area(c + k);
+    }
+    X[e] = sum / area;
+  }
+}
+
+LeafSums push_pull_all(const Scene& scene, const Elements& el, const PatchRanges& ranges,
+                       const std::vector<RGB>& H, std::vector<RGB>& H_total,
+                       std::vector<RGB>& B) {
+  const size_t n = ranges.patches();
+  std::vector<LeafSums> per_patch(n);
+  tbb::parallel_for(size_t(0), n, [&](size_t p) {
+    const Patch& patch = scene.patches[p];
+    per_patch[p] = push_pull(el, ranges, static_cast<uint32_t>(p), patch.E, patch.rho, H,
+                             H_total, B);
+  });
+  LeafSums total;
+  for (const LeafSums& s : per_patch) {
+    total.area_B += s.area_B;
+    total.area_change += s.area_change;
+  }
+  return total;
+}
+
+}  // namespace hrad

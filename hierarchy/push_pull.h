@@ -1,0 +1,42 @@
+// Push-pull (Hanrahan, Salzman and Aupperle 1991, section 5): irradiance gathered at an
+// element applies to all of its descendants; leaves take E + rho (gathered here and above);
+// every inner element takes the area-weighted average of its children.
+//
+// The gather stores H, the irradiance sum_s F_rs B_s at each element's own level; rho is one
+// per patch, so pushing H and applying rho at the leaves is DESIGN.md's push_pull with
+// gathered_p = rho H_p. Works on one patch's range (see renumber_by_patch), parents first.
+#pragma once
+
+#include <vector>
+
+#include "hierarchy/element.h"
+#include "scene/scene.h"
+
+namespace hrad {
+
+// Sums over a patch's leaves, for the stopping test and the power balance.
+struct LeafSums {
+  double area_B = 0;       // sum over leaves and channels of A |B|
+  double area_change = 0;  // sum over leaves and channels of A |B_new - B_old|
+};
+
+// Pushes H down the patch's tree (H_total: H at the element and all its ancestors), sets
+// leaves to E + rho H_total and pulls area-weighted averages up into B.
+LeafSums push_pull(const Elements& elements, const PatchRanges& ranges, uint32_t patch,
+                   const RGB& E, const RGB& rho, const std::vector<RGB>& H,
+                   std::vector<RGB>& H_total, std::vector<RGB>& B);
+
+// X_total = X at the element plus X at all its ancestors, over the patch's tree.
+void push(const Elements& elements, const PatchRanges& ranges, uint32_t patch,
+          const std::vector<RGB>& X, std::vector<RGB>& X_total);
+
+// Pulls area-weighted averages of X up the patch's tree from its leaves.
+void pull(const Elements& elements, const PatchRanges& ranges, uint32_t patch,
+          std::vector<RGB>& X);
+
+// The same push-pull for every patch, in parallel; sums added in patch order.
+LeafSums push_pull_all(const Scene& scene, const Elements& elements, const PatchRanges& ranges,
+                       const std::vector<RGB>& H, std::vector<RGB>& H_total,
+                       std::vector<RGB>& B);
+
+}  // namespace hrad

@@ -1,0 +1,101 @@
+// Gathering over links with push-pull (Hanrahan, Salzman and Aupperle 1991, section 5).
+// Jacobi: every element gathers from the previous sweep's radiosity, then every patch
+// pushes and pulls. Gauss-Seidel: patch by patch in index order, each gathering from the
+// latest radiosity (its elements in parallel: a planar patch never links to itself, so they
+// read only other patches) and pushing and pulling before the next patch gathers.
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+
+#include "hierarchy/push_pull.h"
+#include "scene/timer.h"
+#include "solvers/hier_iterate.h"
+
+namespace hrad {
+
+std::string ConvergenceMonitor::add(double residual) {
+  history_.push_back(residual);
+  const int n = static_cast<int>(history_.size());
+  if (!std::isfinite(residual)) return "diverged";
+  if (residual <= tol_) return "tol";
+  growing_ = (n > 1 && residual > history_[n - 2]) ? growing_ + 1 : 0;
+  best_ = std::min(best_, residual);
+  // A contraction shrinks the change every sweep; growth for several sweeps to well above the
+  // best seen means the iteration runs away.
+  if (growing_ >= 5 && residual > 10 * best_) return "diverged";
+  // Less than 0.1% decrease over 100 sweeps: the limit would be reached without converging.
+  constexpr int kWindow = 100;
+  if (n > kWindow && residual > 0.999 * history_[n - 1 - kWindow]) return "stalled";
+  if (n >= max_) return "max_iterations";
+  return "";
+}
+
+namespace {
+
+RGB gather_at(const Links& links, const std::vector<RGB>& B, uint32_t r) {
+  RGB H = RGB::Zero();
+  for (uint32_t i = links.receiver_begin[r], end = links.receiver_begin[r + 1]; i < end; ++i) {
+    H += static_cast<double>(links.F[i]) * B[links.source[i]];
+  }
+  return H;
+}
+
+}  // namespace
+
+IterationResult gather(Hierarchy& h, bool gauss_seidel, const IterationParams& params,
+                       GatherState& state) {
+  const Elements& el = h.elements();
+  const Links& links = h.links();
+  const PatchRanges& ranges = h.ranges();
+  const Scene& scene = h.scene();
+  const size_t n = el.size();
+  state.H.assign(n, RGB::Zero());
+  state.H_total.assign(n, RGB::Zero());
+  std::vector<RGB>& B = h.B;
+
+  IterationResult result;
+  ConvergenceMonitor monitor(params.tol, params.max_iterations);
+  for (;;) {
+    LeafSums sums;
+    if (gauss_seidel) {
+      for (uint32_t p = 0; p < ranges.patches(); ++p) {
+        Stopwatch solve;
+        tbb::parallel_for(
+            tbb::blocked_range<uint32_t>(ranges.root(p), ranges.end(p), 64),
+            [&](const tbb::blocked_range<uint32_t>& range) {
+              for (uint32_t r = range.begin(); r != range.end(); ++r)
+                state.H[r] = gather_at(links, B, r);
+            });
+        result.seconds_solve += solve.seconds();
+        Stopwatch push_pull_time;
+        const LeafSums s = push_pull(el, ranges, p, scene.patches[p].E, scene.patches[p].rho,
+                                     state.H, state.H_total, B);
+        sums.area_B += s.area_B;
+        sums.area_change += s.area_change;
+        result.seconds_push_pull += push_pull_time.seconds();
+      }
+    } else {
+      Stopwatch solve;
+      tbb::parallel_for(tbb::blocked_range<uint32_t>(0, static_cast<uint32_t>(n), 256),
+                        [&](const tbb::blocked_range<uint32_t>& range) {
+                          for (uint32_t r = range.begin(); r != range.end(); ++r)
+                            state.H[r] = gather_at(links, B, r);
+                        });
+      result.seconds_solve += solve.seconds();
+      Stopwatch push_pull_time;
+      sums = push_pull_all(scene, el, ranges, state.H, state.H_total, B);
+      result.seconds_push_pull += push_pull_time.seconds();
+    }
+    ++result.iterations;
+    result.residual = sums.area_B > 0 ? sums.area_change / sums.area_B : 0;
+    result.history.push_back(result.residual);
+    const std::string stop = monitor.add(result.residual);
+    if (!stop.empty()) {
+      result.stopped_by = stop;
+      result.converged = stop == "tol";
+      return result;
+    }
+  }
+}
+
+}  // namespace hrad

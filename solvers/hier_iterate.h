@@ -1,0 +1,54 @@
+// The iterations over a hierarchy's links (Hanrahan, Salzman and Aupperle 1991, section 5):
+// gather (Jacobi or Gauss-Seidel over patches) and shoot (Southwell order over patches),
+// each with push-pull. Internal to solvers/hierarchical.cpp.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "hierarchy/hierarchy.h"
+
+namespace hrad {
+
+struct IterationParams {
+  double tol = 1e-8;
+  int max_iterations = 1000;
+};
+
+struct IterationResult {
+  int iterations = 0;
+  double residual = 0;
+  std::vector<double> history;
+  std::string stopped_by;  // tol, max_iterations, stalled, diverged
+  bool converged = false;
+  double seconds_solve = 0;
+  double seconds_push_pull = 0;
+};
+
+// Radiosity state besides Hierarchy::B: H is the irradiance gathered at each element's own
+// level (sum over its links of F B_s), H_total the same summed down from its ancestors.
+struct GatherState {
+  std::vector<RGB> H, H_total;
+};
+
+// Watches a residual sequence: converged below tol; diverged when not finite or growing well
+// above its best; stalled when a long window brought almost no decrease.
+class ConvergenceMonitor {
+ public:
+  ConvergenceMonitor(double tol, int max_iterations) : tol_(tol), max_(max_iterations) {}
+  // Returns the reason to stop, or an empty string to go on.
+  std::string add(double residual);
+
+ private:
+  double tol_;
+  int max_;
+  std::vector<double> history_;
+  double best_ = 1e300;
+  int growing_ = 0;
+};
+
+IterationResult gather(Hierarchy& h, bool gauss_seidel, const IterationParams& params,
+                       GatherState& state);
+IterationResult shoot(Hierarchy& h, const IterationParams& params, GatherState& state);
+
+}  // namespace hrad

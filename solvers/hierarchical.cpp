@@ -1,0 +1,186 @@
+// Hierarchical radiosity with multigridding (Hanrahan, Salzman and Aupperle 1991, section 5):
+// link and refine with B = E, solve, re-run the oracle with the new radiosity, refine, solve
+// again, until the oracle is satisfied everywhere or the round limit is reached.
+#include "solvers/hierarchical.h"
+
+#include <sstream>
+
+#include "hierarchy/hierarchy.h"
+#include "hierarchy/oracle.h"
+#include "scene/check.h"
+#include "scene/output_file.h"
+#include "scene/timer.h"
+#include "solvers/hier_iterate.h"
+
+namespace hrad {
+
+namespace {
+
+void check_options(const HierarchicalOptions& o) {
+  if (o.solver != "gather-jacobi" && o.solver != "gather-gs" && o.solver != "shoot") {
+    throw input_error("--solver", 0,
+                      "unknown hierarchical solver '" + o.solver +
+                          "'; use gather-jacobi, gather-gs or shoot");
+  }
+  if (o.quadrature < 1 || o.quadrature > 64)
+    throw input_error("--quadrature", 0, "points a side must be in 1..64");
+  if (o.rays < 0) throw input_error("--rays", 0, "visibility rays per link must be >= 0");
+  if (!(o.tol > 0)) throw input_error("--tol", 0, "the tolerance must be positive");
+  if (o.max_iterations < 1) throw input_error("--max-iterations", 0, "must be at least 1");
+  if (o.max_refinements < 0) throw input_error("--max-refinements", 0, "must be >= 0");
+  if (o.min_area_abs < 0 && !(o.min_area >= 0 && o.min_area < 1))
+    throw input_error("--min-area", 0, "a fraction of the scene's area, in [0, 1)");
+}
+
+void write_links_obj(const std::string& path, const Hierarchy& h) {
+  const Elements& el = h.elements();
+  const Links& links = h.links();
+  std::ostringstream out;
+  out.precision(9);
+  out << "# hrad links: receiver centroid to source centroid, " << links.size() << " links\n";
+  for (size_t i = 0; i < links.size(); ++i) {
+    const Vec3& r = el.centroid(links.receiver[i]);
+    const Vec3& s = el.centroid(links.source[i]);
+    out << "v " << r.x() << ' ' << r.y() << ' ' << r.z() << "\nv " << s.x() << ' ' << s.y()
+        << ' ' << s.z() << '\n';
+  }
+  for (size_t i = 0; i < links.size(); ++i) out << "l " << 2 * i + 1 << ' ' << 2 * i + 2 << '\n';
+  write_text_file(path, out.str());
+}
+
+}  // namespace
+
+Solution solve_hierarchical(const Scene& scene, const HierarchicalOptions& options) {
+  check_options(options);
+  Stopwatch total;
+  const std::unique_ptr<Oracle> oracle = make_oracle(options.oracle);
+  RefineParams params;
+  params.oracle = oracle.get();
+  params.eps = options.eps >= 0 ? options.eps : oracle->default_eps();
+  params.min_area =
+      options.min_area_abs >= 0 ? options.min_area_abs : options.min_area * scene.total_area();
+  params.quadrature = options.quadrature;
+  params.rays = options.rays;
+  params.seed = options.seed;
+
+  Hierarchy h(scene, params);
+  nlohmann::json warnings = nlohmann::json::array();
+  uint64_t refined = h.link_and_refine();
+  int rounds = refined > 0 ? 1 : 0;
+
+  IterationParams iteration;
+  iteration.tol = options.tol;
+  iteration.max_iterations = options.max_iterations;
+  GatherState state;
+  IterationResult last;
+  std::vector<double> history;
+  int iterations = 0;
+  double seconds_solve = 0, seconds_push_pull = 0;
+  std::string refinement_stopped_by;
+  for (int round = 0;; ++round) {
+    last = options.solver == "shoot"
+               ? shoot(h, iteration, state)
+               : gather(h, options.solver == "gather-gs", iteration, state);
+    iterations += last.iterations;
+    history.insert(history.end(), last.history.begin(), last.history.end());
+    seconds_solve += last.seconds_solve;
+    seconds_push_pull += last.seconds_push_pull;
+    if (!last.converged) {
+      std::ostringstream w;
+      w << options.solver << " stopped by " << last.stopped_by << " after " << last.iterations
+        << " iterations in refinement round " << round << ", residual " << last.residual;
+      warnings.push_back(w.str());
+      if (last.stopped_by == "diverged" || last.stopped_by == "stalled") {
+        refinement_stopped_by = "solver_" + last.stopped_by;
+        break;
+      }
+    }
+    if (!oracle->uses_radiosity()) {
+      refinement_stopped_by = "oracle_satisfied";
+      break;
+    }
+    if (round >= options.max_refinements) {
+      refinement_stopped_by = "max_refinements";
+      break;
+    }
+    refined = h.refine_again();
+    if (refined == 0) {
+      refinement_stopped_by = "oracle_satisfied";
+      break;
+    }
+    ++rounds;
+  }
+
+  const Elements& el = h.elements();
+  const Links& links = h.links();
+  Solution sol;
+  sol.method = "hierarchical";
+  for (uint32_t e = 0; e < el.size(); ++e) {
+    if (el.is_leaf(e)) sol.leaves.add(el.poly[e], h.B[e], el.patch[e], el.level[e], e);
+  }
+  sol.face_B = face_averages(scene, sol.leaves);
+
+  // Power: absorbed from the irradiance the last sweep gathered, escaped from the power the
+  // links carry with the final radiosity; they add up to the emission at a fixed point.
+  double leaf_area = 0;
+  RGB leaving = RGB::Zero();
+  for (uint32_t e = 0; e < el.size(); ++e) {
+    if (!el.is_leaf(e)) continue;
+    const Patch& p = scene.patches[el.patch[e]];
+    const double A = el.area(e);
+    sol.power.emitted += p.E * A;
+    sol.power.absorbed += (1 - p.rho) * state.H_total[e] * A;
+    leaving += h.B[e] * A;
+    leaf_area += A;
+  }
+  RGB carried = RGB::Zero();
+  for (size_t i = 0; i < links.size(); ++i) {
+    carried += static_cast<double>(links.F[i]) * el.area(links.receiver[i]) *
+               h.B[links.source[i]];
+  }
+  sol.power.escaped = leaving - carried;
+  const double emitted = sol.power.emitted.sum();
+  const double imbalance =
+      (sol.power.emitted - sol.power.absorbed - sol.power.escaped).abs().sum();
+
+  const HierarchyCounters& c = h.counters();
+  nlohmann::json& st = sol.stats;
+  st["elements"] = el.size();
+  st["leaves"] = sol.leaves.size();
+  st["links"] = links.size();
+  st["max_depth"] = h.max_depth();
+  st["form_factors"] = c.form_factors;
+  st["ff_point_evaluations"] = c.ff_point_evaluations;
+  st["oracle_estimates"] = c.estimates;
+  st["occluded_pairs_dropped"] = c.occluded_dropped;
+  st["rays"] = h.visibility().rays();
+  st["bytes_per_link"] = Links::kBytesPerLink;
+  st["link_bytes"] = links.bytes();
+  st["iterations"] = iterations;
+  st["residual"] = last.residual;
+  st["residual_history"] = history;
+  st["converged"] = last.converged;
+  st["stopped_by"] = last.stopped_by;
+  st["refinement_rounds"] = rounds;
+  st["refinement_stopped_by"] = refinement_stopped_by;
+  st["power_imbalance"] = emitted > 0 ? imbalance / emitted : imbalance;
+  st["seconds"] = {{"linking", c.seconds_linking},
+                   {"refinement", c.seconds_refinement},
+                   {"visibility", c.seconds_visibility},
+                   {"solve", seconds_solve},
+                   {"push_pull", seconds_push_pull},
+                   {"total", total.seconds()}};
+  st["peak_memory_bytes"] = peak_memory_bytes();
+  st["warnings"] = warnings;
+  sol.extra["hierarchical"] = {{"oracle", oracle->name()},
+                               {"eps", params.eps},
+                               {"min_area_abs", params.min_area},
+                               {"solver", options.solver},
+                               {"quadrature", params.quadrature},
+                               {"rays", params.rays},
+                               {"seed", params.seed}};
+  if (!options.dump_links.empty()) write_links_obj(options.dump_links, h);
+  return sol;
+}
+
+}  // namespace hrad

@@ -1,0 +1,68 @@
+#include <gtest/gtest.h>
+
+#include "hierarchy/oracle.h"
+#include "scene/check.h"
+
+namespace hrad {
+namespace {
+
+LinkEstimate estimate(double F_rs, double F_sr) {
+  LinkEstimate l;
+  l.rs.F = l.rs.F_min = l.rs.F_max = F_rs;
+  l.sr.F = l.sr.F_min = l.sr.F_max = F_sr;
+  l.V = 1;
+  l.rho_B = 1;
+  l.receiver_splittable = l.source_splittable = true;
+  return l;
+}
+
+TEST(Oracles, RegistryKnowsEveryNameAndRefusesOthers) {
+  const std::vector<std::string> names = {"f", "bf", "error"};
+  EXPECT_EQ(oracle_names(), names);
+  for (const auto& n : names) EXPECT_EQ(make_oracle(n)->name(), n);
+  EXPECT_THROW(make_oracle("nope"), InputError);
+}
+
+TEST(Oracles, SplitTheElementSubtendingTheLargerAngle) {
+  const auto f = make_oracle("f");
+  // F_rs > F_sr: s looks larger from r than r from s, so s is split.
+  EXPECT_EQ(ask_oracle(*f, estimate(0.3, 0.1), 0.05).action, Refinement::split_source);
+  EXPECT_EQ(ask_oracle(*f, estimate(0.1, 0.3), 0.05).action, Refinement::split_receiver);
+  EXPECT_EQ(ask_oracle(*f, estimate(0.01, 0.02), 0.05).action, Refinement::keep);
+  // At the minimum area the other one is split; with neither splittable, keep.
+  LinkEstimate l = estimate(0.3, 0.1);
+  l.source_splittable = false;
+  EXPECT_EQ(ask_oracle(*f, l, 0.05).action, Refinement::split_receiver);
+  l.receiver_splittable = false;
+  const OracleAnswer a = ask_oracle(*f, l, 0.05);
+  EXPECT_EQ(a.action, Refinement::keep);
+  EXPECT_DOUBLE_EQ(a.measure, 0.3);
+}
+
+TEST(Oracles, MeasuresFollowTheirDefinitions) {
+  const auto f = make_oracle("f"), bf = make_oracle("bf"), err = make_oracle("error");
+  LinkEstimate l = estimate(0.2, 0.05);
+  l.rho_B = 0.5;
+  l.V = 0.25;
+  l.partial = true;
+  EXPECT_DOUBLE_EQ(f->measure(l), 0.2 * 0.25);
+  EXPECT_DOUBLE_EQ(bf->measure(l), 0.5 * 0.2);  // partial visibility counts as seen
+  l.partial = false;
+  l.V = 0;
+  EXPECT_DOUBLE_EQ(bf->measure(l), 0);  // hidden: nothing to refine
+  // error: no spread and full visibility carry no error; the spread and a partial V do.
+  LinkEstimate e = estimate(0.2, 0.05);
+  EXPECT_DOUBLE_EQ(err->measure(e), 0);
+  e.rs.F_min = 0.1;
+  e.rs.F_max = 0.4;
+  EXPECT_DOUBLE_EQ(err->measure(e), 0.3);
+  e.V = 0.5;
+  e.partial = true;
+  EXPECT_DOUBLE_EQ(err->measure(e), 0.5 * 0.3 + 1 * 0.2 + 1 * 0.3);
+  EXPECT_FALSE(f->uses_radiosity());
+  EXPECT_TRUE(bf->uses_radiosity());
+  EXPECT_TRUE(err->uses_radiosity());
+}
+
+}  // namespace
+}  // namespace hrad

@@ -1,0 +1,232 @@
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "kernels/visibility.h"
+#include "scene/scene.h"
+#include "solvers/hierarchical.h"
+
+namespace hrad {
+namespace {
+
+const char* kOracles[] = {"f", "bf", "error"};
+const char* kSolvers[] = {"gather-jacobi", "gather-gs", "shoot"};
+
+// Closed unit cube, every face emitting E = 1: B = E / (1 - rho) everywhere. Refined down to
+// the minimum area (tiny eps; 16 leaves a face), every link joins two leaves, so each leaf's
+// factors sum to 1 up to the form-factor error (near pairs to 1e-5 relative, far ones from the
+// Gauss rule of a smooth integrand), which rho / (1 - rho) = 9 amplifies to under 1e-4.
+TEST(Hierarchical, FurnaceEveryOracleEverySolver) {
+  for (const double rho : {0.5, 0.9}) {
+    const Scene scene = load_scene("furnace:" + std::to_string(rho));
+    for (const char* oracle : kOracles) {
+      for (const char* solver : kSolvers) {
+        HierarchicalOptions o;
+        o.oracle = oracle;
+        o.solver = solver;
+        o.eps = 1e-9;
+        o.min_area_abs = 0.05;
+        o.tol = 1e-10;
+        const Solution s = solve_hierarchical(scene, o);
+        EXPECT_EQ(s.stats["leaves"].get<size_t>(), 96u) << oracle << " " << solver;
+        EXPECT_TRUE(s.stats["converged"].get<bool>()) << oracle << " " << solver;
+        const double exact = 1 / (1 - rho);
+        for (size_t f = 0; f < s.face_B.size(); ++f) {
+          for (int c = 0; c < 3; ++c) {
+            EXPECT_NEAR(s.face_B[f][c] / exact, 1, 1e-4)
+                << "rho " << rho << " " << oracle << " " << solver << " face " << f;
+          }
+        }
+      }
+    }
+  }
+}
+
+Solution cornell(const std::string& solver, const std::string& oracle, double eps, double tol) {
+  static const Scene scene = load_scene("cornell");
+  HierarchicalOptions o;
+  o.solver = solver;
+  o.oracle = oracle;
+  o.eps = eps;
+  o.tol = tol;
+  return solve_hierarchical(scene, o);
+}
+
+// The f oracle does not look at radiosity, so every solver works on one hierarchy; converged
+// to 1e-12 in relative change, they agree to far better than the 1e-5 asked.
+TEST(Hierarchical, GatherAndShootAgreeOnTheSameHierarchy) {
+  const Solution gs = cornell("gather-gs", "f", 0.05, 1e-12);
+  for (const char* solver : {"gather-jacobi", "shoot"}) {
+    const Solution other = cornell(solver, "f", 0.05, 1e-12);
+    ASSERT_EQ(other.stats["links"], gs.stats["links"]);
+    ASSERT_EQ(other.stats["elements"], gs.stats["elements"]);
+    EXPECT_TRUE(other.stats["converged"].get<bool>()) << solver;
+    for (size_t f = 0; f < gs.face_B.size(); ++f) {
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_NEAR(other.face_B[f][c], gs.face_B[f][c], 1e-5 * gs.face_B[f][c])
+            << solver << " face " << f;
+      }
+    }
+  }
+}
+
+TEST(Hierarchical, SameAnswerWithOneAndTwoThreads) {
+  Solution one, two;
+  {
+    tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 1);
+    one = cornell("gather-gs", "bf", -1, 1e-6);
+  }
+  {
+    tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+    two = cornell("gather-gs", "bf", -1, 1e-6);
+  }
+  for (const char* key : {"elements", "links", "form_factors", "rays", "iterations",
+                          "residual_history", "refinement_rounds"}) {
+    EXPECT_EQ(one.stats[key], two.stats[key]) << key;
+  }
+  ASSERT_EQ(one.leaves.size(), two.leaves.size());
+  for (size_t i = 0; i < one.leaves.size(); ++i) {
+    ASSERT_TRUE((one.leaves.B[i] == two.leaves.B[i]).all()) << "leaf " << i;
+  }
+}
+
+// At the defaults on the Cornell Box: power balance, a converged answer, compact links.
+TEST(Hierarchical, CornellDefaultsBalancePowerAndConverge) {
+  const Solution s = cornell("gather-gs", "bf", -1, 1e-6);
+  EXPECT_TRUE(s.stats["converged"].get<bool>());
+  EXPECT_EQ(s.stats["stopped_by"], "tol");
+  EXPECT_LE(s.stats["bytes_per_link"].get<int>(), 32);
+  const Power& p = s.power;
+  for (int c = 0; c < 3; ++c) {
+    // The imbalance is the power the links carry from the last sweep's change of B, at most
+    // about tol / (1 - rho) of the power in circulation: under 1e-6 of the emission.
+    EXPECT_NEAR((p.absorbed[c] + p.escaped[c]) / p.emitted[c], 1, 1e-6) << c;
+    EXPECT_GT(p.escaped[c], 0.1 * p.emitted[c]);  // the box is open at the front
+    EXPECT_GT(p.absorbed[c], 0.1 * p.emitted[c]);
+  }
+  const auto& sec = s.stats["seconds"];
+  for (const char* phase : {"linking", "refinement", "visibility", "solve", "push_pull"}) {
+    EXPECT_TRUE(sec.contains(phase)) << phase;
+  }
+}
+
+TEST(Hierarchical, IterationLimitIsReportedNotHidden) {
+  const Scene scene = load_scene("furnace:0.9");
+  HierarchicalOptions o;
+  o.oracle = "f";
+  o.max_iterations = 3;
+  const Solution s = solve_hierarchical(scene, o);
+  EXPECT_FALSE(s.stats["converged"].get<bool>());
+  EXPECT_EQ(s.stats["stopped_by"], "max_iterations");
+  EXPECT_FALSE(s.stats["warnings"].empty());
+}
+
+TEST(Hierarchical, DumpLinksWritesOneSegmentPerLink) {
+  const Scene scene = load_scene("furnace");
+  HierarchicalOptions o;
+  o.oracle = "f";
+  o.dump_links = testing::TempDir() + "hrad_links.obj";
+  const Solution s = solve_hierarchical(scene, o);
+  std::ifstream in(o.dump_links);
+  ASSERT_TRUE(in.good());
+  size_t v = 0, l = 0;
+  std::string line;
+  while (std::getline(in, line)) {
+    v += line.rfind("v ", 0) == 0;
+    l += line.rfind("l ", 0) == 0;
+  }
+  EXPECT_EQ(l, s.stats["links"].get<size_t>());
+  EXPECT_EQ(v, 2 * l);
+  std::remove(o.dump_links.c_str());
+}
+
+double distance_to_segment(const Vec3& x, const Vec3& a, const Vec3& b) {
+  const Vec3 d = b - a;
+  const double t = std::clamp((x - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+  return (x - (a + t * d)).norm();
+}
+
+// Refinement adapts. The error oracle (at eps 0.02, minimum area 5e-5 of the scene) on the
+// Cornell Box: floor leaves in the blocks' penumbrae (the light partly visible from the
+// leaf's centroid) are smaller than fully lit ones and much smaller than those in the umbrae,
+// and wall leaves in the upper half, nearer the light, smaller than in the lower half. Leaves
+// within 30 mm (floor) or 60 mm (walls) of where two surfaces meet are left out: every oracle
+// refines there for the near field alone. A uniform mesh gives ratios of 1; measured: 0.58,
+// 4.0 and 0.64.
+// (bf at its defaults refines every directly lit surface to the minimum area, so it shows no
+// such contrast: see the report.)
+TEST(Hierarchical, RefinementFollowsShadowsAndTheLight) {
+  static const Scene scene = load_scene("cornell");
+  HierarchicalOptions o;
+  o.oracle = "error";
+  o.eps = 0.02;
+  o.min_area = 5e-5;
+  const Solution s = solve_hierarchical(scene, o);
+  Visibility vis(scene);
+  const Polygon& light = scene.patches[0].poly;
+  // Edges where surfaces meet the floor: the blocks' bottom edges and the walls' bases.
+  std::vector<std::pair<Vec3, Vec3>> contact;
+  for (const Patch& p : scene.patches) {
+    for (int i = 0; i < p.poly.n; ++i) {
+      const Vec3& a = p.poly.v[i];
+      const Vec3& b = p.poly.v[(i + 1) % p.poly.n];
+      if (std::abs(a.y()) < 1 && std::abs(b.y()) < 1 && std::abs(p.poly.normal.y()) < 0.5)
+        contact.push_back({a, b});
+    }
+  }
+  double area[3] = {0, 0, 0};  // lit, penumbra, umbra
+  int count[3] = {0, 0, 0};
+  for (size_t i = 0; i < s.leaves.size(); ++i) {
+    if (s.leaves.patch[i] != 1) continue;  // the floor
+    const Vec3& x = s.leaves.poly[i].centroid;
+    double near = 1e30;
+    for (const auto& [a, b] : contact) near = std::min(near, distance_to_segment(x, a, b));
+    if (near < 30) continue;
+    int seen = 0;
+    constexpr int kSide = 8;
+    for (int u = 0; u < kSide; ++u) {
+      for (int w = 0; w < kSide; ++w) {
+        seen += vis.segment_visible(x, light.point((u + 0.5) / kSide, (w + 0.5) / kSide));
+      }
+    }
+    const int k = seen == kSide * kSide ? 0 : seen == 0 ? 2 : 1;
+    area[k] += s.leaves.poly[i].area;
+    ++count[k];
+  }
+  for (int k = 0; k < 3; ++k) ASSERT_GT(count[k], 10) << k;
+  const double lit = area[0] / count[0], penumbra = area[1] / count[1],
+               umbra = area[2] / count[2];
+  EXPECT_LT(penumbra, 0.75 * lit) << count[1] << " penumbra leaves, " << count[0] << " lit";
+  EXPECT_GT(umbra, 2 * penumbra) << count[2] << " umbra leaves";
+
+  // Back, green and red walls (patches 6..9), away from their edges: upper half against lower.
+  double upper_area = 0, lower_area = 0;
+  int upper = 0, lower = 0;
+  for (size_t i = 0; i < s.leaves.size(); ++i) {
+    const int p = s.leaves.patch[i];
+    if (p < 6 || p > 9) continue;
+    const Vec3& x = s.leaves.poly[i].centroid;
+    const Polygon& wall = scene.patches[p].poly;
+    double d = 1e30;
+    for (int k = 0; k < wall.n; ++k)
+      d = std::min(d, distance_to_segment(x, wall.v[k], wall.v[(k + 1) % wall.n]));
+    if (d < 60) continue;
+    if (x.y() > 0.5 * 548.8) {
+      upper_area += s.leaves.poly[i].area;
+      ++upper;
+    } else {
+      lower_area += s.leaves.poly[i].area;
+      ++lower;
+    }
+  }
+  ASSERT_GT(upper, 10);
+  ASSERT_GT(lower, 10);
+  EXPECT_LT(upper_area / upper, 0.8 * (lower_area / lower)) << upper << " upper, " << lower;
+}
+
+}  // namespace
+}  // namespace hrad
