@@ -37,7 +37,7 @@ void add_solve_options(CLI::App* cmd, SolveSettings& s) {
   cmd->add_option("--oracle", s.hier.oracle, "hierarchical: refinement oracle f, bf (default), error");
   cmd->add_option("--eps", s.hier.eps, "hierarchical: oracle threshold (default: the oracle's)");
   cmd->add_option("--min-area", s.hier.min_area,
-                  "hierarchical: minimum element area, fraction of the scene's area (default 1e-4)")
+                  "hierarchical: minimum element area, fraction of the scene's area (default 2e-4)")
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--min-area-abs", s.hier.min_area_abs,
                   "hierarchical: minimum element area in scene units (overrides --min-area)")
