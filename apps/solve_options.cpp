@@ -50,9 +50,11 @@ void add_solve_options(CLI::App* cmd, SolveSettings& s) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--dump-links", s.hier.dump_links, "hierarchical: write the links as OBJ lines");
   // Both.
-  cmd->add_option("--tol", s.hier.tol,
-                  "relative change (hierarchical) or residual (flat) that stops an iteration");
-  cmd->add_option("--max-iterations", s.hier.max_iterations, "iterations per solve at most")
+  cmd->add_option("--tol", s.tol,
+                  "relative change (hierarchical, default 1e-6) or residual (flat, default 1e-12) that "
+                  "stops an iteration");
+  cmd->add_option("--max-iterations", s.max_iterations,
+                  "iterations per solve at most (flat default 100000, hierarchical 1000)")
       ->check(CLI::PositiveNumber);
   // Outputs.
   cmd->add_option("--json", s.json, "write the solve JSON here");
@@ -100,13 +102,13 @@ SolveRun run_solve(SolveSettings& s) {
     o.rays = s.rays;
     o.visibility = !s.no_visibility;
     o.seed = s.seed;
-    if (s.hier.tol != HierarchicalOptions{}.tol) o.tol = s.hier.tol;
-    if (s.hier.max_iterations != HierarchicalOptions{}.max_iterations) {
-      o.max_iterations = s.hier.max_iterations;
-    }
+    if (s.tol >= 0) o.tol = s.tol;
+    if (s.max_iterations > 0) o.max_iterations = int(s.max_iterations);
     run.solution = solve_flat(run.scene, o);
   } else {
     HierarchicalOptions o = s.hier;
+    if (s.tol >= 0) o.tol = s.tol;
+    if (s.max_iterations > 0) o.max_iterations = int(s.max_iterations);
     o.solver = s.solver.empty() ? "gather-gs" : s.solver;
     if (o.solver != "gather-jacobi" && o.solver != "gather-gs" && o.solver != "shoot") {
       throw input_error("--solver", 0,

@@ -21,6 +21,8 @@ struct SolveSettings {
   uint64_t seed = 1;
   int rays = 16;
   bool no_visibility = false;
+  double tol = -1;           // < 0: the method's default
+  long max_iterations = -1;  // < 0: the method's default
   FlatOptions flat;
   HierarchicalOptions hier;
   // Outputs of the solve (both `solve` and `render` take them).
