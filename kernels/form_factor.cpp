@@ -151,7 +151,10 @@ struct Pieces {
 };
 
 // A quad longer one way than the other by more than 3/2 as strips of aspect near 1 (images
-// of parameter strips, so each is again a planar convex quad); triangles as they are.
+// of parameter strips, so each is again a planar convex quad); triangles as they are. At most
+// kMaxStrips strips: a sliver (a receiver clipped to a thin front part) would otherwise become
+// millions of cells, whose own adaptivity handles what aspect remains.
+constexpr long kMaxStrips = 64;
 void near_square_cells(const Polygon& p, std::vector<Polygon>& cells) {
   if (p.n != 4) {
     cells.push_back(p);
@@ -159,8 +162,8 @@ void near_square_cells(const Polygon& p, std::vector<Polygon>& cells) {
   }
   const double ls = 0.5 * ((p.v[1] - p.v[0]).norm() + (p.v[2] - p.v[3]).norm());
   const double lt = 0.5 * ((p.v[3] - p.v[0]).norm() + (p.v[2] - p.v[1]).norm());
-  const int ns = ls > 1.5 * lt ? static_cast<int>(std::lround(ls / lt)) : 1;
-  const int nt = lt > 1.5 * ls ? static_cast<int>(std::lround(lt / ls)) : 1;
+  const int ns = ls > 1.5 * lt ? static_cast<int>(std::min<double>(std::lround(ls / lt), kMaxStrips)) : 1;
+  const int nt = lt > 1.5 * ls ? static_cast<int>(std::min<double>(std::lround(lt / ls), kMaxStrips)) : 1;
   if (ns == 1 && nt == 1) {
     cells.push_back(p);
     return;
