@@ -49,6 +49,18 @@ void add_solve_options(CLI::App* cmd, SolveSettings& s) {
                   "hierarchical: multigridding rounds at most (default 12)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--dump-links", s.hier.dump_links, "hierarchical: write the links as OBJ lines");
+  cmd->add_option("--max-links", s.hier.max_links,
+                  "hierarchical: stop refining at this many links (default: no limit)");
+  cmd->add_option("--max-elements", s.hier.max_elements,
+                  "hierarchical: stop refining at this many elements (default: no limit)");
+  cmd->add_option("--max-memory", s.hier.max_memory,
+                  "hierarchical: stop refining when the hierarchy's estimated memory would "
+                  "exceed this many bytes (default: half the physical memory, at most 8 GiB)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--time-limit", s.hier.time_limit,
+                  "hierarchical: seconds; stop refining and iterating after this long "
+                  "(default: no limit)")
+      ->check(CLI::PositiveNumber);
   // Both.
   cmd->add_option("--tol", s.tol,
                   "relative change (hierarchical, default 1e-6) or residual (flat, default 1e-12) that "
@@ -135,6 +147,11 @@ void write_solve_outputs(const SolveSettings& s, const SolveRun& run, bool to_st
   const nlohmann::json& st = j["stats"];
   if (st.contains("warning")) {
     std::fprintf(stderr, "hrad: warning: %s\n", st["warning"].get<std::string>().c_str());
+  }
+  if (st.contains("warnings")) {
+    for (const auto& w : st["warnings"]) {
+      if (w.is_string()) std::fprintf(stderr, "hrad: warning: %s\n", w.get<std::string>().c_str());
+    }
   }
   if (!s.json.empty()) {
     write_text_file(s.json, j.dump(1) + "\n");

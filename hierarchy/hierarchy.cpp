@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "hierarchy/numerical_guard.h"
 #include "kernels/form_factor.h"
 #include "kernels/random.h"
 #include "scene/check.h"
@@ -102,7 +103,8 @@ double link_visibility(const Visibility& visibility, const Polygon& r, const Pol
   return weight > 0 ? visible / weight : 0;
 }
 
-LinkFF link_form_factor(const Polygon& r, const Polygon& s, int quadrature) {
+LinkFF link_form_factor(const Polygon& r, const Polygon& s, int quadrature,
+                        const NearTolerance& near) {
   // The point factor is smooth over r, and the fixed rule good, only while s is far compared
   // with the sizes of the two; nearer (a shared edge above all, where the integrand is
   // singular) the fixed rule misses by percents, which a closed scene turns into lost energy.
@@ -117,11 +119,26 @@ LinkFF link_form_factor(const Polygon& r, const Polygon& s, int quadrature) {
   // large wall with a small panel a millimetre in front of it needs cells at the gap's scale
   // over the whole wall, but only over the panel the other way round.
   if (s.area < r.area) {
-    const AreaFF a = area_form_factor(s, r, kNearFormFactorTolerance, kNearFormFactorAbsTolerance);
+    const AreaFF a = area_form_factor(s, r, near.rel, near.abs);
     return {a.F * s.area / r.area, a.evaluations};
   }
-  const AreaFF a = area_form_factor(r, s, kNearFormFactorTolerance, kNearFormFactorAbsTolerance);
+  const AreaFF a = area_form_factor(r, s, near.rel, near.abs);
   return {a.F, a.evaluations};
+}
+
+const size_t kRefineBytesPerElement =
+    sizeof(Polygon) + 3 * sizeof(uint32_t) + sizeof(uint8_t) + sizeof(uint64_t)  // Elements
+    + 2 * sizeof(RGB)              // B and its renumbered copy
+    + 2 * sizeof(RGB)              // the solvers' H and H_total
+    + 2 * sizeof(uint32_t);        // receiver_begin, old_to_new
+// A candidate costs its slot, its answer, form factor, evaluation count, child pairs and child
+// count, and its slot in the next pass.
+const size_t kRefineBytesPerLink = 2 * Links::kBytesPerLink + 2 * (2 * 2 * sizeof(uint32_t)) +
+                                   sizeof(OracleAnswer) + sizeof(float) + sizeof(long) +
+                                   4 * (4 * sizeof(uint32_t)) + sizeof(uint8_t);
+
+size_t refinement_memory_bytes(size_t elements, size_t links) {
+  return elements * kRefineBytesPerElement + links * kRefineBytesPerLink;
 }
 
 Hierarchy::Hierarchy(const Scene& scene, const RefineParams& params)
@@ -218,6 +235,8 @@ uint64_t Hierarchy::refine_again() {
 }
 
 uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
+  const RefineBudget& budget = params_.budget;
+  std::string& stop = counters_.stopped_by;
   uint64_t refined = 0, splits = 0;
   std::vector<OracleAnswer> answers;
   std::vector<float> F;
@@ -233,9 +252,37 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
     });
     counters_.estimates += n;
 
-    // Splits in candidate order, so element indices follow from the input alone.
+    // Splits in candidate order, so element indices follow from the input alone. A budget is
+    // checked before each refinement with the links this pass leaves at the least (the
+    // finished ones, one a candidate, three more for each refined so far); once one is reached
+    // every later candidate is kept, so the budget stops refinement at the same link in every
+    // run (the time limit aside).
+    size_t projected_links = out.size() + n;
+    if (stop.empty() && budget.out_of_time()) stop = "time_limit";
     for (size_t i = 0; i < n; ++i) {
       if (answers[i].action == Refinement::keep) continue;
+      if (stop.empty()) {
+        const uint32_t e = answers[i].action == Refinement::split_receiver ? candidates[i].r
+                                                                           : candidates[i].s;
+        const size_t new_elements = elements_.size() + (elements_.is_leaf(e) ? 4 : 0);
+        const size_t links_after = projected_links + 3;
+        if (budget.max_links > 0 && links_after > budget.max_links) {
+          stop = "max_links";
+        } else if (budget.max_elements > 0 && new_elements > budget.max_elements) {
+          stop = "max_elements";
+        } else if (budget.max_memory > 0 &&
+                   refinement_memory_bytes(new_elements, links_after + links_.size()) >
+                       budget.max_memory) {
+          stop = "max_memory";
+        } else if ((i & 1023) == 1023 && budget.out_of_time()) {
+          stop = "time_limit";
+        }
+      }
+      if (!stop.empty()) {
+        answers[i].action = Refinement::keep;
+        continue;
+      }
+      projected_links += 3;
       ++refined;
       const uint32_t e =
           answers[i].action == Refinement::split_receiver ? candidates[i].r : candidates[i].s;
@@ -258,7 +305,8 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
         if (c.F >= 0) {
           F[i] = c.F;
         } else {
-          const LinkFF ff = link_form_factor(elements_.poly[c.r], elements_.poly[c.s], q);
+          const LinkFF ff = link_form_factor(elements_.poly[c.r], elements_.poly[c.s], q, params_.near);
+          check_link_factor(elements_, c.r, c.s, ff.F * c.V);
           F[i] = static_cast<float>(ff.F * c.V);
           evaluations[i] = ff.evaluations;
         }

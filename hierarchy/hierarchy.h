@@ -9,8 +9,10 @@
 // elements' geometric identity, so the hierarchy does not depend on the thread count.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "hierarchy/element.h"
@@ -30,6 +32,12 @@ constexpr double kNearFormFactorTolerance = 1e-5;
 // otherwise take the adaptive rule to its evaluation limit.
 constexpr double kNearFormFactorAbsTolerance = 1e-8;
 
+// The tolerances of a near pair's adaptive form factor (defaults: the constants above).
+struct NearTolerance {
+  double rel = kNearFormFactorTolerance;
+  double abs = kNearFormFactorAbsTolerance;
+};
+
 struct LinkFF {
   double F = 0;           // unoccluded form factor from r to s
   long evaluations = 0;   // point-to-polygon evaluations it took
@@ -39,12 +47,37 @@ struct LinkFF {
 // (kernels/form_factor.h), by the fixed quadrature x quadrature rule when s is far compared
 // with the two elements' sizes, else adaptively to kNearFormFactorTolerance over the smaller
 // of the two (by reciprocity).
-LinkFF link_form_factor(const Polygon& r, const Polygon& s, int quadrature);
+LinkFF link_form_factor(const Polygon& r, const Polygon& s, int quadrature,
+                        const NearTolerance& near = {});
 
 // The visible fraction of a link: Visibility::fraction between the parts of r and s in front
 // of each other (each of r and s clipped by the other's plane).
 double link_visibility(const Visibility& visibility, const Polygon& r, const Polygon& s,
                        int rays, uint64_t key);
+
+// Limits on what refinement may build (0: none). When one is reached every candidate still
+// asking for a split is kept as it is, so the links still tile every pair and the solve runs
+// on the hierarchy built so far.
+struct RefineBudget {
+  uint64_t max_links = 0;
+  uint64_t max_elements = 0;
+  uint64_t max_memory = 0;   // bytes, estimated by refinement_memory_bytes
+  double time_limit = 0;     // seconds since time_start
+  std::chrono::steady_clock::time_point time_start = std::chrono::steady_clock::now();
+  bool out_of_time() const {
+    return time_limit > 0 &&
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - time_start).count() >
+               time_limit;
+  }
+};
+
+// The memory a hierarchy of this many elements and links needs at the peak of a refinement
+// round: per element its polygon, tree indices, radiosity and the solvers' two irradiances,
+// and the renumbering's copies; per link the old and the new link arrays and the candidate
+// pass's scratch (candidate, answer, child pairs, next candidate).
+size_t refinement_memory_bytes(size_t elements, size_t links);
+extern const size_t kRefineBytesPerElement;
+extern const size_t kRefineBytesPerLink;
 
 struct RefineParams {
   const Oracle* oracle = nullptr;
@@ -53,6 +86,8 @@ struct RefineParams {
   int quadrature = 4;   // receiver points a side for link form factors
   int rays = 16;        // visibility rays a candidate link; 0: every pair unoccluded
   uint64_t seed = 1;
+  NearTolerance near;   // adaptive form factors of near pairs
+  RefineBudget budget;
 };
 
 struct HierarchyCounters {
@@ -65,6 +100,9 @@ struct HierarchyCounters {
   double seconds_linking = 0;       // initial patch pairs (without their visibility)
   double seconds_refinement = 0;    // oracle, splits and form factors
   double seconds_visibility = 0;    // every visible fraction, initial pairs included
+  // The budget that stopped refinement: max_links, max_elements, max_memory, time_limit; empty
+  // while none has.
+  std::string stopped_by;
 };
 
 class Hierarchy {

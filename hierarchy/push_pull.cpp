@@ -2,12 +2,17 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
+
+#include "hierarchy/numerical_guard.h"
+
 namespace hrad {
 
 LeafSums push_pull(const Elements& el, const PatchRanges& ranges, uint32_t patch, const RGB& E,
                    const RGB& rho, const std::vector<RGB>& H, std::vector<RGB>& H_total,
                    std::vector<RGB>& B) {
   LeafSums sums;
+  double max_B = 0;
   const uint32_t begin = ranges.root(patch), end = ranges.end(patch);
   // Breadth-first order: a parent's H_total is final before its children read it.
   H_total[begin] = H[begin];
@@ -15,6 +20,8 @@ LeafSums push_pull(const Elements& el, const PatchRanges& ranges, uint32_t patch
     if (e != begin) H_total[e] = H[e] + H_total[el.parent[e]];
     if (el.is_leaf(e)) {
       const RGB b = E + rho * H_total[e];
+      check_radiosity(el, e, b, "push-pull: E + rho H at a leaf");
+      max_B = std::max(max_B, b.maxCoeff());
       const double A = el.area(e);
       sums.area_change += A * (b - B[e]).abs().sum();
       sums.area_B += A * b.abs().sum();
@@ -22,6 +29,7 @@ LeafSums push_pull(const Elements& el, const PatchRanges& ranges, uint32_t patch
     }
   }
   pull(el, ranges, patch, B);
+  sums.max_B = max_B;
   return sums;
 }
 
@@ -62,6 +70,7 @@ LeafSums push_pull_all(const Scene& scene, const Elements& el, const PatchRanges
   for (const LeafSums& s : per_patch) {
     total.area_B += s.area_B;
     total.area_change += s.area_change;
+    total.max_B = std::max(total.max_B, s.max_B);
   }
   return total;
 }

@@ -18,6 +18,7 @@ namespace hrad {
 struct LeafSums {
   double area_B = 0;       // sum over leaves and channels of A |B|
   double area_change = 0;  // sum over leaves and channels of A |B_new - B_old|
+  double max_B = 0;        // largest channel of a leaf's new B
 };
 
 // Pushes H down the patch's tree (H_total: H at the element and all its ancestors), sets

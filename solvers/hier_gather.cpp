@@ -5,7 +5,9 @@
 // read only other patches) and pushing and pulling before the next patch gathers.
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "hierarchy/push_pull.h"
 #include "scene/timer.h"
@@ -27,6 +29,7 @@ std::string ConvergenceMonitor::add(double residual) {
   constexpr int kWindow = 100;
   if (n > kWindow && residual > 0.999 * history_[n - 1 - kWindow]) return "stalled";
   if (n >= max_) return "max_iterations";
+  if (budget_ != nullptr && budget_->out_of_time()) return "time_limit";
   return "";
 }
 
@@ -54,7 +57,16 @@ IterationResult gather(Hierarchy& h, bool gauss_seidel, const IterationParams& p
   std::vector<RGB>& B = h.B;
 
   IterationResult result;
-  ConvergenceMonitor monitor(params.tol, params.max_iterations);
+  ConvergenceMonitor monitor(params.tol, params.max_iterations, params.budget);
+  // B = E + rho F B with row sums of F at most 1 keeps every B below max E / (1 - max rho);
+  // ten times that is far outside what form-factor error can add, so beyond it the iteration
+  // runs away (rho >= 1 leaves no bound).
+  double max_E = 0, max_rho = 0;
+  for (const Patch& p : scene.patches) {
+    max_E = std::max(max_E, p.E.maxCoeff());
+    max_rho = std::max(max_rho, p.rho.maxCoeff());
+  }
+  const double B_bound = max_rho < 1 ? 10 * max_E / (1 - max_rho) : 0;
   for (;;) {
     LeafSums sums;
     if (gauss_seidel) {
@@ -72,6 +84,7 @@ IterationResult gather(Hierarchy& h, bool gauss_seidel, const IterationParams& p
                                      state.H, state.H_total, B);
         sums.area_B += s.area_B;
         sums.area_change += s.area_change;
+        sums.max_B = std::max(sums.max_B, s.max_B);
         result.seconds_push_pull += push_pull_time.seconds();
       }
     } else {
@@ -89,6 +102,14 @@ IterationResult gather(Hierarchy& h, bool gauss_seidel, const IterationParams& p
     ++result.iterations;
     result.residual = sums.area_B > 0 ? sums.area_change / sums.area_B : 0;
     result.history.push_back(result.residual);
+    if (B_bound > 0 && sums.max_B > B_bound) {
+      std::ostringstream m;
+      m << "a leaf's radiosity reached " << sums.max_B << ", above the bound " << B_bound
+        << " (10 max E / (1 - max rho)) that a contraction cannot exceed";
+      result.stopped_by = "diverged";
+      result.message = m.str();
+      return result;
+    }
     const std::string stop = monitor.add(result.residual);
     if (!stop.empty()) {
       result.stopped_by = stop;

@@ -13,14 +13,16 @@ namespace hrad {
 struct IterationParams {
   double tol = 1e-8;
   int max_iterations = 1000;
+  const RefineBudget* budget = nullptr;  // its time limit stops an iteration too
 };
 
 struct IterationResult {
   int iterations = 0;
   double residual = 0;
   std::vector<double> history;
-  std::string stopped_by;  // tol, max_iterations, stalled, diverged
+  std::string stopped_by;  // tol, max_iterations, stalled, diverged, time_limit
   bool converged = false;
+  std::string message;     // why it diverged, when it did
   double seconds_solve = 0;
   double seconds_push_pull = 0;
 };
@@ -35,13 +37,15 @@ struct GatherState {
 // above its best; stalled when a long window brought almost no decrease.
 class ConvergenceMonitor {
  public:
-  ConvergenceMonitor(double tol, int max_iterations) : tol_(tol), max_(max_iterations) {}
+  ConvergenceMonitor(double tol, int max_iterations, const RefineBudget* budget = nullptr)
+      : tol_(tol), max_(max_iterations), budget_(budget) {}
   // Returns the reason to stop, or an empty string to go on.
   std::string add(double residual);
 
  private:
   double tol_;
   int max_;
+  const RefineBudget* budget_;
   std::vector<double> history_;
   double best_ = 1e300;
   int growing_ = 0;

@@ -6,6 +6,7 @@
 // as there are patches; the residual is the unshot power over the power leaving surfaces.
 #include <tbb/parallel_for.h>
 
+#include "hierarchy/numerical_guard.h"
 #include "hierarchy/push_pull.h"
 #include "scene/timer.h"
 #include "solvers/hier_iterate.h"
@@ -41,7 +42,7 @@ IterationResult shoot(Hierarchy& h, const IterationParams& params, GatherState& 
   std::vector<uint8_t> touched(num_patches, 0);
   std::vector<uint32_t> touched_list;
 
-  ConvergenceMonitor monitor(params.tol, params.max_iterations);
+  ConvergenceMonitor monitor(params.tol, params.max_iterations, params.budget);
   for (;;) {
     for (uint32_t step = 0; step < num_patches; ++step) {
       Stopwatch solve;
@@ -80,6 +81,7 @@ IterationResult shoot(Hierarchy& h, const IterationParams& params, GatherState& 
           if (el.is_leaf(e)) {
             const RGB dB = rho * dH_total[e];
             B[e] += dB;
+            check_radiosity(el, e, B[e], "a shot: rho dH at a leaf");
             U[e] += dB;
           }
         }

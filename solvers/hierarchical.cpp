@@ -3,6 +3,9 @@
 // again, until the oracle is satisfied everywhere or the round limit is reached.
 #include "solvers/hierarchical.h"
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <sstream>
 
 #include "hierarchy/hierarchy.h"
@@ -50,9 +53,17 @@ void write_links_obj(const std::string& path, const Hierarchy& h) {
 
 }  // namespace
 
+uint64_t default_memory_budget() {
+  constexpr uint64_t kCap = uint64_t(8) << 30;
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+  if (pages <= 0 || page <= 0) return kCap;
+  return std::min(kCap, static_cast<uint64_t>(pages) * static_cast<uint64_t>(page) / 2);
+}
+
 Solution solve_hierarchical(const Scene& scene, const HierarchicalOptions& options) {
   check_options(options);
   Stopwatch total;
+  const auto start = std::chrono::steady_clock::now();
   const std::unique_ptr<Oracle> oracle = make_oracle(options.oracle);
   RefineParams params;
   params.oracle = oracle.get();
@@ -62,6 +73,18 @@ Solution solve_hierarchical(const Scene& scene, const HierarchicalOptions& optio
   params.quadrature = options.quadrature;
   params.rays = options.rays;
   params.seed = options.seed;
+  // A link the oracle keeps may carry up to eps of transport unrefined (rho_r B_s F <= eps, B_s
+  // relative to the scene's radiosity scale), so its factor needs no absolute accuracy beyond
+  // a small fraction of eps: kNearAbsPerEps of it. Without that floor a pair touching through
+  // a sliver (F ~ 1e-14, bounded by 5e-7 from the sliver's area) took 114 M point evaluations
+  // on the SPLASH room; the relative tolerance still holds wherever F is large.
+  constexpr double kNearAbsPerEps = 1e-3;
+  params.near.abs = std::max(kNearFormFactorAbsTolerance, kNearAbsPerEps * params.eps);
+  params.budget.max_links = options.max_links;
+  params.budget.max_elements = options.max_elements;
+  params.budget.max_memory = options.max_memory > 0 ? options.max_memory : default_memory_budget();
+  params.budget.time_limit = options.time_limit;
+  params.budget.time_start = start;
 
   Hierarchy h(scene, params);
   nlohmann::json warnings = nlohmann::json::array();
@@ -71,6 +94,7 @@ Solution solve_hierarchical(const Scene& scene, const HierarchicalOptions& optio
   IterationParams iteration;
   iteration.tol = options.tol;
   iteration.max_iterations = options.max_iterations;
+  iteration.budget = &h.params().budget;
   GatherState state;
   IterationResult last;
   std::vector<double> history;
@@ -89,11 +113,20 @@ Solution solve_hierarchical(const Scene& scene, const HierarchicalOptions& optio
       std::ostringstream w;
       w << options.solver << " stopped by " << last.stopped_by << " after " << last.iterations
         << " iterations in refinement round " << round << ", residual " << last.residual;
+      if (!last.message.empty()) w << ": " << last.message;
       warnings.push_back(w.str());
       if (last.stopped_by == "diverged" || last.stopped_by == "stalled") {
         refinement_stopped_by = "solver_" + last.stopped_by;
         break;
       }
+    }
+    if (!h.counters().stopped_by.empty()) {
+      refinement_stopped_by = h.counters().stopped_by;
+      break;
+    }
+    if (last.stopped_by == "time_limit") {
+      refinement_stopped_by = "time_limit";
+      break;
     }
     if (!oracle->uses_radiosity()) {
       refinement_stopped_by = "oracle_satisfied";
@@ -144,6 +177,15 @@ Solution solve_hierarchical(const Scene& scene, const HierarchicalOptions& optio
       (sol.power.emitted - sol.power.absorbed - sol.power.escaped).abs().sum();
 
   const HierarchyCounters& c = h.counters();
+  const RefineBudget& budget = h.params().budget;
+  if (refinement_stopped_by == "max_links" || refinement_stopped_by == "max_elements" ||
+      refinement_stopped_by == "max_memory" || refinement_stopped_by == "time_limit") {
+    std::ostringstream w;
+    w << "budget " << refinement_stopped_by << " reached: refinement stopped at " << el.size()
+      << " elements and " << links.size() << " links; the answer is that hierarchy's, coarser "
+      << "than the oracle asked";
+    warnings.push_back(w.str());
+  }
   nlohmann::json& st = sol.stats;
   st["elements"] = el.size();
   st["leaves"] = sol.leaves.size();
@@ -163,6 +205,14 @@ Solution solve_hierarchical(const Scene& scene, const HierarchicalOptions& optio
   st["stopped_by"] = last.stopped_by;
   st["refinement_rounds"] = rounds;
   st["refinement_stopped_by"] = refinement_stopped_by;
+  st["budget"] = {{"max_links", budget.max_links},
+                  {"max_elements", budget.max_elements},
+                  {"max_memory", budget.max_memory},
+                  {"time_limit", budget.time_limit},
+                  {"estimated_memory_bytes", refinement_memory_bytes(el.size(), links.size())},
+                  {"stopped_by", c.stopped_by.empty() && last.stopped_by == "time_limit"
+                                     ? std::string("time_limit")
+                                     : c.stopped_by}};
   st["power_imbalance"] = emitted > 0 ? imbalance / emitted : imbalance;
   st["seconds"] = {{"linking", c.seconds_linking},
                    {"refinement", c.seconds_refinement},

@@ -24,7 +24,18 @@ struct HierarchicalOptions {
   int max_iterations = 1000;          // per solve
   int max_refinements = 12;           // multigridding rounds
   std::string dump_links;             // OBJ of link segments, if not empty
+  // Budgets (0: none; max_memory 0: the default, half the physical memory and at most 8 GiB).
+  // Reaching one stops refinement; the solve finishes on the hierarchy built so far and
+  // stats.refinement_stopped_by names the budget.
+  uint64_t max_links = 0;
+  uint64_t max_elements = 0;
+  uint64_t max_memory = 0;            // bytes, estimated (hierarchy/hierarchy.h)
+  double time_limit = 0;              // seconds for the whole solve, checked in refinement
+                                      // and between iterations
 };
+
+// The default memory budget: half the physical memory, at most 8 GiB.
+uint64_t default_memory_budget();
 
 Solution solve_hierarchical(const Scene& scene, const HierarchicalOptions& options);
 
