@@ -8,6 +8,7 @@
 
 #include "kernels/visibility.h"
 #include "scene/scene.h"
+#include "solvers/flat.h"
 #include "solvers/hierarchical.h"
 
 namespace hrad {
@@ -226,6 +227,34 @@ TEST(Hierarchical, RefinementFollowsShadowsAndTheLight) {
   ASSERT_GT(upper, 10);
   ASSERT_GT(lower, 10);
   EXPECT_LT(upper_area / upper, 0.8 * (lower_area / lower)) << upper << " upper, " << lower;
+}
+
+}  // namespace
+}  // namespace hrad
+
+namespace hrad {
+namespace {
+
+// Issue 3's accuracy-for-cost claim at the defaults: per-face radiosity within 2% (area-weighted
+// L1 over faces and channels) of the flat solution at 12 x 12 elements a patch, with at least
+// ten times fewer form factors. Flat 12 and flat 24 differ by 0.23%, so flat 12 is a fair
+// reference at this level.
+TEST(HierarchicalCornell, DefaultsWithinTwoPercentOfFlat12AtATenthOfTheFormFactors) {
+  const Scene scene = load_scene("cornell");
+  FlatOptions fo;
+  fo.subdiv = 12;
+  const Solution flat = solve_flat(scene, fo);
+  const Solution hier = solve_hierarchical(scene, HierarchicalOptions{});
+  double diff = 0, norm = 0;
+  for (size_t f = 0; f < scene.faces.size(); ++f) {
+    const double A = scene.faces[f].area;
+    diff += A * (hier.face_B[f] - flat.face_B[f]).abs().sum();
+    norm += A * flat.face_B[f].abs().sum();
+  }
+  EXPECT_LT(diff / norm, 0.02);
+  const double ff_flat = flat.stats["form_factors"].get<double>();
+  const double ff_hier = hier.stats["form_factors"].get<double>();
+  EXPECT_GE(ff_flat / ff_hier, 10.0) << ff_flat << " vs " << ff_hier;
 }
 
 }  // namespace
