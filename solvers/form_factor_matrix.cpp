@@ -9,6 +9,7 @@
 #include "kernels/form_factor.h"
 #include "kernels/random.h"
 #include "kernels/visibility.h"
+#include "scene/progress.h"
 
 namespace hrad {
 
@@ -23,6 +24,8 @@ FFMatrix assemble_form_factors(const std::vector<FFElement>& elements, const Vis
     std::vector<double> fraction;
   };
   tbb::combinable<Tally> tally;
+  Progress progress("flat form-factor matrix, " + std::to_string(n) + " elements",
+                    static_cast<long>(n) * (n - 1) / 2);
   // Each task owns row i's upper part and column i's lower part: no two tasks write one cell.
   tbb::parallel_for(tbb::blocked_range<int>(0, n, 1), [&](const tbb::blocked_range<int>& range) {
     Tally& t = tally.local();
@@ -47,6 +50,7 @@ FFMatrix assemble_form_factors(const std::vector<FFElement>& elements, const Vis
         out.F(i, j) = Fij;
         out.F(j, i) = Fij * a.poly.area / b.poly.area;
       }
+      progress.advance(n - 1 - i);
     }
   });
   // Merge in a fixed order so the partial list does not depend on scheduling.

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <sstream>
 
 #include "hierarchy/hierarchy.h"
@@ -137,6 +138,10 @@ Solution solve_hierarchical(const Scene& scene, const HierarchicalOptions& optio
       break;
     }
     refined = h.refine_again();
+    if (isatty(STDERR_FILENO)) {
+      std::fprintf(stderr, "\rrefinement round %d: %zu elements, %zu links, residual %.2e   ",
+                   round + 1, h.elements().size(), h.links().size(), last.residual);
+    }
     if (refined == 0) {
       refinement_stopped_by = "oracle_satisfied";
       break;
@@ -144,6 +149,7 @@ Solution solve_hierarchical(const Scene& scene, const HierarchicalOptions& optio
     ++rounds;
   }
 
+  if (isatty(STDERR_FILENO) && rounds > 1) std::fprintf(stderr, "\n");
   const Elements& el = h.elements();
   const Links& links = h.links();
   Solution sol;
