@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <mutex>
 
+#include "hierarchy/hierarchy.h"
 #include "kernels/form_factor.h"
 #include "kernels/random.h"
 #include "kernels/visibility.h"
@@ -36,7 +37,10 @@ FFMatrix assemble_form_factors(const std::vector<FFElement>& elements, const Vis
         if (!has_part_in_front(a.poly, b.poly) || !has_part_in_front(b.poly, a.poly)) continue;
         double v = 1;
         if (vis != nullptr) {
-          v = vis->fraction(a.poly, b.poly, options.rays, pair_key(options.seed, a.key, b.key));
+          // Only the parts of the two in front of each other: the kernel already excludes the
+          // rest, so rays to it must not count as blocked.
+          v = link_visibility(*vis, a.poly, b.poly, options.rays,
+                              pair_key(options.seed, a.key, b.key));
           if (v == 0) continue;
           if (v < 1) {
             t.partial.emplace_back(i, j);
