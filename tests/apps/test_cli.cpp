@@ -103,6 +103,18 @@ TEST(Cli, FormFactorsReportPartialOcclusion) {
   }
 }
 
+// A budget stops refinement, not the run: exit 0, a warning, and the JSON names the budget.
+TEST(Cli, BudgetStopsRefinementWithAWarning) {
+  const std::string out = temp("budget.json");
+  const CmdResult r = hrad("solve cornell --max-links 3000 --json " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("warning: budget max_links reached"), std::string::npos) << r.out;
+  const auto j = read_json(out);
+  EXPECT_EQ(j["stats"]["refinement_stopped_by"], "max_links");
+  EXPECT_LE(j["stats"]["links"].get<long>(), 3000);
+  EXPECT_TRUE(j["stats"]["converged"].get<bool>()) << "the solve still finishes on what was built";
+}
+
 // Same input and seed, same answer with any number of threads (costs aside).
 TEST(Cli, ThreadCountDoesNotChangeTheAnswer) {
   for (const std::string method : {"flat --flat-subdiv 3", "hierarchical"}) {
