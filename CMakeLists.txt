@@ -83,6 +83,7 @@ foreach(stage scene kernels hierarchy solvers render experiments apps)
     gtest_discover_tests(test_${stage} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   endif()
 endforeach()
+add_test(NAME sweep_small COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/experiments/test_sweep.py --hrad $<TARGET_FILE:hrad>)
 
 # Stability studies (experiments/stability/*.py): each experiments/studies/NAME.cpp is a small
 # program study_NAME with kernel-level access, linked to the library.

@@ -1,0 +1,198 @@
+#!/usr/bin/python3
+"""Shared helpers of the experiment scripts: running hrad with its cost measured, atomic
+files, the git revision, references made once and reused, and reading error figures out of
+a run's manifest.
+
+Time: `stats.seconds.total` is hrad's own wall clock. On a shared machine wall time grows
+with the load, so every run also records the CPU seconds of its process (user + system,
+from wait4); with --threads 1 that is the time the run would take on an idle core.
+"""
+
+import hashlib
+import json
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def fail(message):
+    """An input error: say what is wrong and exit with status 2, as hrad does."""
+    print(f"{os.path.basename(sys.argv[0])}: error: {message}", file=sys.stderr)
+    sys.exit(2)
+
+
+def write_json_atomic(path, obj):
+    """Writes JSON to a temporary in the same folder, then renames it into place: a reader
+    (or a resumed sweep) sees the whole file or none."""
+    folder = os.path.dirname(os.path.abspath(path))
+    os.makedirs(folder, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".json", dir=folder)
+    try:
+        with os.fdopen(fd, "w") as f:
+            json.dump(obj, f, indent=1, sort_keys=True)
+            f.write("\n")
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def read_json(path):
+    with open(path) as f:
+        return json.load(f)
+
+
+def git_revision(repo=REPO):
+    """{"revision": sha, "dirty": bool}: uncommitted changes make a run irreproducible from
+    the revision alone, so the manifest says so."""
+    try:
+        rev = subprocess.run(["git", "-C", repo, "rev-parse", "HEAD"], capture_output=True,
+                             text=True, check=True).stdout.strip()
+        status = subprocess.run(["git", "-C", repo, "status", "--porcelain", "--untracked-files=no"],
+                                capture_output=True, text=True, check=True).stdout
+        return {"revision": rev, "dirty": bool(status.strip())}
+    except (OSError, subprocess.CalledProcessError):
+        return {"revision": None, "dirty": None}
+
+
+def file_sha256(path):
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def load_average():
+    try:
+        return list(os.getloadavg())
+    except OSError:
+        return None
+
+
+# Children being run, so that an interrupt can end them (and only them).
+_children = set()
+
+
+def terminate_children():
+    """SIGTERM to every hrad this process started and is still waiting for; hrad removes its
+    uncommitted temporaries on SIGTERM."""
+    for p in list(_children):
+        try:
+            p.send_signal(signal.SIGTERM)
+        except OSError:
+            pass
+
+
+def run_measured(command, stdout_path=None, stderr_path=None, timeout=None):
+    """Runs a command; returns {"returncode", "wall_seconds", "cpu_seconds", "user_seconds",
+    "system_seconds", "max_rss_bytes", "timed_out"}. The CPU time and peak resident size are
+    the child's own (wait4), whatever else the machine runs."""
+    out = open(stdout_path, "w") if stdout_path else subprocess.DEVNULL
+    err = open(stderr_path, "w") if stderr_path else subprocess.DEVNULL
+    try:
+        start = time.monotonic()
+        p = subprocess.Popen(command, stdout=out, stderr=err)
+        _children.add(p)
+        timed_out = False
+        try:
+            while True:
+                pid, status, usage = os.wait4(p.pid, os.WNOHANG)
+                if pid == p.pid:
+                    break
+                if timeout is not None and time.monotonic() - start > timeout and not timed_out:
+                    timed_out = True
+                    p.send_signal(signal.SIGTERM)
+                time.sleep(0.02)
+        finally:
+            _children.discard(p)
+        wall = time.monotonic() - start
+        p.returncode = os.waitstatus_to_exitcode(status)
+        return {"returncode": p.returncode, "wall_seconds": wall,
+                "cpu_seconds": usage.ru_utime + usage.ru_stime, "user_seconds": usage.ru_utime,
+                "system_seconds": usage.ru_stime, "max_rss_bytes": usage.ru_maxrss * 1024,
+                "timed_out": timed_out}
+    finally:
+        for f in (out, err):
+            if f is not subprocess.DEVNULL:
+                f.close()
+
+
+def make_reference(hrad, scene, kind, out, options=(), threads=2, log=print):
+    """A reference file made once and reused: `out` is kept with a sidecar that records the
+    command; a file made by another command (or another hrad binary) is made again. Returns
+    the sidecar: the command, its cost and the reference's own settings and cost."""
+    command = [hrad, "reference", scene, "--kind", kind, "--out", out,
+               "--threads", str(threads)] + [str(o) for o in options]
+    sidecar_path = out + ".made.json"
+    key = {"command": command[1:], "hrad_sha256": file_sha256(hrad)}
+    if os.path.exists(out) and os.path.exists(sidecar_path):
+        sidecar = read_json(sidecar_path)
+        if sidecar.get("key") == key:
+            log(f"reference {out}: reused")
+            return sidecar
+    log(f"reference {out}: making ({' '.join(command[1:])})")
+    os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
+    stderr_path = out + ".stderr.txt"
+    cost = run_measured(command, stderr_path=stderr_path)
+    if cost["returncode"] != 0:
+        with open(stderr_path) as f:
+            fail(f"hrad reference failed (status {cost['returncode']}): {f.read().strip()}")
+    ref = read_json(out)
+    sidecar = {"key": key, "command": command, "measured": cost, "load_average": load_average(),
+               "kind": ref.get("kind"), "settings": ref.get("settings"), "cost": ref.get("cost")}
+    write_json_atomic(sidecar_path, sidecar)
+    log(f"reference {out}: {cost['wall_seconds']:.1f} s wall, {cost['cpu_seconds']:.1f} s CPU")
+    return sidecar
+
+
+def lookup(obj, dotted):
+    """obj["a"]["b"]... for "a.b...", None where a key is missing or the value is null."""
+    for key in dotted.split("."):
+        if not isinstance(obj, dict) or key not in obj:
+            return None
+        obj = obj[key]
+    return obj
+
+
+# Error figures by short name: the path in a manifest's "error" object (hrad solve
+# --reference; experiments/error_metrics.h).
+ERRORS = {
+    "reflected-L1": ("reflected.L1.luminance", "L1 error of B - E (luminance)"),
+    "L1": ("L1.luminance", "L1 error of B (luminance)"),
+    "reflected-L2": ("reflected.L2.luminance", "L2 error of B - E (luminance)"),
+    "L2": ("L2.luminance", "L2 error of B (luminance)"),
+    "Linf": ("Linf.luminance", "Linf error of B (luminance)"),
+}
+NOISE = {"reflected-L1": "reflected.noise.L1.luminance", "L1": "noise.L1.luminance",
+         "reflected-L2": "reflected.noise.L2.luminance", "L2": "noise.L2.luminance"}
+
+
+def load_runs(run_dir):
+    """Every finished, successful run of a run folder, as manifests."""
+    runs_dir = os.path.join(run_dir, "runs")
+    if not os.path.isdir(runs_dir):
+        fail(f"{run_dir}: no runs/ folder (not a sweep's run folder)")
+    runs = []
+    for name in sorted(os.listdir(runs_dir)):
+        path = os.path.join(runs_dir, name, "manifest.json")
+        if os.path.exists(path):
+            m = read_json(path)
+            if m.get("status") == "ok":
+                runs.append(m)
+    return runs
+
+
+def curve_label(config):
+    """One curve per method and oracle."""
+    if config["method"] == "flat":
+        return "flat"
+    return f"hierarchical {config.get('oracle', 'bf').upper()}"
