@@ -27,50 +27,8 @@ void parallel_over(size_t n, const Body& body) {
 
 namespace {
 
-// The convex pieces (at most two: a quad cut across a corner leaves a pentagon) of the part of
-// p strictly in front of the plane of q. p itself when all of it is in front.
-struct Pieces {
-  std::array<Polygon, 2> p;
-  int count = 0;
-};
-
-Pieces front_part(const Polygon& p, const Polygon& q) {
-  Pieces out;
-  const double tol = 1e-9 * std::max(polygon_size(p), polygon_size(q));
-  std::array<double, 4> d{};
-  bool all_in_front = true;
-  for (int i = 0; i < p.n; ++i) {
-    d[i] = (p.v[i] - q.centroid).dot(q.normal);
-    all_in_front = all_in_front && d[i] > -tol;
-  }
-  if (all_in_front) {
-    out.p[out.count++] = p;
-    return out;
-  }
-  Vec3 v[8];
-  int m = 0;
-  for (int i = 0; i < p.n; ++i) {
-    const int j = (i + 1) % p.n;
-    if (d[i] > tol) v[m++] = p.v[i];
-    if ((d[i] > tol) != (d[j] > tol) && std::abs(d[i] - d[j]) > 0) {
-      const double t = d[i] / (d[i] - d[j]);
-      v[m++] = p.v[i] + t * (p.v[j] - p.v[i]);
-    }
-  }
-  auto add = [&](const Vec3* w, int n) {
-    if (n < 3) return;
-    const Polygon piece = make_polygon(w, n);
-    if (piece.area > 0) out.p[out.count++] = piece;
-  };
-  if (m <= 4) {
-    add(v, m);
-  } else {
-    add(v, 4);
-    const Vec3 t[3] = {v[0], v[3], v[4]};
-    add(t, 3);
-  }
-  return out;
-}
+// The parts of p in front of q's plane, vertices within a relative 1e-9 counting as on it.
+FrontPieces front_part(const Polygon& p, const Polygon& q) { return front_pieces(p, q, 1e-9); }
 
 // True if p has vertices strictly on both sides of q's plane.
 bool straddles(const Polygon& p, const Polygon& q) {
@@ -91,7 +49,7 @@ double link_visibility(const Visibility& visibility, const Polygon& r, const Pol
   // Only point pairs in front of each other exchange light (the point factor is zero for the
   // rest), so only they may count: a block face standing on the floor sees the floor in front
   // of it; the floor behind its plane would add hidden pairs and halve its light.
-  const Pieces pr = front_part(r, s), ps = front_part(s, r);
+  const FrontPieces pr = front_part(r, s), ps = front_part(s, r);
   double visible = 0, weight = 0;
   for (int i = 0; i < pr.count; ++i) {
     for (int j = 0; j < ps.count; ++j) {

@@ -143,13 +143,6 @@ Cell make_cell(const Polygon& p, double q, const Vec3& nx, const Polygon& s, Cou
 
 bool by_error(const Cell& a, const Cell& b) { return a.error < b.error; }
 
-// The part of r strictly in front of s's plane, as at most two cells (a clipped quad can be a
-// pentagon: a quad and a triangle).
-struct Pieces {
-  Polygon p[2];
-  int count = 0;
-};
-
 // A quad longer one way than the other by more than 3/2 as strips of aspect near 1 (images
 // of parameter strips, so each is again a planar convex quad); triangles as they are. At most
 // kMaxStrips strips: a sliver (a receiver clipped to a thin front part) would otherwise become
@@ -177,31 +170,39 @@ void near_square_cells(const Polygon& p, std::vector<Polygon>& cells) {
   }
 }
 
-Pieces front_pieces(const Polygon& r, const Polygon& s) {
-  Pieces out;
-  double h[4];
-  bool all_front = true, any_front = false;
-  for (int i = 0; i < r.n; ++i) {
-    h[i] = (r.v[i] - s.centroid).dot(s.normal);
-    all_front = all_front && h[i] > 0;
-    any_front = any_front || h[i] > 0;
+// Beyond this the answer comes back with its (too large) honest error estimate rather than
+// running on; it is reached only by degenerate input, never by the tolerances in use.
+constexpr long kMaxEvaluations = 4'000'000;
+
+}  // namespace
+
+FrontPieces front_pieces(const Polygon& p, const Polygon& q, double rel_tol) {
+  FrontPieces out;
+  const double tol = rel_tol * std::max(polygon_size(p), polygon_size(q));
+  std::array<double, 4> d{};
+  bool all_in_front = true;
+  for (int i = 0; i < p.n; ++i) {
+    d[i] = (p.v[i] - q.centroid).dot(q.normal);
+    all_in_front = all_in_front && d[i] > -tol;
   }
-  if (all_front) {
-    out.p[out.count++] = r;
+  if (all_in_front) {
+    out.p[out.count++] = p;
     return out;
   }
-  if (!any_front) return out;
-  Vec3 v[5];
+  Vec3 v[8];
   int m = 0;
-  for (int i = 0; i < r.n; ++i) {
-    const int j = (i + 1) % r.n;
-    if (h[i] > 0) v[m++] = r.v[i];
-    if ((h[i] > 0) != (h[j] > 0)) v[m++] = r.v[i] + h[i] / (h[i] - h[j]) * (r.v[j] - r.v[i]);
+  for (int i = 0; i < p.n; ++i) {
+    const int j = (i + 1) % p.n;
+    if (d[i] > tol) v[m++] = p.v[i];
+    if ((d[i] > tol) != (d[j] > tol) && std::abs(d[i] - d[j]) > 0) {
+      const double t = d[i] / (d[i] - d[j]);
+      v[m++] = p.v[i] + t * (p.v[j] - p.v[i]);
+    }
   }
-  if (m < 3) return out;
-  const auto add = [&](const Vec3* w, int n) {
-    const Polygon p = make_polygon(w, n);
-    if (p.area > 0) out.p[out.count++] = p;
+  auto add = [&](const Vec3* w, int n) {
+    if (n < 3) return;
+    const Polygon piece = make_polygon(w, n);
+    if (piece.area > 0) out.p[out.count++] = piece;
   };
   if (m <= 4) {
     add(v, m);
@@ -212,12 +213,6 @@ Pieces front_pieces(const Polygon& r, const Polygon& s) {
   }
   return out;
 }
-
-// Beyond this the answer comes back with its (too large) honest error estimate rather than
-// running on; it is reached only by degenerate input, never by the tolerances in use.
-constexpr long kMaxEvaluations = 4'000'000;
-
-}  // namespace
 
 AreaFF area_form_factor(const Polygon& r, const Polygon& s, double rel_tol, double abs_tol) {
   AreaFF out;

@@ -11,9 +11,21 @@
 // arrives at s; a polygon's front is the side its normal points to; only fronts exchange.
 #pragma once
 
+#include <array>
+
 #include "scene/geometry.h"
 
 namespace hrad {
+
+// The convex pieces (at most two: a quad cut across a corner leaves a pentagon, split into a
+// quad and a triangle) of the part of p strictly in front of q's plane; p itself when all of
+// it is in front. Vertices within rel_tol times the larger polygon's size of the plane count
+// as on it.
+struct FrontPieces {
+  std::array<Polygon, 2> p;
+  int count = 0;
+};
+FrontPieces front_pieces(const Polygon& p, const Polygon& q, double rel_tol = 0);
 
 // Exact form factor from the differential area at x (unit normal nx) to polygon s, counting
 // only the part of s in front of x and only if x is in front of s.
