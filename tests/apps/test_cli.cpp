@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -84,11 +85,27 @@ TEST(Cli, FormFactorsOfTheFurnaceRowsSumToOne) {
     EXPECT_NEAR(sum, 1.0, 1e-6);
   }
   EXPECT_EQ(j["partly_occluded"].size(), 0u) << "nothing occludes inside a convex box";
-  // Opposite faces of a unit cube: Howell C-11 with X = Y = 1.
-  EXPECT_NEAR(j["F"][0][1].get<double>() + j["F"][0][2].get<double>() +
-                  j["F"][0][3].get<double>() + j["F"][0][4].get<double>() +
-                  j["F"][0][5].get<double>(),
-              1.0, 1e-6);
+  // Each face of the unit cube sees one opposite face (Howell C-11, X = Y = 1) and four
+  // adjacent ones (C-14, W = H = 1), values from tests/data/form_factors.json; the command's
+  // 1e-6 relative tolerance bounds each entry.
+  const double opposite = 0.19982489569838738, adjacent = 0.20004377607540316;
+  for (size_t i = 0; i < 6; ++i) {
+    int n_opposite = 0, n_adjacent = 0;
+    for (size_t k = 0; k < 6; ++k) {
+      const double f = j["F"][i][k];
+      if (k == i) {
+        EXPECT_EQ(f, 0.0);
+      } else if (std::abs(f - opposite) < 1e-6 * opposite) {
+        ++n_opposite;
+      } else if (std::abs(f - adjacent) < 1e-6 * adjacent) {
+        ++n_adjacent;
+      } else {
+        ADD_FAILURE() << "F[" << i << "][" << k << "] = " << f << " is neither C-11 nor C-14";
+      }
+    }
+    EXPECT_EQ(n_opposite, 1) << "face " << i;
+    EXPECT_EQ(n_adjacent, 4) << "face " << i;
+  }
 }
 
 TEST(Cli, FormFactorsReportPartialOcclusion) {
