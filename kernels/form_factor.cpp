@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "scene/check.h"
@@ -389,16 +390,67 @@ double point_disc_ff(const Vec3& x, const Vec3& nx, const Vec3& y, const Vec3& n
   return area * cos_x * cos_y / (kPi * d2 + area);
 }
 
-FFEstimate estimate_ff(const Polygon& r, const Polygon& s) {
+namespace {
+
+// The disc estimate from the receiver piece rp (normal and vertices of r) to the source piece
+// sp, at rp's centroid and its vertices.
+FFEstimate disc_estimate(const Polygon& rp, const Polygon& sp) {
   FFEstimate e;
   const auto at = [&](const Vec3& x) {
-    return point_disc_ff(x, r.normal, s.centroid, s.normal, s.area);
+    return point_disc_ff(x, rp.normal, sp.centroid, sp.normal, sp.area);
   };
-  e.F = e.F_min = e.F_max = at(r.centroid);
-  for (int i = 0; i < r.n; ++i) {
-    const double f = at(r.v[i]);
+  e.F = e.F_min = e.F_max = at(rp.centroid);
+  for (int i = 0; i < rp.n; ++i) {
+    const double f = at(rp.v[i]);
     e.F_min = std::min(e.F_min, f);
     e.F_max = std::max(e.F_max, f);
+  }
+  return e;
+}
+
+// Relative tolerance of "on the plane" for the front parts the estimate uses, as the
+// hierarchy's visibility uses.
+constexpr double kEstimatePlaneTol = 1e-9;
+
+}  // namespace
+
+FFEstimate estimate_ff(const Polygon& r, const Polygon& s) {
+  // Only the parts of r and s in front of each other exchange light, and a disc at s's
+  // centroid stands for s only if that centroid is among them: a block face standing on a
+  // floor has the floor's centroid behind it, and the whole-polygon estimate would call a
+  // factor of 0.2 zero and never refine it. So the disc is put at the centroid of each front
+  // piece of s, with that piece's area, and evaluated over the front pieces of r.
+  // The common case, each wholly in front of the other, without clipping (the tolerance is
+  // front_pieces' own).
+  const double tol = kEstimatePlaneTol * std::max(polygon_size(r), polygon_size(s));
+  const auto wholly_in_front = [tol](const Polygon& p, const Polygon& q) {
+    for (int i = 0; i < p.n; ++i) {
+      if (!((p.v[i] - q.centroid).dot(q.normal) > -tol)) return false;
+    }
+    return true;
+  };
+  if (wholly_in_front(r, s) && wholly_in_front(s, r)) return disc_estimate(r, s);
+  const FrontPieces pr = front_pieces(r, s, kEstimatePlaneTol);
+  const FrontPieces ps = front_pieces(s, r, kEstimatePlaneTol);
+  if (pr.count == 0 || ps.count == 0) return {};
+  FFEstimate e;
+  double front_area = 0;
+  for (int i = 0; i < pr.count; ++i) front_area += pr.p[i].area;
+  // Points of r behind s's plane see none of it.
+  e.F_min = front_area < r.area * (1 - 1e-9) ? 0.0 : std::numeric_limits<double>::infinity();
+  e.F_max = 0;
+  for (int i = 0; i < pr.count; ++i) {
+    FFEstimate piece;  // from piece i of r to all of s's front
+    piece.F_min = piece.F_max = 0;
+    for (int j = 0; j < ps.count; ++j) {
+      const FFEstimate d = disc_estimate(pr.p[i], ps.p[j]);
+      piece.F += d.F;
+      piece.F_min += d.F_min;
+      piece.F_max += d.F_max;
+    }
+    e.F += pr.p[i].area / r.area * piece.F;
+    e.F_min = std::min(e.F_min, piece.F_min);
+    e.F_max = std::max(e.F_max, piece.F_max);
   }
   return e;
 }

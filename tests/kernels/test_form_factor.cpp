@@ -650,6 +650,34 @@ TEST(EstimateFF, SpreadAndFarLimit) {
   EXPECT_EQ(estimate_ff(r, make_quad(Vec3(0, 0, -1), Vec3(0, 1, -1), Vec3(1, 1, -1), Vec3(1, 0, -1))).F_max, 0.0);
 }
 
+// A face standing on a floor, near the floor's edge, facing out: the floor's centroid is
+// behind the face, so a disc there stands for none of what the face sees. The estimate must
+// come from the floor's part in front of the face (and before it did, it was 0 where the
+// exact factor is 0.2, so no oracle refined the pair: the Cornell Box's short block front
+// face came out 20% too bright). The disc formula is crude next to a shared line; a factor of
+// 2 either way is what an oracle's threshold tolerates, zero is not.
+TEST(EstimateFF, UsesTheFrontPartsOfAStraddlingPair) {
+  const Polygon floor = make_quad(Vec3(-5, -5, 0), Vec3(5, -5, 0), Vec3(5, 5, 0), Vec3(-5, 5, 0));
+  const Polygon face =
+      make_quad(Vec3(-0.5, -3, 0), Vec3(0.5, -3, 0), Vec3(0.5, -3, 1), Vec3(-0.5, -3, 1));
+  ASSERT_LT(face.normal.y(), -0.99);
+  const double face_to_floor = area_form_factor(face, floor, 1e-8, 1e-14).F;
+  const double floor_to_face = face_to_floor * face.area / floor.area;
+  const FFEstimate e = estimate_ff(face, floor);
+  EXPECT_GT(e.F, 0.5 * face_to_floor);
+  EXPECT_LT(e.F, 2.0 * face_to_floor);
+  EXPECT_EQ(e.F_min, 0.0);  // the face's top corners see the floor's front part at 90 degrees
+  EXPECT_GE(e.F_max, e.F);
+  // The other way, most of the floor (behind the face) sees nothing, so F_min is 0. The disc
+  // at the centroid of the floor's front strip (10 wide, 2 deep) overstates what the strip's
+  // far ends see at a slant: measured 0.0162 against 0.0038. An over-estimate only refines
+  // more; the bound asserts it is not zero and not off by an order of magnitude.
+  const FFEstimate b = estimate_ff(floor, face);
+  EXPECT_EQ(b.F_min, 0.0);
+  EXPECT_GT(b.F, 0.5 * floor_to_face);
+  EXPECT_LT(b.F, 10.0 * floor_to_face);
+}
+
 TEST(PointFFUpperBound, BoundsThePointFactor) {
   Rng rng(41);
   int bounded = 0;

@@ -257,5 +257,29 @@ TEST(HierarchicalCornell, DefaultsWithinTwoPercentOfFlat12AtATenthOfTheFormFacto
   EXPECT_GE(ff_flat / ff_hier, 10.0) << ff_flat << " vs " << ff_hier;
 }
 
+// Refinement converges to the flat answer face by face, not only in the area-weighted mean
+// (where a small face's error hides). Without visibility nothing is random and the only
+// difference is discretisation: flat 8 x 8 is within 0.6% of 12 x 12 on every face, and the
+// hierarchy at eps 0.003 within 0.9% of flat 8, so 2% per face has room for both and fails
+// for a real bias. It catches one: an oracle estimate that took a block face standing on the
+// floor to see none of the floor (the floor's centroid lies behind it) kept that face linked
+// to the whole floor at the root, 20% too bright, at every eps.
+TEST(HierarchicalCornell, EveryFaceConvergesToTheFlatAnswerWithoutVisibility) {
+  const Scene scene = load_scene("cornell");
+  FlatOptions fo;
+  fo.subdiv = 8;
+  fo.visibility = false;
+  const Solution flat = solve_flat(scene, fo);
+  HierarchicalOptions ho;
+  ho.rays = 0;
+  ho.eps = 0.003;
+  const Solution hier = solve_hierarchical(scene, ho);
+  for (size_t f = 0; f < scene.faces.size(); ++f) {
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(hier.face_B[f][c] / flat.face_B[f][c], 1, 0.02) << "face " << f << " channel " << c;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace hrad
