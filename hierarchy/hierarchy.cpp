@@ -199,7 +199,8 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
   std::vector<OracleAnswer> answers;
   std::vector<float> F;
   std::vector<long> evaluations;
-  std::vector<std::array<Candidate, 4>> children;
+  std::vector<uint32_t> split;  // candidates refined this pass, in candidate order
+  std::vector<std::array<Candidate, 4>> children;  // their child pairs, one slot per split
   std::vector<uint8_t> num_children;
   while (!candidates.empty()) {
     Stopwatch refinement;
@@ -253,23 +254,30 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
 
     F.assign(n, -1.f);
     evaluations.assign(n, 0);
-    children.resize(n);
-    num_children.assign(n, 0);
+    split.clear();
+    for (size_t i = 0; i < n; ++i) {
+      if (answers[i].action != Refinement::keep) split.push_back(static_cast<uint32_t>(i));
+    }
+    children.resize(split.size());
+    num_children.assign(split.size(), 0);
     const int q = params_.quadrature;
     parallel_over(n, [&](size_t i) {
       const Candidate& c = candidates[i];
-      if (answers[i].action == Refinement::keep) {
-        if (c.V <= 0) return;  // fully hidden: carries nothing
-        if (c.F >= 0) {
-          F[i] = c.F;
-        } else {
-          const LinkFF ff = link_form_factor(elements_.poly[c.r], elements_.poly[c.s], q, params_.near);
-          check_link_factor(elements_, c.r, c.s, ff.F * c.V);
-          F[i] = static_cast<float>(ff.F * c.V);
-          evaluations[i] = ff.evaluations;
-        }
-        return;
+      if (answers[i].action != Refinement::keep) return;
+      if (c.V <= 0) return;  // fully hidden: carries nothing
+      if (c.F >= 0) {
+        F[i] = c.F;
+      } else {
+        const LinkFF ff =
+            link_form_factor(elements_.poly[c.r], elements_.poly[c.s], q, params_.near);
+        check_link_factor(elements_, c.r, c.s, ff.F * c.V);
+        F[i] = static_cast<float>(ff.F * c.V);
+        evaluations[i] = ff.evaluations;
       }
+    });
+    parallel_over(split.size(), [&](size_t k_split) {
+      const size_t i = split[k_split];
+      const Candidate& c = candidates[i];
       const bool split_r = answers[i].action == Refinement::split_receiver;
       const uint32_t first = elements_.first_child[split_r ? c.r : c.s];
       uint8_t m = 0;
@@ -279,13 +287,15 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
         const Polygon& pr = elements_.poly[r];
         const Polygon& ps = elements_.poly[s];
         if (has_part_in_front(pr, ps) && has_part_in_front(ps, pr)) {
-          children[i][m++] = Candidate{r, s, 0.f, -1.f};
+          children[k_split][m++] = Candidate{r, s, 0.f, -1.f};
         }
       }
-      num_children[i] = m;
+      num_children[k_split] = m;
     });
 
     std::vector<Candidate> next;
+    next.reserve(4 * split.size());
+    size_t k_split = 0;
     for (size_t i = 0; i < n; ++i) {
       const Candidate& c = candidates[i];
       if (answers[i].action == Refinement::keep) {
@@ -300,7 +310,8 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
         }
         out.add(c.r, c.s, F[i], c.V, static_cast<float>(answers[i].measure));
       } else {
-        for (int k = 0; k < num_children[i]; ++k) next.push_back(children[i][k]);
+        for (int k = 0; k < num_children[k_split]; ++k) next.push_back(children[k_split][k]);
+        ++k_split;
       }
     }
     counters_.seconds_refinement += refinement.seconds();

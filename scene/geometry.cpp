@@ -1,6 +1,7 @@
 #include "scene/geometry.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace hrad {
 
@@ -53,9 +54,9 @@ std::array<Polygon, 4> split4(const Polygon& p) {
 }
 
 double polygon_size(const Polygon& p) {
-  double r = 0;
-  for (int i = 0; i < p.n; ++i) r = std::max(r, (p.v[i] - p.centroid).norm());
-  return 2 * r;
+  double r2 = 0;
+  for (int i = 0; i < p.n; ++i) r2 = std::max(r2, (p.v[i] - p.centroid).squaredNorm());
+  return 2 * std::sqrt(r2);
 }
 
 bool has_part_in_front(const Polygon& a, const Polygon& b) {
