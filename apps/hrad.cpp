@@ -1,5 +1,8 @@
 // hrad: the command line. Thin: parses options, calls the library, writes what it returns.
 // Input errors (hrad::InputError) exit with status 2 and leave no output file.
+#include <malloc.h>
+
+#include <climits>
 #include <cstdio>
 #include <exception>
 
@@ -8,6 +11,12 @@
 #include "scene/output_file.h"
 
 int main(int argc, char** argv) {
+  // Refinement rounds allocate and free link-sized arrays (hundreds of MB) again and again.
+  // glibc serves each from fresh mmap'd pages and returns them on free, so every round pays
+  // the kernel's page faults anew (15% of a 5.8 M-link Cornell run, one thread: 2.6 s of
+  // system time). Kept in the heap, freed pages are reused (the peak grows by about 4%).
+  mallopt(M_MMAP_MAX, 0);
+  mallopt(M_TRIM_THRESHOLD, INT_MAX);
   CLI::App app{"hrad: hierarchical radiosity with flat and analytic references"};
   app.require_subcommand(1);
   hrad::app::Action action;

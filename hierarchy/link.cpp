@@ -32,12 +32,25 @@ void Links::renumber(const std::vector<uint32_t>& old_to_new) {
 
 void Links::group_by_receiver(size_t num_elements) {
   const size_t n = size();
-  std::vector<uint32_t> order(n);
-  std::iota(order.begin(), order.end(), 0u);
-  // (receiver, source) is unique per link, so the order is total and thread-independent.
-  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
-    return receiver[a] != receiver[b] ? receiver[a] < receiver[b] : source[a] < source[b];
-  });
+  for (size_t i = 0; i < n; ++i) {
+    HRAD_CHECK_LT(static_cast<size_t>(receiver[i]), num_elements);
+    HRAD_CHECK_LT(static_cast<size_t>(source[i]), num_elements);
+  }
+  // Sorted by (receiver, source), unique per link, so the order is total and does not depend
+  // on the threads: two stable counting sorts (by source, then by receiver), linear in links
+  // and elements where a comparison sort took 9% of a refinement-heavy run.
+  std::vector<uint32_t> count(num_elements + 1);
+  const auto stable_by = [&](const std::vector<uint32_t>& key, const std::vector<uint32_t>& in,
+                             std::vector<uint32_t>& out) {
+    std::fill(count.begin(), count.end(), 0u);
+    for (size_t i = 0; i < n; ++i) ++count[key[in[i]] + 1];
+    for (size_t e = 0; e < num_elements; ++e) count[e + 1] += count[e];
+    for (size_t i = 0; i < n; ++i) out[count[key[in[i]]]++] = in[i];
+  };
+  std::vector<uint32_t> identity(n), by_source(n), order(n);
+  std::iota(identity.begin(), identity.end(), 0u);
+  stable_by(source, identity, by_source);
+  stable_by(receiver, by_source, order);
   auto permute = [&](auto& v) {
     auto out = v;
     for (size_t i = 0; i < n; ++i) out[i] = v[order[i]];
@@ -49,10 +62,7 @@ void Links::group_by_receiver(size_t num_elements) {
   permute(V);
   permute(error);
   receiver_begin.assign(num_elements + 1, 0);
-  for (size_t i = 0; i < n; ++i) {
-    HRAD_CHECK_LT(static_cast<size_t>(receiver[i]), num_elements);
-    ++receiver_begin[receiver[i] + 1];
-  }
+  for (size_t i = 0; i < n; ++i) ++receiver_begin[receiver[i] + 1];
   for (size_t e = 0; e < num_elements; ++e) receiver_begin[e + 1] += receiver_begin[e];
 }
 
