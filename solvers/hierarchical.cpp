@@ -11,6 +11,7 @@
 
 #include "hierarchy/hierarchy.h"
 #include "hierarchy/oracle.h"
+#include "hierarchy/push_pull.h"
 #include "scene/check.h"
 #include "scene/output_file.h"
 #include "scene/timer.h"
@@ -50,6 +51,46 @@ void write_links_obj(const std::string& path, const Hierarchy& h) {
   }
   for (size_t i = 0; i < links.size(); ++i) out << "l " << 2 * i + 1 << ' ' << 2 * i + 2 << '\n';
   write_text_file(path, out.str());
+}
+
+// Every leaf's form-factor sums over the links at it and at its ancestors: gathering (sum of
+// F_rs, what the leaf's irradiance is made of) and shooting (sum of F_sr = F_rs A_r / A_s over
+// the links whose source is the leaf or an ancestor, where its power goes). With exact factors
+// a closed scene has both 1 at every point; a hierarchy has them right on average over each
+// patch only, since a link at an inner element carries the element's average factor to all of
+// its leaves. The spread is what a closed scene of reflectance rho turns into an error of
+// about rho / (1 - rho) times it (the furnace at rho = 0.9 and practical eps), and into energy
+// gained or lost; in an open scene both are the fraction of the view that reaches surfaces.
+nlohmann::json leaf_factor_sums(const Scene& scene, const Hierarchy& h) {
+  const Elements& el = h.elements();
+  const Links& links = h.links();
+  std::vector<RGB> gather(el.size(), RGB::Zero()), shoot(el.size(), RGB::Zero());
+  for (size_t i = 0; i < links.size(); ++i) {
+    const uint32_t r = links.receiver[i], s = links.source[i];
+    const double F = links.F[i];
+    gather[r] += RGB::Constant(F);
+    shoot[s] += RGB::Constant(F * el.area(r) / el.area(s));
+  }
+  std::vector<RGB> gather_total(el.size()), shoot_total(el.size());
+  for (uint32_t p = 0; p < scene.patches.size(); ++p) {
+    push(el, h.ranges(), p, gather, gather_total);
+    push(el, h.ranges(), p, shoot, shoot_total);
+  }
+  const auto summary = [&](const std::vector<RGB>& total) {
+    double lo = 0, hi = 0, sum = 0, area = 0;
+    bool first = true;
+    for (uint32_t e = 0; e < el.size(); ++e) {
+      if (!el.is_leaf(e)) continue;
+      const double x = total[e][0];
+      lo = first ? x : std::min(lo, x);
+      hi = first ? x : std::max(hi, x);
+      first = false;
+      sum += el.area(e) * x;
+      area += el.area(e);
+    }
+    return nlohmann::json{{"min", lo}, {"max", hi}, {"area_mean", area > 0 ? sum / area : 0}};
+  };
+  return {{"gather", summary(gather_total)}, {"shoot", summary(shoot_total)}};
 }
 
 }  // namespace
@@ -220,6 +261,7 @@ Solution solve_hierarchical(const Scene& scene, const HierarchicalOptions& optio
                                      ? std::string("time_limit")
                                      : c.stopped_by}};
   st["power_imbalance"] = emitted > 0 ? imbalance / emitted : imbalance;
+  st["leaf_factor_sums"] = leaf_factor_sums(scene, h);
   st["seconds"] = {{"linking", c.seconds_linking},
                    {"refinement", c.seconds_refinement},
                    {"visibility", c.seconds_visibility},

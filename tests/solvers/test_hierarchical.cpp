@@ -47,6 +47,38 @@ TEST(Hierarchical, FurnaceEveryOracleEverySolver) {
   }
 }
 
+// At practical eps the furnace is exact only on average. A link at an inner element carries
+// that element's average factor to all of its leaves, so a leaf's factor sum (over the links
+// at it and its ancestors) is 1 only on average over each patch; uniform B is then no longer
+// the fixed point, and rho = 0.9 turns the spread into a second-order error (the f oracle at
+// its default eps: leaf sums 0.90 .. 1.11, B 3.5% high). The test asserts what the method
+// owes: the average factor sum is 1 to the factor tolerance (the links tile every pair and
+// their factors are right: 1e-5 relative, kNearFormFactorTolerance, and measured 4e-8), and
+// the error falls by at least ten times when eps falls sixteenfold (measured: 2e4, 120 and 55
+// times for f, bf and error).
+TEST(Hierarchical, FurnaceAtPracticalEpsIsExactOnAverageAndConvergesWithEps) {
+  const Scene scene = load_scene("furnace:0.9");
+  const double exact = 1 / (1 - 0.9);
+  for (const char* oracle : kOracles) {
+    double error[2] = {0, 0};
+    for (int k = 0; k < 2; ++k) {
+      HierarchicalOptions o;
+      o.oracle = oracle;
+      o.eps = (std::string(oracle) == "error" ? 0.01 : 0.015) / (k == 0 ? 1 : 16);
+      o.min_area_abs = 0.0125;  // 64 leaves a face
+      o.tol = 1e-10;
+      const Solution s = solve_hierarchical(scene, o);
+      const auto& sums = s.stats["leaf_factor_sums"];
+      for (const char* way : {"gather", "shoot"}) {
+        EXPECT_NEAR(sums[way]["area_mean"].get<double>(), 1, 1e-5) << oracle << " " << way;
+      }
+      for (const RGB& B : s.face_B) error[k] = std::max(error[k], (B / exact - 1).abs().maxCoeff());
+    }
+    EXPECT_LT(error[1], 0.1 * error[0]) << oracle << ": " << error[0] << " then " << error[1];
+    EXPECT_LT(error[1], 1e-4) << oracle;
+  }
+}
+
 Solution cornell(const std::string& solver, const std::string& oracle, double eps, double tol) {
   static const Scene scene = load_scene("cornell");
   HierarchicalOptions o;
