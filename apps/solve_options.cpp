@@ -31,6 +31,10 @@ void add_solve_options(CLI::App* cmd, SolveSettings& s) {
   cmd->add_option("--ff-tol", s.flat.ff_tol,
                   "flat: relative tolerance of each element form factor (default 1e-4)")
       ->check(CLI::Range(1e-14, 1.0));
+  cmd->add_option("--flat-quadrature", s.flat.quadrature,
+                  "flat: 0 (default): every factor adaptively to --ff-tol; N: pairs far apart "
+                  "by the N x N receiver rule, as the hierarchy's links (near pairs adaptive)")
+      ->check(CLI::Range(0, 16));
   cmd->add_flag("--per-emitter", s.flat.per_emitter,
                 "flat: also solve once per emitting patch and report each light's share");
   // Hierarchical.

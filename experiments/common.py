@@ -192,7 +192,8 @@ def load_runs(run_dir):
 
 
 def curve_label(config):
-    """One curve per method and oracle."""
+    """One curve per method and oracle; the flat method's factors by the adaptive kernel
+    ("flat") or by the hierarchy's link rule ("flat, link rule": --flat-quadrature N > 0)."""
     if config["method"] == "flat":
-        return "flat"
+        return "flat, link rule" if int(config.get("flat-quadrature", 0)) > 0 else "flat"
     return f"hierarchical {config.get('oracle', 'bf').upper()}"

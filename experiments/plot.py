@@ -3,8 +3,9 @@
 
     plot.py RUN_DIR [--out DIR] [--error reflected-L1] [--target 0.01] [--title TEXT]
 
-Writes into DIR (default RUN_DIR/plots), log-log, one curve per method and oracle, flat and
-hierarchical on the same axes:
+Writes into DIR (default RUN_DIR/plots), log-log, one curve per method and oracle (flat runs
+whose far factors used the hierarchy's link rule, --flat-quadrature N, are a curve of their
+own: "flat, link rule"), flat and hierarchical on the same axes:
 
     error_vs_seconds       hrad's own wall-clock total (stats.seconds.total)
     error_vs_cpu_seconds   the run's CPU seconds (user + system, measured by sweep.py); with
@@ -20,8 +21,9 @@ each as PNG and PDF, points.csv (one row per run: configuration, costs, errors) 
 summary.json: per curve, the Pareto front (runs no cheaper run beats) and, with --target, the
 cost at which each curve first reaches the target error, from the measured runs (the cheapest
 run at or below it) and by log-log interpolation between the two front points around it;
-and the ratio flat / hierarchical of those costs. A curve that never reaches the target gets
-a lower bound: its most expensive run is still above the target.
+and the ratio flat / hierarchical of those costs for every pair of a flat and a hierarchical
+curve. A flat curve that never reaches the target gives a lower bound: its most expensive
+run is still above the target.
 
 Each curve connects its Pareto front; every run is drawn as a marker, so runs the front
 leaves out are still seen. The reference's own noise (a Monte Carlo reference) is drawn as a
@@ -60,10 +62,11 @@ COSTS = {
 }
 PANELS = ["cpu_seconds", "links", "form_factors", "memory"]
 
-STYLE = {"flat": ("black", "s"), "hierarchical F": ("tab:blue", "o"),
+STYLE = {"flat": ("black", "s"), "flat, link rule": ("tab:gray", "s"),
+         "hierarchical F": ("tab:blue", "o"),
          "hierarchical BF": ("tab:red", "^"), "hierarchical ERROR": ("tab:green", "D")}
 CONFIG_KEYS = ["method", "oracle", "eps", "min-area", "min-area-abs", "quadrature", "rays",
-               "solver", "flat-subdiv", "ff-tol", "seed", "tol", "max-iterations",
+               "solver", "flat-subdiv", "ff-tol", "flat-quadrature", "seed", "tol", "max-iterations",
                "max-refinements", "no-visibility"]
 
 
@@ -104,7 +107,7 @@ def curves_of(runs, error_path, cost):
         if e is None or c is None or e <= 0 or c <= 0:
             continue
         curves.setdefault(common.curve_label(m["config"]), []).append((c, e, m))
-    return dict(sorted(curves.items(), key=lambda kv: (kv[0] != "flat", kv[0])))
+    return dict(sorted(curves.items(), key=lambda kv: (not kv[0].startswith("flat"), kv[0])))
 
 
 def draw(ax, runs, error_path, cost, target, noise, error_label, legend=True):
@@ -171,24 +174,29 @@ def summarise(runs, error_path, target):
             entry[cost] = {"front": [{"cost": c, "error": e, "run": m["id"]} for c, e, m in front]}
             if target:
                 entry[cost]["to_target"] = cost_to_reach(front, target)
-    if target and "flat" in summary["curves"]:
+    flat_labels = [label for label in summary["curves"] if label.startswith("flat")]
+    if target and flat_labels:
+        # {hierarchical curve: {flat curve: {cost: ratios}}}
         summary["ratios_flat_over_hierarchical"] = {}
         for label, entry in summary["curves"].items():
-            if label == "flat":
+            if label in flat_labels:
                 continue
-            ratios = {}
-            for cost in COSTS:
-                f = summary["curves"]["flat"].get(cost, {}).get("to_target")
-                h = entry.get(cost, {}).get("to_target")
-                if not f or not h or h.get("not_reached"):
-                    continue
-                if f.get("not_reached"):
-                    ratios[cost] = {"at_least": f["most_expensive"] / h["measured"]}
-                else:
-                    ratios[cost] = {"measured": f["measured"] / h["measured"]}
-                    if f.get("interpolated") and h.get("interpolated"):
-                        ratios[cost]["interpolated"] = f["interpolated"] / h["interpolated"]
-            summary["ratios_flat_over_hierarchical"][label] = ratios
+            by_flat = {}
+            for flat in flat_labels:
+                ratios = {}
+                for cost in COSTS:
+                    f = summary["curves"][flat].get(cost, {}).get("to_target")
+                    h = entry.get(cost, {}).get("to_target")
+                    if not f or not h or h.get("not_reached"):
+                        continue
+                    if f.get("not_reached"):
+                        ratios[cost] = {"at_least": f["most_expensive"] / h["measured"]}
+                    else:
+                        ratios[cost] = {"measured": f["measured"] / h["measured"]}
+                        if f.get("interpolated") and h.get("interpolated"):
+                            ratios[cost]["interpolated"] = f["interpolated"] / h["interpolated"]
+                by_flat[flat] = ratios
+            summary["ratios_flat_over_hierarchical"][label] = by_flat
     return summary
 
 
@@ -237,10 +245,11 @@ def main():
     summary["noise"] = noise
     summary["runs"] = len(runs)
     common.write_json_atomic(os.path.join(out, "summary.json"), summary)
-    for label, ratios in summary.get("ratios_flat_over_hierarchical", {}).items():
-        for cost, r in ratios.items():
-            text = ", ".join(f"{k} {v:.3g}" for k, v in r.items())
-            print(f"{label}: flat / hierarchical cost to {args.target:g} by {cost}: {text}")
+    for label, by_flat in summary.get("ratios_flat_over_hierarchical", {}).items():
+        for flat, ratios in by_flat.items():
+            for cost, r in ratios.items():
+                text = ", ".join(f"{k} {v:.3g}" for k, v in r.items())
+                print(f"{label}: {flat} / hierarchical cost to {args.target:g} by {cost}: {text}")
     print(f"plots of {len(with_error)} runs in {out}")
 
 

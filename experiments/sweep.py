@@ -13,7 +13,7 @@ its groups. A spec file is JSON: {"scene", "reference" (a path, relative to the 
 --grid take its place. Option names are hrad solve's, without the dashes:
 
     method (flat | hierarchical), solver, rays, seed, tol, max-iterations, no-visibility
-    flat only:         flat-subdiv, ff-tol
+    flat only:         flat-subdiv, ff-tol, flat-quadrature
     hierarchical only: oracle, eps, min-area, min-area-abs, quadrature, max-refinements
 
 An unknown name, or a name the group's method does not use, is an error (it would make
@@ -47,7 +47,7 @@ import common  # noqa: E402
 
 COMMON_KEYS = {"method", "solver", "rays", "seed", "tol", "max-iterations", "no-visibility"}
 METHOD_KEYS = {
-    "flat": {"flat-subdiv", "ff-tol"},
+    "flat": {"flat-subdiv", "ff-tol", "flat-quadrature"},
     "hierarchical": {"oracle", "eps", "min-area", "min-area-abs", "quadrature", "max-refinements"},
 }
 BOOLEAN_KEYS = {"no-visibility"}

@@ -79,6 +79,7 @@ Solution solve_flat(const Scene& scene, const FlatOptions& o) {
   phase = Stopwatch();
   FFMatrixOptions fo;
   fo.rel_tol = o.ff_tol;
+  fo.quadrature = o.quadrature;
   fo.rays = o.rays;
   fo.seed = o.seed;
   const FFMatrix M = assemble_form_factors(elements, vis.get(), fo);
@@ -145,6 +146,9 @@ Solution solve_flat(const Scene& scene, const FlatOptions& o) {
   sol.stats["element_pairs"] = M.pairs;
   sol.stats["form_factors"] = M.pairs;
   sol.stats["kernel_evaluations"] = M.evaluations;
+  sol.stats["ff_rule"] = o.quadrature > 0 ? "link rule, " + std::to_string(o.quadrature) + " x " +
+                                                std::to_string(o.quadrature) + " far"
+                                          : std::string("adaptive");
   sol.stats["partly_occluded_pairs"] = M.partial.size();
   sol.stats["rays"] = vis ? vis->rays() : 0;
   sol.stats["solver"] = o.solver;

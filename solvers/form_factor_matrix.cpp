@@ -47,10 +47,19 @@ FFMatrix assemble_form_factors(const std::vector<FFElement>& elements, const Vis
             t.fraction.push_back(v);
           }
         }
-        const AreaFF ff = area_form_factor(a.poly, b.poly, options.rel_tol);
-        t.evaluations += ff.evaluations;
+        double F = 0;
+        if (options.quadrature > 0) {
+          const LinkFF ff = link_form_factor(a.poly, b.poly, options.quadrature,
+                                             NearTolerance{options.rel_tol});
+          F = ff.F;
+          t.evaluations += ff.evaluations;
+        } else {
+          const AreaFF ff = area_form_factor(a.poly, b.poly, options.rel_tol);
+          F = ff.F;
+          t.evaluations += ff.evaluations;
+        }
         ++t.pairs;
-        const double Fij = ff.F * v;
+        const double Fij = F * v;
         out.F(i, j) = Fij;
         out.F(j, i) = Fij * a.poly.area / b.poly.area;
       }

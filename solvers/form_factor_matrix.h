@@ -1,5 +1,5 @@
 // The dense form-factor matrix between a set of elements: F(i, j) from element i to j, by the
-// adaptive area-to-area kernel times the visible fraction, assembled in parallel, one kernel
+// adaptive area-to-area kernel (or the hierarchy's link rule) times the visible fraction, assembled in parallel, one kernel
 // call per unordered pair and the other direction by reciprocity (A_i F_ij = A_j F_ji).
 #pragma once
 
@@ -23,6 +23,11 @@ struct FFElement {
 
 struct FFMatrixOptions {
   double rel_tol = 1e-4;
+  // 0: every pair by the adaptive kernel to rel_tol. N > 0: the hierarchy's link rule
+  // (link_form_factor): pairs far apart compared with their sizes by the fixed N x N receiver
+  // rule, near ones adaptively to rel_tol, so the flat and the hierarchical method can be
+  // compared at the same kernel cost.
+  int quadrature = 0;
   int rays = 16;               // visibility rays per pair; ignored without a Visibility
   uint64_t seed = 1;
 };

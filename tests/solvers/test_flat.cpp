@@ -148,6 +148,27 @@ TEST(Flat, PowerBalanceCornell) {
   }
 }
 
+// The link rule (--flat-quadrature): far pairs by a fixed 2 x 2 Gauss rule over the receiver,
+// near ones adaptively. At a distance of at least the sum of the two sizes the point factor
+// varies smoothly over the receiver and the degree-3 rule is off by a few 1e-3 relative at
+// worst (measured: 0.22% on the worst face of Cornell 6 x 6), for a ninth of the kernel calls.
+TEST(Flat, LinkRuleAgreesWithTheAdaptiveKernelAtAFractionOfItsCost) {
+  const Scene scene = load_scene("cornell");
+  FlatOptions o;
+  o.subdiv = 6;
+  o.visibility = false;
+  const Solution adaptive = solve_flat(scene, o);
+  o.quadrature = 2;
+  const Solution rule = solve_flat(scene, o);
+  for (size_t f = 0; f < scene.faces.size(); ++f) {
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(rule.face_B[f][c] / adaptive.face_B[f][c], 1, 5e-3) << "face " << f;
+    }
+  }
+  EXPECT_LT(5 * rule.stats["kernel_evaluations"].get<double>(),
+            adaptive.stats["kernel_evaluations"].get<double>());
+}
+
 // Two lights: the per-emitter solutions, each one back-substitution on the kept LU, add up to
 // the full solution (linearity; rounding only).
 TEST(Flat, PerEmitterSolutionsAddUp) {
