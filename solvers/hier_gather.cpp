@@ -15,19 +15,37 @@
 
 namespace hrad {
 
-std::string ConvergenceMonitor::add(double residual) {
+std::string ConvergenceMonitor::add(double residual, double size) {
   history_.push_back(residual);
+  size_.push_back(size);
   const int n = static_cast<int>(history_.size());
-  if (!std::isfinite(residual)) return "diverged";
+  if (!std::isfinite(residual)) {
+    reason_ = "the change of B is not finite";
+    return "diverged";
+  }
   if (residual <= tol_) return "tol";
   growing_ = (n > 1 && residual > history_[n - 2]) ? growing_ + 1 : 0;
   best_ = std::min(best_, residual);
   // A contraction shrinks the change every sweep; growth for several sweeps to well above the
   // best seen means the iteration runs away.
-  if (growing_ >= 5 && residual > 10 * best_) return "diverged";
+  if (growing_ >= 5 && residual > 10 * best_) {
+    reason_ = "the change of B grew for 5 sweeps to over 10 times its smallest";
+    return "diverged";
+  }
   // Less than 0.1% decrease over 100 sweeps: the limit would be reached without converging.
   constexpr int kWindow = 100;
-  if (n > kWindow && residual > 0.999 * history_[n - 1 - kWindow]) return "stalled";
+  if (n > kWindow && residual > 0.999 * history_[n - 1 - kWindow]) {
+    const double before = size_[n - 1 - kWindow];
+    if (before > 0 && size > 1.5 * before) {
+      std::ostringstream m;
+      m << "B grew geometrically, by " << size / before << " times over the last " << kWindow
+        << " sweeps while its relative change stayed at " << residual
+        << ": rho times some leaves' factor sums exceeds 1 (see stats.leaf_factor_sums)";
+      reason_ = m.str();
+      return "diverged";
+    }
+    return "stalled";
+  }
   if (n >= max_) return "max_iterations";
   if (budget_ != nullptr && budget_->out_of_time()) return "time_limit";
   return "";
@@ -110,9 +128,10 @@ IterationResult gather(Hierarchy& h, bool gauss_seidel, const IterationParams& p
       result.message = m.str();
       return result;
     }
-    const std::string stop = monitor.add(result.residual);
+    const std::string stop = monitor.add(result.residual, sums.area_B);
     if (!stop.empty()) {
       result.stopped_by = stop;
+      if (stop == "diverged") result.message = monitor.reason();
       result.converged = stop == "tol";
       return result;
     }

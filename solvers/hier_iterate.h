@@ -34,19 +34,27 @@ struct GatherState {
 };
 
 // Watches a residual sequence: converged below tol; diverged when not finite or growing well
-// above its best; stalled when a long window brought almost no decrease.
+// above its best, or when a long window brought no decrease while the solution's size grew
+// by half or more (geometric growth: the relative change of a solution that grows by a
+// factor lambda > 1 a sweep tends to 1 - 1/lambda, a constant, not to growth); stalled when a
+// long window brought almost no decrease and the solution stayed bounded.
 class ConvergenceMonitor {
  public:
   ConvergenceMonitor(double tol, int max_iterations, const RefineBudget* budget = nullptr)
       : tol_(tol), max_(max_iterations), budget_(budget) {}
-  // Returns the reason to stop, or an empty string to go on.
-  std::string add(double residual);
+  // Returns the reason to stop, or an empty string to go on. size: a norm of the solution
+  // (sum of A |B|), or 0 if unknown.
+  std::string add(double residual, double size = 0);
+  // Why add() said "diverged", in words.
+  const std::string& reason() const { return reason_; }
 
  private:
   double tol_;
   int max_;
   const RefineBudget* budget_;
   std::vector<double> history_;
+  std::vector<double> size_;
+  std::string reason_;
   double best_ = 1e300;
   int growing_ = 0;
 };

@@ -98,9 +98,10 @@ IterationResult shoot(Hierarchy& h, const IterationParams& params, GatherState& 
     ++result.iterations;
     result.residual = leaving > 0 ? unshot / leaving : 0;
     result.history.push_back(result.residual);
-    const std::string stop = monitor.add(result.residual);
+    const std::string stop = monitor.add(result.residual, leaving);
     if (!stop.empty()) {
       result.stopped_by = stop;
+      if (stop == "diverged") result.message = monitor.reason();
       result.converged = stop == "tol";
       break;
     }

@@ -9,6 +9,7 @@
 #include "kernels/visibility.h"
 #include "scene/scene.h"
 #include "solvers/flat.h"
+#include "solvers/hier_iterate.h"
 #include "solvers/hierarchical.h"
 
 namespace hrad {
@@ -77,6 +78,37 @@ TEST(Hierarchical, FurnaceAtPracticalEpsIsExactOnAverageAndConvergesWithEps) {
     EXPECT_LT(error[1], 0.1 * error[0]) << oracle << ": " << error[0] << " then " << error[1];
     EXPECT_LT(error[1], 1e-4) << oracle;
   }
+}
+
+// The convergence monitor tells a run-away iteration from a slow one. Geometric growth by
+// lambda a sweep has a constant relative change 1 - 1/lambda, which no residual test sees as
+// growth: at lambda = 1.01 it is "diverged" (B grew 2.7 times over the 100-sweep window); a
+// residual that stays put while B stays bounded is "stalled"; a contraction converges.
+TEST(ConvergenceMonitor, TellsGeometricGrowthFromAStallAndFromConvergence) {
+  const auto run = [](double lambda, double residual_ratio, double* last_residual) {
+    ConvergenceMonitor m(1e-6, 100000);
+    double size = 1, residual = 1 - 1 / 1.01;
+    for (int k = 0; k < 100000; ++k) {
+      size *= lambda;
+      residual *= residual_ratio;
+      const std::string stop = m.add(residual, size);
+      if (!stop.empty()) {
+        *last_residual = residual;
+        return stop;
+      }
+    }
+    return std::string("none");
+  };
+  double r = 0;
+  EXPECT_EQ(run(1.01, 1.0, &r), "diverged");
+  EXPECT_EQ(run(1.0, 1.0, &r), "stalled");
+  EXPECT_EQ(run(1.0, 0.9, &r), "tol");
+  EXPECT_LE(r, 1e-6);
+  // Without a size (0), the old residual-only rule: a stall.
+  ConvergenceMonitor blind(1e-6, 1000);
+  std::string stop;
+  for (int k = 0; k < 1000 && stop.empty(); ++k) stop = blind.add(0.01);
+  EXPECT_EQ(stop, "stalled");
 }
 
 Solution cornell(const std::string& solver, const std::string& oracle, double eps, double tol) {
