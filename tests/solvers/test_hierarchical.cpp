@@ -220,10 +220,10 @@ double distance_to_segment(const Vec3& x, const Vec3& a, const Vec3& b) {
 // leaf's centroid) are smaller than fully lit ones and much smaller than those in the umbrae,
 // and wall leaves in the upper half, nearer the light, smaller than in the lower half. Leaves
 // within 30 mm (floor) or 60 mm (walls) of where two surfaces meet are left out: every oracle
-// refines there for the near field alone. A uniform mesh gives ratios of 1; measured: 0.58,
-// 4.0 and 0.64.
-// (bf at its defaults refines every directly lit surface to the minimum area, so it shows no
-// such contrast: see the report.)
+// refines there for the near field alone. A uniform mesh gives ratios of 1; measured: 0.61,
+// 2.4 and 0.64.
+// (bf at its defaults refines every directly lit surface to the minimum area: umbra leaves
+// are larger, 1.6 times the lit ones' area, but the penumbra band is not singled out.)
 TEST(Hierarchical, RefinementFollowsShadowsAndTheLight) {
   static const Scene scene = load_scene("cornell");
   HierarchicalOptions o;
