@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "hierarchy/hierarchy.h"
+#include "kernels/closed_forms.h"
 #include "kernels/form_factor.h"
 #include "scene/check.h"
 
@@ -30,29 +31,8 @@ using hrad::kPi;
 using hrad::Polygon;
 using hrad::Vec3;
 
-// Howell C-11: parallel directly opposed rectangles a x b at distance c.
-double c11_parallel(double a, double b, double c) {
-  const double X = a / c, Y = b / c;
-  const double X2 = X * X, Y2 = Y * Y;
-  return 2 / (kPi * X * Y) *
-         (0.5 * std::log((1 + X2) * (1 + Y2) / (1 + X2 + Y2)) +
-          X * std::sqrt(1 + Y2) * std::atan(X / std::sqrt(1 + Y2)) +
-          Y * std::sqrt(1 + X2) * std::atan(Y / std::sqrt(1 + X2)) - X * std::atan(X) -
-          Y * std::atan(Y));
-}
-
-// Howell C-14: perpendicular rectangles with a common edge of length l, from the one of width
-// w to the one of height h. Zero for h = 0 (the limit of the formula).
-double c14_perpendicular(double w, double h, double l) {
-  if (h == 0) return 0;
-  const double H = h / l, W = w / l;
-  const double H2 = H * H, W2 = W * W, S = std::sqrt(H2 + W2);
-  const double log_term = std::log((1 + W2) * (1 + H2) / (1 + W2 + H2)) +
-                          W2 * std::log(W2 * (1 + W2 + H2) / ((1 + W2) * (W2 + H2))) +
-                          H2 * std::log(H2 * (1 + H2 + W2) / ((1 + H2) * (H2 + W2)));
-  return 1 / (kPi * W) *
-         (W * std::atan(1 / W) + H * std::atan(1 / H) - S * std::atan(1 / S) + 0.25 * log_term);
-}
+using hrad::c11_parallel;
+using hrad::c14_perpendicular;
 
 // The closed forms must reproduce the catalog's 30-digit values before anything is measured
 // against them; 1e-13 relative is double rounding through a few transcendental calls.
