@@ -1,6 +1,8 @@
 // The `hrad` command as a user runs it: JSON layout, help, determinism across threads.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -34,7 +36,15 @@ nlohmann::json read_json(const std::string& path) {
   return nlohmann::json::parse(f);
 }
 
-std::string temp(const std::string& name) { return ::testing::TempDir() + "/" + name; }
+// Files in a folder of this test process's own: ctest runs the tests in parallel processes.
+std::string temp(const std::string& name) {
+  static const std::string dir = [] {
+    const std::string d = ::testing::TempDir() + "/hrad_cli_" + std::to_string(getpid());
+    mkdir(d.c_str(), 0700);
+    return d;
+  }();
+  return dir + "/" + name;
+}
 
 TEST(Cli, HelpOnEverySubcommand) {
   for (const std::string sub : {"", "solve", "formfactors"}) {

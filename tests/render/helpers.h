@@ -3,6 +3,7 @@
 #pragma once
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -112,10 +113,18 @@ inline double largest_jump(const Reconstruction& rec, const std::vector<SharedEd
   return jump / bmax;
 }
 
+// A folder of this test process's own under the test temp folder: ctest runs tests in
+// parallel processes, and a file name shared between two of them (the captured stderr of
+// run_hrad above all) made one read the other's output.
 inline std::string temp_dir() {
-  std::string t = ::testing::TempDir();
-  if (!t.empty() && t.back() != '/') t += '/';
-  return t;
+  static const std::string dir = [] {
+    std::string t = ::testing::TempDir();
+    if (!t.empty() && t.back() != '/') t += '/';
+    t += "hrad_render_" + std::to_string(getpid()) + "/";
+    mkdir(t.c_str(), 0700);
+    return t;
+  }();
+  return dir;
 }
 
 inline bool file_exists(const std::string& path) { return std::ifstream(path).good(); }
