@@ -191,6 +191,17 @@ def load_runs(run_dir):
     return runs
 
 
+def study_program(hrad, build, name):
+    """The path of the study program study_NAME (experiments/studies/NAME.cpp): in the build
+    folder `build`, or beside the hrad executable; exits with a message if it is not built."""
+    folder = build or os.path.dirname(os.path.abspath(hrad))
+    path = os.path.join(folder, "study_" + name)
+    if not os.access(path, os.X_OK):
+        sys.exit("%s not found: build the target study_%s (cmake --build BUILD --target "
+                 "study_%s) or give --build" % (path, name, name))
+    return path
+
+
 def curve_label(config):
     """One curve per method and oracle; the flat method's factors by the adaptive kernel
     ("flat") or by the hierarchy's link rule ("flat, link rule": --flat-quadrature N > 0)."""

@@ -31,17 +31,11 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+import common  # noqa: E402  (experiments/common.py)
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 SOURCE = os.path.dirname(os.path.dirname(HERE))
-
-
-def study_program(args, name):
-    folder = args.build or os.path.dirname(os.path.abspath(args.hrad))
-    path = os.path.join(folder, "study_" + name)
-    if not os.access(path, os.X_OK):
-        sys.exit("%s not found: build the target study_%s (cmake --build BUILD --target "
-                 "study_%s) or give --build" % (path, name, name))
-    return path
 
 
 def main():
@@ -53,7 +47,8 @@ def main():
     os.makedirs(args.out, exist_ok=True)
     csv_path = os.path.join(args.out, "form_factor_gap.csv")
     ref = os.path.join(SOURCE, "tests", "data", "form_factors.json")
-    subprocess.run([study_program(args, "ff_gap"), ref, csv_path], check=True)
+    program = common.study_program(args.hrad, args.build, "ff_gap")
+    subprocess.run([program, ref, csv_path], check=True)
 
     rows = []
     with open(csv_path) as f:

@@ -34,17 +34,11 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+import common  # noqa: E402  (experiments/common.py)
+
 FURNACE_RHOS = [0.5, 0.9, 0.99, 0.999]
 FLOAT_EPS = 2.0 ** -24  # relative rounding of a float
-
-
-def study_program(args, name):
-    folder = args.build or os.path.dirname(os.path.abspath(args.hrad))
-    path = os.path.join(folder, "study_" + name)
-    if not os.access(path, os.X_OK):
-        sys.exit("%s not found: build the target study_%s (cmake --build BUILD --target "
-                 "study_%s) or give --build" % (path, name, name))
-    return path
 
 
 def main():
@@ -54,7 +48,7 @@ def main():
     ap.add_argument("--build", help="build folder holding study_precision (default: beside --hrad)")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
-    program = study_program(args, "precision")
+    program = common.study_program(args.hrad, args.build, "precision")
     entries = []
     with tempfile.TemporaryDirectory() as tmp:
         for refinements, scenes in (("0", ["furnace:%g" % r for r in FURNACE_RHOS]),

@@ -38,6 +38,9 @@ matplotlib.use("Agg")
 import matplotlib.image as mpimg  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+import common  # noqa: E402  (experiments/common.py)
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 SOURCE = os.path.dirname(os.path.dirname(HERE))
 SCENE = os.path.join(SOURCE, "scenes", "studies", "thin_occluder.obj")
@@ -50,15 +53,6 @@ RENDERS = [("error, eps x16, 1 ray: shadow missed", "error", 16, 1),
 DEFAULT_EPS = {"f": 0.015, "bf": 0.015, "error": 0.01}  # checked against shadow_runs.csv
 
 
-def study_program(args, name):
-    folder = args.build or os.path.dirname(os.path.abspath(args.hrad))
-    path = os.path.join(folder, "study_" + name)
-    if not os.access(path, os.X_OK):
-        sys.exit("%s not found: build the target study_%s (cmake --build BUILD --target "
-                 "study_%s) or give --build" % (path, name, name))
-    return path
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--hrad", required=True, help="the hrad executable (study_* lie beside it)")
@@ -66,7 +60,8 @@ def main():
     ap.add_argument("--build", help="build folder holding study_shadow (default: beside --hrad)")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
-    subprocess.run([study_program(args, "shadow"), SCENE, args.out, str(SEEDS)], check=True)
+    program = common.study_program(args.hrad, args.build, "shadow")
+    subprocess.run([program, SCENE, args.out, str(SEEDS)], check=True)
 
     runs = list(csv.DictReader(open(os.path.join(args.out, "shadow_runs.csv"))))
     for r in runs:
