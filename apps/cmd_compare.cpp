@@ -1,10 +1,8 @@
 // hrad compare: image-space error between two radiance images (A the test, B the reference).
-#include <cstdio>
 
 #include "apps/commands.h"
 #include "render/compare.h"
 #include "render/image.h"
-#include "scene/output_file.h"
 
 namespace hrad::app {
 
@@ -33,11 +31,7 @@ void add_compare(CLI::App& app, Action& action) {
         write_error_image(o->error_image, a, b, &scale);
         j["error_image"] = {{"path", o->error_image}, {"scale", scale}};
       }
-      if (o->json.empty()) {
-        std::printf("%s\n", j.dump(1).c_str());
-      } else {
-        write_text_file(o->json, j.dump(1) + "\n");
-      }
+      emit_json(o->json, j);
       return 0;
     };
   });

@@ -1,12 +1,10 @@
 // hrad formfactors: the patch-to-patch form-factor matrix of a scene, one row and column per
 // OBJ face, from the adaptive kernel and (unless --no-visibility) the visible fraction.
-#include <cstdio>
 
 #include "apps/commands.h"
 #include "apps/solve_options.h"
 #include "kernels/random.h"
 #include "kernels/visibility.h"
-#include "scene/output_file.h"
 #include "scene/timer.h"
 #include "solvers/form_factor_matrix.h"
 
@@ -90,12 +88,7 @@ void add_formfactors(CLI::App& app, Action& action) {
   cmd->add_option("--json", o->json, "write the result here (default: standard output)");
   cmd->callback([&action, o] {
     action = [o] {
-      const nlohmann::json j = face_form_factors(*o);
-      if (o->json.empty()) {
-        std::printf("%s\n", j.dump(1).c_str());
-      } else {
-        write_text_file(o->json, j.dump(1) + "\n");
-      }
+      emit_json(o->json, face_form_factors(*o));
       return 0;
     };
   });

@@ -4,10 +4,10 @@
 
 #include <cstdio>
 
+#include "apps/commands.h"
 #include "experiments/error_metrics.h"
 #include "render/ply.h"
 #include "scene/check.h"
-#include "scene/output_file.h"
 
 namespace hrad::app {
 
@@ -157,11 +157,7 @@ void write_solve_outputs(const SolveSettings& s, const SolveRun& run, bool to_st
       if (w.is_string()) std::fprintf(stderr, "hrad: warning: %s\n", w.get<std::string>().c_str());
     }
   }
-  if (!s.json.empty()) {
-    write_text_file(s.json, j.dump(1) + "\n");
-  } else if (to_stdout) {
-    std::printf("%s\n", j.dump(1).c_str());
-  }
+  if (!s.json.empty() || to_stdout) emit_json(s.json, j);
   if (!s.ply.empty()) write_ply(s.ply, run.scene, run.solution.leaves);
   // One screen: what was solved, what it cost, whether power balances.
   auto count = [&](const char* key) { return st.contains(key) ? st[key].dump() : std::string("-"); };
