@@ -1,7 +1,6 @@
 #include "hierarchy/link.h"
 
 #include <algorithm>
-#include <numeric>
 
 #include "scene/check.h"
 
@@ -39,18 +38,20 @@ void Links::group_by_receiver(size_t num_elements) {
   // Sorted by (receiver, source), unique per link, so the order is total and does not depend
   // on the threads: two stable counting sorts (by source, then by receiver), linear in links
   // and elements where a comparison sort took 9% of a refinement-heavy run.
-  std::vector<uint32_t> count(num_elements + 1);
-  const auto stable_by = [&](const std::vector<uint32_t>& key, const std::vector<uint32_t>& in,
+  // stable_by(key, in, out) puts the links in(0..n-1) into out by key; it leaves in `start`
+  // the offset of each key's first link, which for the receivers is receiver_begin.
+  std::vector<uint32_t> start(num_elements + 1);
+  const auto stable_by = [&](const std::vector<uint32_t>& key, const auto& in,
                              std::vector<uint32_t>& out) {
-    std::fill(count.begin(), count.end(), 0u);
-    for (size_t i = 0; i < n; ++i) ++count[key[in[i]] + 1];
-    for (size_t e = 0; e < num_elements; ++e) count[e + 1] += count[e];
-    for (size_t i = 0; i < n; ++i) out[count[key[in[i]]]++] = in[i];
+    std::fill(start.begin(), start.end(), 0u);
+    for (size_t i = 0; i < n; ++i) ++start[key[in(i)] + 1];
+    for (size_t e = 0; e < num_elements; ++e) start[e + 1] += start[e];
+    std::vector<uint32_t> next(start.begin(), start.end() - 1);
+    for (size_t i = 0; i < n; ++i) out[next[key[in(i)]]++] = in(i);
   };
-  std::vector<uint32_t> identity(n), by_source(n), order(n);
-  std::iota(identity.begin(), identity.end(), 0u);
-  stable_by(source, identity, by_source);
-  stable_by(receiver, by_source, order);
+  std::vector<uint32_t> by_source(n), order(n);
+  stable_by(source, [](size_t i) { return static_cast<uint32_t>(i); }, by_source);
+  stable_by(receiver, [&](size_t i) { return by_source[i]; }, order);
   auto permute = [&](auto& v) {
     auto out = v;
     for (size_t i = 0; i < n; ++i) out[i] = v[order[i]];
@@ -61,9 +62,7 @@ void Links::group_by_receiver(size_t num_elements) {
   permute(F);
   permute(V);
   permute(error);
-  receiver_begin.assign(num_elements + 1, 0);
-  for (size_t i = 0; i < n; ++i) ++receiver_begin[receiver[i] + 1];
-  for (size_t e = 0; e < num_elements; ++e) receiver_begin[e + 1] += receiver_begin[e];
+  receiver_begin = std::move(start);
 }
 
 size_t Links::bytes() const {

@@ -58,9 +58,10 @@ void write_links_obj(const std::string& path, const Hierarchy& h) {
 // the links whose source is the leaf or an ancestor, where its power goes). With exact factors
 // a closed scene has both 1 at every point; a hierarchy has them right on average over each
 // patch only, since a link at an inner element carries the element's average factor to all of
-// its leaves. The spread is what a closed scene of reflectance rho turns into an error of
-// about rho / (1 - rho) times it (the furnace at rho = 0.9 and practical eps), and into energy
-// gained or lost; in an open scene both are the fraction of the view that reaches surfaces.
+// its leaves. The spread is what a closed scene of reflectance rho turns into an error, of
+// second order in the spread since the mean is right but growing fast with rho (the furnace
+// at rho = 0.9: sums 0.85 .. 1.20 give B 6.5% high), and into energy gained or lost; in an
+// open scene both are the fraction of the view that reaches surfaces.
 nlohmann::json leaf_factor_sums(const Scene& scene, const Hierarchy& h) {
   const Elements& el = h.elements();
   const Links& links = h.links();
