@@ -38,9 +38,10 @@ uint32_t Elements::split(uint32_t e) {
 
 std::vector<uint32_t> renumber_by_patch(Elements& el, size_t num_patches, PatchRanges& ranges) {
   const size_t n = el.size();
+  const uint32_t num_clusters = static_cast<uint32_t>(el.num_clusters());
   std::vector<uint32_t> roots(num_patches, kNoElement);
-  for (uint32_t e = 0; e < n; ++e) {
-    if (el.parent[e] == kNoElement) {
+  for (uint32_t e = num_clusters; e < n; ++e) {
+    if (el.parent[e] == kNoElement || el.is_cluster(el.parent[e])) {
       HRAD_CHECK_LT(static_cast<size_t>(el.patch[e]), num_patches);
       HRAD_CHECK_EQ(roots[el.patch[e]], kNoElement);
       roots[el.patch[e]] = e;
@@ -48,6 +49,7 @@ std::vector<uint32_t> renumber_by_patch(Elements& el, size_t num_patches, PatchR
   }
   std::vector<uint32_t> order;  // new index -> old index
   order.reserve(n);
+  for (uint32_t c = 0; c < num_clusters; ++c) order.push_back(c);
   ranges.begin.assign(num_patches + 1, 0);
   for (size_t p = 0; p < num_patches; ++p) {
     ranges.begin[p] = static_cast<uint32_t>(order.size());
@@ -85,6 +87,12 @@ std::vector<uint32_t> renumber_by_patch(Elements& el, size_t num_patches, PatchR
     out.level[i] = el.level[o];
     out.path[i] = el.path[o];
   }
+  out.cluster = std::move(el.cluster);
+  for (ClusterNode& c : out.cluster) {
+    for (uint32_t& child : c.child) child = remap(child);
+  }
+  out.cluster_patches = std::move(el.cluster_patches);
+  out.cluster_patch_cdf = std::move(el.cluster_patch_cdf);
   el = std::move(out);
   return old_to_new;
 }

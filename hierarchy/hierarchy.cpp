@@ -3,6 +3,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <limits>
 
 #include "hierarchy/numerical_guard.h"
 #include "kernels/form_factor.h"
@@ -86,10 +87,13 @@ Hierarchy::Hierarchy(const Scene& scene, const RefineParams& params)
   HRAD_CHECK_GT(params_.quadrature, 0);
   HRAD_CHECK_GE(params_.rays, 0);
   visibility_ = std::make_unique<Visibility>(scene);
-  for (uint32_t p = 0; p < scene.patches.size(); ++p) {
-    elements_.add_root(p, scene.patches[p].poly);
-    B.push_back(scene.patches[p].E);
-  }
+  Stopwatch build;
+  build_nodes(scene, params_.clustering, elements_);
+  const uint32_t num_clusters = static_cast<uint32_t>(elements_.num_clusters());
+  B.assign(elements_.size(), RGB::Zero());
+  for (uint32_t p = 0; p < scene.patches.size(); ++p) B[num_clusters + p] = scene.patches[p].E;
+  pull_clusters();
+  counters_.seconds_clusters = build.seconds();
   // Mean emitted radiosity: the scale that makes the radiosity oracles' eps dimensionless.
   RGB emitted = RGB::Zero();
   double area = 0;
@@ -100,44 +104,96 @@ Hierarchy::Hierarchy(const Scene& scene, const RefineParams& params)
   const double scale = area > 0 ? emitted.maxCoeff() / area : 0;
   B_scale_ = scale > 0 ? scale : 1;
   ranges_.begin.resize(scene.patches.size() + 1);
-  for (uint32_t p = 0; p <= scene.patches.size(); ++p) ranges_.begin[p] = p;
+  for (uint32_t p = 0; p <= scene.patches.size(); ++p) ranges_.begin[p] = num_clusters + p;
+}
+
+void Hierarchy::pull_clusters() {
+  hrad::pull_clusters(elements_, params_.clustering, B, B_lobe);
 }
 
 Hierarchy::~Hierarchy() = default;
 Hierarchy::Hierarchy(Hierarchy&&) noexcept = default;
 
 bool Hierarchy::splittable(uint32_t e) const {
+  if (elements_.is_cluster(e)) return true;  // into its two children
   return elements_.level[e] < kMaxElementLevel &&
          0.25 * elements_.area(e) >= params_.min_area;
 }
 
 LinkEstimate Hierarchy::estimate(const Candidate& c) const {
   LinkEstimate l;
-  const Polygon& r = elements_.poly[c.r];
-  const Polygon& s = elements_.poly[c.s];
-  l.rs = estimate_ff(r, s);
-  l.sr = estimate_ff(s, r);
+  const bool clustered = elements_.is_cluster(c.r) || elements_.is_cluster(c.s);
+  if (clustered) {
+    const ClusterEstimate ce = cluster_estimate(elements_, params_.clustering, c.r, c.s);
+    l.rs = ce.rs;
+    l.sr = ce.sr;
+  } else {
+    const Polygon& r = elements_.poly[c.r];
+    const Polygon& s = elements_.poly[c.s];
+    l.rs = estimate_ff(r, s);
+    l.sr = estimate_ff(s, r);
+  }
   l.V = c.V;
   l.partial = c.V > 0 && c.V < 1;
-  const RGB& rho = scene_.patches[elements_.patch[c.r]].rho;
-  l.rho_B = (rho * B[c.s]).maxCoeff() / B_scale_;
+  if (clustered) {
+    // A cluster link's visible fraction comes from a few rays between points anywhere in two
+    // volumes: 16 rays all blocked leaves a true fraction of a fifth likely enough (0.8^16 =
+    // 3%) that a link dropped on it would take a room's light with it. The oracle sees the
+    // unoccluded transfer instead, so such a link is split until it carries less than eps.
+    l.V = 1;
+    l.partial = false;
+  }
+  const double rho = elements_.is_cluster(c.r)
+                         ? elements_.cluster[c.r].rho_max
+                         : scene_.patches[elements_.patch[c.r]].rho.maxCoeff();
+  l.rho_B = rho * B[c.s].maxCoeff() / B_scale_;
   l.receiver_splittable = splittable(c.r);
   l.source_splittable = splittable(c.s);
   return l;
 }
 
+OracleAnswer Hierarchy::decide(const Candidate& c) const {
+  if (elements_.is_cluster(c.r) || elements_.is_cluster(c.s)) {
+    const ClusterEstimate ce = cluster_estimate(elements_, params_.clustering, c.r, c.s);
+    if (ce.must_split) {
+      // Overlapping spheres (or a cluster's link to itself): split the larger node, or the
+      // other where the larger is a surface at the minimum area; a cluster always splits.
+      OracleAnswer a;
+      a.measure = std::numeric_limits<double>::infinity();
+      const bool source_larger = node_radius(elements_, c.s) >= node_radius(elements_, c.r);
+      const uint32_t first = source_larger ? c.s : c.r;
+      const bool split_source = splittable(first) ? source_larger : !source_larger;
+      a.action = split_source ? Refinement::split_source : Refinement::split_receiver;
+      return a;
+    }
+  }
+  return ask_oracle(*params_.oracle, estimate(c), params_.eps);
+}
+
+float Hierarchy::visible_fraction(const Candidate& c) const {
+  if (params_.rays == 0) return 1.f;
+  const uint64_t key = pair_key(params_.seed, elements_.key(c.r), elements_.key(c.s));
+  if (elements_.is_cluster(c.r) || elements_.is_cluster(c.s)) {
+    if (c.r == c.s) return 1.f;  // split before it carries anything
+    return static_cast<float>(cluster_link_visibility(*visibility_, scene_, elements_, c.r, c.s,
+                                                      params_.rays, key));
+  }
+  return static_cast<float>(link_visibility(*visibility_, elements_.poly[c.r],
+                                            elements_.poly[c.s], params_.rays, key));
+}
+
 uint64_t Hierarchy::link_and_refine() {
   HRAD_CHECK_EQ(links_.size(), 0u);
   Stopwatch linking;
-  const uint32_t n = static_cast<uint32_t>(scene_.patches.size());
   std::vector<Candidate> candidates;
-  for (uint32_t r = 0; r < n; ++r) {
-    for (uint32_t s = 0; s < n; ++s) {
-      if (r == s) continue;
-      const Polygon& pr = scene_.patches[r].poly;
-      const Polygon& ps = scene_.patches[s].poly;
-      if (has_part_in_front(pr, ps) && has_part_in_front(ps, pr)) {
-        candidates.push_back({r, s, 0.f, -1.f});
+  if (elements_.num_clusters() > 0) {
+    candidates.push_back({0, 0, 1.f, -1.f});  // the root cluster's link to itself
+  } else {
+    const uint32_t n = static_cast<uint32_t>(scene_.patches.size());
+    for (uint32_t r = 0; r < n; ++r) {
+      for (uint32_t s = 0; s < n; ++s) {
+        if (r == s) continue;
+        if (nodes_face_each_other(elements_, r, s)) candidates.push_back({r, s, 0.f, -1.f});
       }
     }
   }
@@ -145,13 +201,7 @@ uint64_t Hierarchy::link_and_refine() {
   Stopwatch visibility;
   parallel_over(candidates.size(), [&](size_t i) {
     enable_ftz_daz();
-    Candidate& c = candidates[i];
-    const uint64_t key =
-        pair_key(params_.seed, elements_.key(c.r), elements_.key(c.s));
-    c.V = params_.rays == 0 ? 1.f
-                            : static_cast<float>(link_visibility(
-                                  *visibility_, elements_.poly[c.r], elements_.poly[c.s],
-                                  params_.rays, key));
+    candidates[i].V = visible_fraction(candidates[i]);
   });
   counters_.seconds_visibility += visibility.seconds();
   Links out;
@@ -188,7 +238,7 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
     const size_t n = candidates.size();
     answers.assign(n, OracleAnswer{});
     parallel_over(n, [&](size_t i) {
-      answers[i] = ask_oracle(*params_.oracle, estimate(candidates[i]), params_.eps);
+      answers[i] = decide(candidates[i]);
     });
     counters_.estimates += n;
 
@@ -248,6 +298,17 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
       if (c.V <= 0) return;  // fully hidden: carries nothing
       if (c.F >= 0) {
         F[i] = c.F;
+      } else if (elements_.is_cluster(c.r) || elements_.is_cluster(c.s)) {
+        // A budget may keep a link the far field does not hold for: it carries nothing.
+        const bool unresolved =
+            cluster_estimate(elements_, params_.clustering, c.r, c.s).must_split;
+        const double f = unresolved ? 0.0
+                                    : cluster_link_factor(elements_, params_.clustering, c.r,
+                                                          c.s) * c.V;
+        check_link_factor(elements_, c.r, c.s, f);
+        // No surface of one end faces the other (an oriented cluster's lobes): nothing to carry.
+        F[i] = unresolved ? -2.f : f > 0 ? static_cast<float>(f) : -1.f;
+        evaluations[i] = 1;
       } else {
         const LinkFF ff =
             link_form_factor(elements_.poly[c.r], elements_.poly[c.s], q, params_.near);
@@ -260,15 +321,39 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
       const size_t i = split[k_split];
       const Candidate& c = candidates[i];
       const bool split_r = answers[i].action == Refinement::split_receiver;
-      const uint32_t first = elements_.first_child[split_r ? c.r : c.s];
+      // The split node's children: a surface's four, a cluster's two. A cluster's link to
+      // itself splits at both ends (its children's links to each other and to themselves; a
+      // patch's root has no link to itself).
+      const auto children_of = [&](uint32_t e, std::array<uint32_t, 4>& kids_out) {
+        if (elements_.is_cluster(e)) {
+          kids_out[0] = elements_.cluster[e].child[0];
+          kids_out[1] = elements_.cluster[e].child[1];
+          return 2;
+        }
+        for (uint32_t k = 0; k < 4; ++k) kids_out[k] = elements_.first_child[e] + k;
+        return 4;
+      };
       uint8_t m = 0;
-      for (uint32_t k = 0; k < 4; ++k) {
-        const uint32_t r = split_r ? first + k : c.r;
-        const uint32_t s = split_r ? c.s : first + k;
-        const Polygon& pr = elements_.poly[r];
-        const Polygon& ps = elements_.poly[s];
-        if (has_part_in_front(pr, ps) && has_part_in_front(ps, pr)) {
-          children[k_split][m++] = Candidate{r, s, 0.f, -1.f};
+      std::array<uint32_t, 4> kids{};
+      if (c.r == c.s) {
+        const int nk = children_of(c.r, kids);
+        for (int a = 0; a < nk; ++a) {
+          for (int b = 0; b < nk; ++b) {
+            const uint32_t r = kids[a], s = kids[b];
+            if (r == s && !elements_.is_cluster(r)) continue;
+            if (r == s || nodes_face_each_other(elements_, r, s)) {
+              children[k_split][m++] = Candidate{r, s, 0.f, -1.f};
+            }
+          }
+        }
+      } else {
+        const int nk = children_of(split_r ? c.r : c.s, kids);
+        for (int k = 0; k < nk; ++k) {
+          const uint32_t r = split_r ? kids[k] : c.r;
+          const uint32_t s = split_r ? c.s : kids[k];
+          if (nodes_face_each_other(elements_, r, s)) {
+            children[k_split][m++] = Candidate{r, s, 0.f, -1.f};
+          }
         }
       }
       num_children[k_split] = m;
@@ -280,8 +365,18 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
     for (size_t i = 0; i < n; ++i) {
       const Candidate& c = candidates[i];
       if (answers[i].action == Refinement::keep) {
+        if (F[i] == -2.f) {
+          ++counters_.unresolved_cluster_links;
+          continue;
+        }
         if (F[i] < 0) {
           ++counters_.occluded_dropped;
+          continue;
+        }
+        if (c.F < 0 && (elements_.is_cluster(c.r) || elements_.is_cluster(c.s))) {
+          ++counters_.cluster_links;
+          ++counters_.links_created;
+          out.add(c.r, c.s, F[i], c.V);
           continue;
         }
         if (c.F < 0) {
@@ -300,12 +395,7 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
     Stopwatch visibility;
     parallel_over(next.size(), [&](size_t i) {
       enable_ftz_daz();
-      Candidate& c = next[i];
-      const uint64_t key = pair_key(params_.seed, elements_.key(c.r), elements_.key(c.s));
-      c.V = params_.rays == 0 ? 1.f
-                              : static_cast<float>(link_visibility(
-                                    *visibility_, elements_.poly[c.r], elements_.poly[c.s],
-                                    params_.rays, key));
+      next[i].V = visible_fraction(next[i]);
     });
     counters_.seconds_visibility += visibility.seconds();
     candidates.swap(next);
@@ -321,6 +411,7 @@ void Hierarchy::finish_round() {
   std::vector<RGB> B_new(B.size());
   for (size_t e = 0; e < B.size(); ++e) B_new[old_to_new[e]] = B[e];
   B.swap(B_new);
+  pull_clusters();
   links_.renumber(old_to_new);
   links_.group_by_receiver(elements_.size());
   counters_.seconds_refinement += refinement.seconds();

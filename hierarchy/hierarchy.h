@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "hierarchy/cluster.h"
 #include "hierarchy/element.h"
 #include "hierarchy/link.h"
 #include "hierarchy/oracle.h"
@@ -87,6 +88,7 @@ struct RefineParams {
   int rays = 16;        // visibility rays a candidate link; 0: every pair unoccluded
   uint64_t seed = 1;
   NearTolerance near;   // adaptive form factors of near pairs
+  Clustering clustering = Clustering::none;  // none: every pair of patches linked first
   RefineBudget budget;
 };
 
@@ -95,8 +97,14 @@ struct HierarchyCounters {
   uint64_t ff_point_evaluations = 0;  // point-to-polygon evaluations inside them
   uint64_t estimates = 0;           // candidate links the oracle was asked about
   uint64_t links_created = 0;       // links that were kept after being computed
-  uint64_t occluded_dropped = 0;    // candidates the rays found fully hidden (no link)
+  uint64_t occluded_dropped = 0;    // candidates the rays found fully hidden, or clusters whose
+                                    // surfaces all face away from each other (no link)
   uint64_t splits = 0;              // elements split
+  uint64_t cluster_links = 0;       // links kept with a cluster at one end at least
+  // Cluster links a budget kept although their bounding spheres overlap (no far-field factor
+  // holds there): they carry nothing, and the light they stand for is lost.
+  uint64_t unresolved_cluster_links = 0;
+  double seconds_clusters = 0;      // building the cluster tree
   double seconds_linking = 0;       // initial patch pairs (without their visibility)
   double seconds_refinement = 0;    // oracle, splits and form factors
   double seconds_visibility = 0;    // every visible fraction, initial pairs included
@@ -111,9 +119,9 @@ class Hierarchy {
   ~Hierarchy();
   Hierarchy(Hierarchy&&) noexcept;
 
-  // Initial links (every ordered pair of patches each with a part in front of the other),
-  // refined at once with the radiosity held now (B = E to begin with). Returns the number of
-  // links the oracle refined.
+  // Initial links, refined at once with the radiosity held now (B = E to begin with): without
+  // clustering every ordered pair of patches each with a part in front of the other; with it
+  // the root cluster's link to itself. Returns the number of links the oracle refined.
   uint64_t link_and_refine();
 
   // Re-runs the oracle on every link with the radiosity held now, refines, and regroups.
@@ -128,12 +136,19 @@ class Hierarchy {
   const Visibility& visibility() const { return *visibility_; }
   const RefineParams& params() const { return params_; }
   double radiosity_scale() const { return B_scale_; }
+  Clustering clustering() const { return params_.clustering; }
+  // B with the clusters' lobe radiosities, for a gather (hierarchy/cluster.h).
+  NodeRadiosity radiosity() const { return {B, B_lobe}; }
+  // Pulls the clusters' B (and lobes) from their patches' roots.
+  void pull_clusters();
   int max_depth() const;
   size_t leaves() const;
 
   // Radiosity of every element (area average over its leaves after push-pull), indexed like
   // elements(). Solvers own the values; refinement gives new children their parent's value.
   std::vector<RGB> B;
+  // Oriented clustering: each cluster's lobe radiosities (num_clusters entries), pulled with B.
+  std::vector<LobeRGB> B_lobe;
 
  private:
   struct Candidate {
@@ -143,6 +158,8 @@ class Hierarchy {
   };
   uint64_t refine(std::vector<Candidate> candidates, Links& out);
   LinkEstimate estimate(const Candidate& c) const;
+  OracleAnswer decide(const Candidate& c) const;
+  float visible_fraction(const Candidate& c) const;
   bool splittable(uint32_t e) const;
   void finish_round();
 

@@ -9,6 +9,11 @@ std::string describe_element(const Elements& elements, uint32_t e) {
   std::ostringstream s;
   s << "element " << e;
   if (e >= elements.size()) return s.str() + " (not in the hierarchy)";
+  if (elements.is_cluster(e)) {
+    const ClusterNode& c = elements.cluster[e];
+    s << " (cluster of " << (c.end - c.first) << " patches)";
+    return s.str();
+  }
   const int level = elements.level[e];
   s << " (patch " << elements.patch[e] << ", level " << level << ", path ";
   if (level == 0) s << "root";

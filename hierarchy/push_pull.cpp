@@ -10,12 +10,12 @@ namespace hrad {
 
 LeafSums push_pull(const Elements& el, const PatchRanges& ranges, uint32_t patch, const RGB& E,
                    const RGB& rho, const std::vector<RGB>& H, std::vector<RGB>& H_total,
-                   std::vector<RGB>& B) {
+                   std::vector<RGB>& B, const RGB& H_in) {
   LeafSums sums;
   double max_B = 0;
   const uint32_t begin = ranges.root(patch), end = ranges.end(patch);
   // Breadth-first order: a parent's H_total is final before its children read it.
-  H_total[begin] = H[begin];
+  H_total[begin] = H[begin] + H_in;
   for (uint32_t e = begin; e < end; ++e) {
     if (e != begin) H_total[e] = H[e] + H_total[el.parent[e]];
     if (el.is_leaf(e)) {
@@ -34,9 +34,9 @@ LeafSums push_pull(const Elements& el, const PatchRanges& ranges, uint32_t patch
 }
 
 void push(const Elements& el, const PatchRanges& ranges, uint32_t patch,
-          const std::vector<RGB>& X, std::vector<RGB>& X_total) {
+          const std::vector<RGB>& X, std::vector<RGB>& X_total, const RGB& X_in) {
   const uint32_t begin = ranges.root(patch), end = ranges.end(patch);
-  X_total[begin] = X[begin];
+  X_total[begin] = X[begin] + X_in;
   for (uint32_t e = begin + 1; e < end; ++e) X_total[e] = X[e] + X_total[el.parent[e]];
 }
 
@@ -58,13 +58,13 @@ void pull(const Elements& el, const PatchRanges& ranges, uint32_t patch, std::ve
 
 LeafSums push_pull_all(const Scene& scene, const Elements& el, const PatchRanges& ranges,
                        const std::vector<RGB>& H, std::vector<RGB>& H_total,
-                       std::vector<RGB>& B) {
+                       std::vector<RGB>& B, const std::vector<RGB>& H_in) {
   const size_t n = ranges.patches();
   std::vector<LeafSums> per_patch(n);
   tbb::parallel_for(size_t(0), n, [&](size_t p) {
     const Patch& patch = scene.patches[p];
     per_patch[p] = push_pull(el, ranges, static_cast<uint32_t>(p), patch.E, patch.rho, H,
-                             H_total, B);
+                             H_total, B, H_in.empty() ? RGB(RGB::Zero()) : H_in[p]);
   });
   LeafSums total;
   for (const LeafSums& s : per_patch) {

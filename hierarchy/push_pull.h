@@ -21,23 +21,27 @@ struct LeafSums {
   double max_B = 0;        // largest channel of a leaf's new B
 };
 
-// Pushes H down the patch's tree (H_total: H at the element and all its ancestors), sets
-// leaves to E + rho H_total and pulls area-weighted averages up into B.
+// Pushes H down the patch's tree (H_total: H at the element and all its ancestors, plus H_in,
+// what the clusters above the patch hand down), sets leaves to E + rho H_total and pulls
+// area-weighted averages up into B.
 LeafSums push_pull(const Elements& elements, const PatchRanges& ranges, uint32_t patch,
                    const RGB& E, const RGB& rho, const std::vector<RGB>& H,
-                   std::vector<RGB>& H_total, std::vector<RGB>& B);
+                   std::vector<RGB>& H_total, std::vector<RGB>& B,
+                   const RGB& H_in = RGB::Zero());
 
-// X_total = X at the element plus X at all its ancestors, over the patch's tree.
+// X_total = X at the element plus X at all its ancestors (plus X_in), over the patch's tree.
 void push(const Elements& elements, const PatchRanges& ranges, uint32_t patch,
-          const std::vector<RGB>& X, std::vector<RGB>& X_total);
+          const std::vector<RGB>& X, std::vector<RGB>& X_total,
+          const RGB& X_in = RGB::Zero());
 
 // Pulls area-weighted averages of X up the patch's tree from its leaves.
 void pull(const Elements& elements, const PatchRanges& ranges, uint32_t patch,
           std::vector<RGB>& X);
 
-// The same push-pull for every patch, in parallel; sums added in patch order.
+// The same push-pull for every patch, in parallel; sums added in patch order. H_in: what the
+// clusters hand down to each patch (one entry a patch), or empty for nothing.
 LeafSums push_pull_all(const Scene& scene, const Elements& elements, const PatchRanges& ranges,
                        const std::vector<RGB>& H, std::vector<RGB>& H_total,
-                       std::vector<RGB>& B);
+                       std::vector<RGB>& B, const std::vector<RGB>& H_in = {});
 
 }  // namespace hrad

@@ -304,9 +304,14 @@ std::vector<std::array<Vec3, 2>> Visibility::segments(const Polygon& a, const Po
 }
 
 bool Visibility::segment_visible(const Vec3& p, const Vec3& q) const {
+  return segment_visible(p, q, Vec3::Zero(), Vec3::Zero());
+}
+
+bool Visibility::segment_visible(const Vec3& p, const Vec3& q, const Vec3& n_p,
+                                 const Vec3& n_q) const {
   ensure_ftz_daz();
   Vec3 p_short, q_short;
-  if (!impl_->shorten(p, q, Vec3::Zero(), Vec3::Zero(), p_short, q_short)) return true;
+  if (!impl_->shorten(p, q, n_p, n_q, p_short, q_short)) return true;
   rays_.fetch_add(1, std::memory_order_relaxed);
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);

@@ -35,6 +35,9 @@ class Visibility {
 
   // True if no patch blocks the open segment p..q (shortened by the relative epsilon).
   bool segment_visible(const Vec3& p, const Vec3& q) const;
+  // The same between points on surfaces of unit normals n_p and n_q, whose planes the ends
+  // leave by a clearance even for a grazing segment (as fraction() does).
+  bool segment_visible(const Vec3& p, const Vec3& q, const Vec3& n_p, const Vec3& n_q) const;
 
   // Nearest hit along a ray (dir need not be unit); nullopt if none. Front and back faces.
   std::optional<RayHit> intersect(const Vec3& origin, const Vec3& dir,

@@ -181,6 +181,16 @@ Result solve(const PyScene& s, py::object progress, const py::kwargs& kwargs) {
     tree["patch"] = array_of<uint32_t>(el.patch);
     tree["level"] = array_of<int32_t>(el.level);
     tree["B"] = rgb_array(solver->hierarchy().B);
+    std::vector<double> node_area(el.size());
+    std::vector<int64_t> cluster_children(2 * el.num_clusters());
+    for (size_t e = 0; e < el.size(); ++e) node_area[e] = el.poly[e].area;
+    for (size_t c = 0; c < el.num_clusters(); ++c) {
+      cluster_children[2 * c] = el.cluster[c].child[0];
+      cluster_children[2 * c + 1] = el.cluster[c].child[1];
+    }
+    tree["area"] = array_of<double>(node_area);
+    tree["clusters"] = py::int_(el.num_clusters());
+    tree["cluster_children"] = array_of<int64_t>(cluster_children);
     r.tree = namespace_of(tree);
   }
   return r;

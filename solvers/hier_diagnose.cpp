@@ -21,8 +21,14 @@ std::string describe_growth(const Hierarchy& h, const std::vector<RGB>& B) {
     sum[r] += links.F[i];
     if (largest[r] == kNone || links.F[i] > links.F[largest[r]]) largest[r] = static_cast<uint32_t>(i);
   }
+  // Through the clusters by area (exact for isotropic clusters, the mean for oriented ones).
+  for (uint32_t c = 0; c < el.num_clusters(); ++c) {
+    if (el.parent[c] != kNone) sum[c] += sum[el.parent[c]];
+  }
   for (uint32_t p = 0; p < ranges.patches(); ++p) {
-    for (uint32_t e = ranges.root(p) + 1; e < ranges.end(p); ++e) {
+    const uint32_t root = ranges.root(p);
+    if (el.parent[root] != kNone) sum[root] += sum[el.parent[root]];
+    for (uint32_t e = root + 1; e < ranges.end(p); ++e) {
       const uint32_t up = el.parent[e];
       sum[e] += sum[up];
       if (largest[e] == kNone || (largest[up] != kNone && links.F[largest[up]] > links.F[largest[e]]))
@@ -38,7 +44,9 @@ std::string describe_growth(const Hierarchy& h, const std::vector<RGB>& B) {
     if (B[e].maxCoeff() > brightest_B) brightest_B = B[e].maxCoeff(), brightest = e;
   }
   if (worst == kNone) return "no leaves";
-  const auto line_of = [&](uint32_t e) { return scene.faces[scene.patches[el.patch[e]].face].line; };
+  const auto line_of = [&](uint32_t e) {
+    return el.is_cluster(e) ? 0 : scene.faces[scene.patches[el.patch[e]].face].line;
+  };
   std::ostringstream m;
   m.precision(4);
   const uint32_t e = worst_gain > 1 ? worst : brightest;

@@ -1,6 +1,7 @@
 // Gathering over links with push-pull (Hanrahan, Salzman and Aupperle 1991, section 5).
 // Jacobi: every element gathers from the previous sweep's radiosity, then every patch
-// pushes and pulls. Gauss-Seidel: patch by patch in index order, each gathering from the
+// pushes and pulls. With clusters, they gather first, push down through the cluster tree and
+// hand each patch's root its part; after the patches, the clusters pull their radiosity up. Gauss-Seidel: patch by patch in index order, each gathering from the
 // latest radiosity (its elements in parallel: a planar patch never links to itself, so they
 // read only other patches) and pushing and pulling before the next patch gathers.
 #include <tbb/parallel_for.h>
@@ -72,17 +73,36 @@ std::string above_bound(const Hierarchy& h, double max_B, double bound) {
   return m.str();
 }
 
-namespace {
-
-RGB gather_at(const Links& links, const std::vector<RGB>& B, uint32_t r) {
-  RGB H = RGB::Zero();
-  for (uint32_t i = links.receiver_begin[r], end = links.receiver_begin[r + 1]; i < end; ++i) {
-    H += static_cast<double>(links.F[i]) * B[links.source[i]];
+void hand_down_clusters(const Hierarchy& h, GatherState& state) {
+  const Elements& el = h.elements();
+  const PatchRanges& ranges = h.ranges();
+  push_clusters(el, h.clustering(), state.H, state.H_total, state.H_lobe, state.H_lobe_total);
+  state.H_in.resize(ranges.patches());
+  for (uint32_t p = 0; p < ranges.patches(); ++p) {
+    state.H_in[p] = handed_down(el, h.clustering(), ranges.root(p), state.H_total,
+                                state.H_lobe_total);
   }
-  return H;
 }
 
-}  // namespace
+void gather_clusters(const Hierarchy& h, GatherState& state) {
+  const Elements& el = h.elements();
+  const uint32_t C = static_cast<uint32_t>(el.num_clusters());
+  const Gatherer g(el, h.links(), h.clustering());
+  const NodeRadiosity R = h.radiosity();
+  state.H_lobe.resize(C);
+  tbb::parallel_for(tbb::blocked_range<uint32_t>(0, C, 64),
+                    [&](const tbb::blocked_range<uint32_t>& range) {
+                      for (uint32_t c = range.begin(); c != range.end(); ++c) {
+                        if (g.oriented_cluster(c)) {
+                          g.lobes_at(c, R, state.H_lobe[c]);
+                          state.H[c] = RGB::Zero();
+                        } else {
+                          state.H[c] = g.at(c, R);
+                        }
+                      }
+                    });
+  hand_down_clusters(h, state);
+}
 
 IterationResult gather(Hierarchy& h, bool gauss_seidel, const IterationParams& params,
                        GatherState& state) {
@@ -91,28 +111,38 @@ IterationResult gather(Hierarchy& h, bool gauss_seidel, const IterationParams& p
   const PatchRanges& ranges = h.ranges();
   const Scene& scene = h.scene();
   const size_t n = el.size();
+  const uint32_t C = static_cast<uint32_t>(el.num_clusters());
   state.H.assign(n, RGB::Zero());
   state.H_total.assign(n, RGB::Zero());
+  state.H_in.assign(ranges.patches(), RGB::Zero());
   std::vector<RGB>& B = h.B;
+  const Gatherer g(el, links, h.clustering());
+  const NodeRadiosity R = h.radiosity();
 
   IterationResult result;
   ConvergenceMonitor monitor(params.tol, params.max_iterations, params.budget);
   const double B_bound = radiosity_bound(scene);
   for (;;) {
     LeafSums sums;
+    if (C > 0) {
+      // Clusters gather from the radiosity at the start of the sweep (Jacobi-like in both
+      // orders, so that a cluster's link to its neighbours reads one consistent state).
+      Stopwatch solve;
+      gather_clusters(h, state);
+      result.seconds_solve += solve.seconds();
+    }
     if (gauss_seidel) {
       for (uint32_t p = 0; p < ranges.patches(); ++p) {
         Stopwatch solve;
         tbb::parallel_for(
             tbb::blocked_range<uint32_t>(ranges.root(p), ranges.end(p), 64),
             [&](const tbb::blocked_range<uint32_t>& range) {
-              for (uint32_t r = range.begin(); r != range.end(); ++r)
-                state.H[r] = gather_at(links, B, r);
+              for (uint32_t r = range.begin(); r != range.end(); ++r) state.H[r] = g.at(r, R);
             });
         result.seconds_solve += solve.seconds();
         Stopwatch push_pull_time;
         const LeafSums s = push_pull(el, ranges, p, scene.patches[p].E, scene.patches[p].rho,
-                                     state.H, state.H_total, B);
+                                     state.H, state.H_total, B, state.H_in[p]);
         sums.area_B += s.area_B;
         sums.area_change += s.area_change;
         sums.max_B = std::max(sums.max_B, s.max_B);
@@ -120,14 +150,19 @@ IterationResult gather(Hierarchy& h, bool gauss_seidel, const IterationParams& p
       }
     } else {
       Stopwatch solve;
-      tbb::parallel_for(tbb::blocked_range<uint32_t>(0, static_cast<uint32_t>(n), 256),
+      tbb::parallel_for(tbb::blocked_range<uint32_t>(C, static_cast<uint32_t>(n), 256),
                         [&](const tbb::blocked_range<uint32_t>& range) {
                           for (uint32_t r = range.begin(); r != range.end(); ++r)
-                            state.H[r] = gather_at(links, B, r);
+                            state.H[r] = g.at(r, R);
                         });
       result.seconds_solve += solve.seconds();
       Stopwatch push_pull_time;
-      sums = push_pull_all(scene, el, ranges, state.H, state.H_total, B);
+      sums = push_pull_all(scene, el, ranges, state.H, state.H_total, B, state.H_in);
+      result.seconds_push_pull += push_pull_time.seconds();
+    }
+    if (C > 0) {
+      Stopwatch push_pull_time;
+      h.pull_clusters();
       result.seconds_push_pull += push_pull_time.seconds();
     }
     ++result.iterations;

@@ -28,10 +28,20 @@ struct IterationResult {
 };
 
 // Radiosity state besides Hierarchy::B: H is the irradiance gathered at each element's own
-// level (sum over its links of F B_s), H_total the same summed down from its ancestors.
+// level (sum over its links of F B_s), H_total the same summed down from its ancestors,
+// clusters included. Oriented clusters hold theirs per lobe (H_lobe, H_lobe_total; one entry
+// a cluster); H_in is what the clusters hand down to each patch's root (one entry a patch).
 struct GatherState {
   std::vector<RGB> H, H_total;
+  std::vector<LobeRGB> H_lobe, H_lobe_total;
+  std::vector<RGB> H_in;
 };
+
+// The clusters' part of a sweep: every cluster gathers from the radiosity held now (in
+// parallel), the clusters push down, and H_in gets what reaches each patch's root.
+void gather_clusters(const Hierarchy& h, GatherState& state);
+// The push and hand-down alone, for H already gathered (or accumulated by shooting).
+void hand_down_clusters(const Hierarchy& h, GatherState& state);
 
 // Watches a residual sequence: converged below tol; diverged when not finite or growing well
 // above its best, or when a long window brought no decrease while the solution's size grew

@@ -4,6 +4,9 @@
 // a shot sends, over every link whose source lies in the patch, rho_r F_rs U_s to the
 // receiver, which pushes it down to its leaves and pulls it up. One iteration is as many shots
 // as there are patches; the residual is the unshot power over the power leaving surfaces.
+// With clusters, a shot also sends the patch's share over the links of every cluster above it
+// (Gatherer::share); what clusters receive is held there and goes down to their patches when
+// the sweep ends.
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -22,7 +25,10 @@ IterationResult shoot(Hierarchy& h, const IterationParams& params, GatherState& 
   const PatchRanges& ranges = h.ranges();
   const Scene& scene = h.scene();
   const size_t n = el.size();
+  const uint32_t C = static_cast<uint32_t>(el.num_clusters());
   const uint32_t num_patches = static_cast<uint32_t>(ranges.patches());
+  const Clustering mode = h.clustering();
+  const Gatherer g(el, links, mode);
   std::vector<RGB>& B = h.B;
 
   IterationResult result;
@@ -31,11 +37,16 @@ IterationResult shoot(Hierarchy& h, const IterationParams& params, GatherState& 
   by_source.build(links, n);
   state.H.assign(n, RGB::Zero());
   state.H_total.assign(n, RGB::Zero());
+  state.H_lobe.assign(C, LobeRGB{});
+  for (LobeRGB& l : state.H_lobe) l.fill(RGB::Zero());
+  state.H_in.assign(num_patches, RGB::Zero());
   std::vector<RGB> dH(n, RGB::Zero()), dH_total(n, RGB::Zero());
+  std::vector<LobeRGB> dH_lobe(state.H_lobe), dH_lobe_total;
   result.seconds_solve += setup.seconds();
   {
     Stopwatch push_pull_time;
     push_pull_all(scene, el, ranges, state.H, state.H_total, B);  // B = E
+    h.pull_clusters();
     result.seconds_push_pull += push_pull_time.seconds();
   }
   std::vector<RGB> U = B;
@@ -44,6 +55,41 @@ IterationResult shoot(Hierarchy& h, const IterationParams& params, GatherState& 
   };
   std::vector<uint8_t> touched(num_patches, 0);
   std::vector<uint32_t> touched_list;
+  bool clusters_pending = false;
+
+  // A shot's transfer x over link i: to a surface at once, to a cluster when the sweep ends.
+  const auto deliver = [&](size_t i, const RGB& x) {
+    const uint32_t r = links.receiver[i];
+    if (g.oriented_cluster(r)) {
+      g.add_to_lobes(i, x, dH_lobe[r]);
+      clusters_pending = true;
+    } else {
+      dH[r] += static_cast<double>(links.F[i]) * x;
+      if (el.is_cluster(r)) {
+        clusters_pending = true;
+      } else {
+        touched[el.patch[r]] = 1;
+      }
+    }
+  };
+  // Adds patch p's pushed irradiance dH (its elements' own, plus `in` from the clusters above)
+  // to its leaves' radiosity and unshot radiosity, and pulls both up.
+  const auto receive = [&](uint32_t p, const RGB& in) {
+    const RGB& rho = scene.patches[p].rho;
+    push(el, ranges, p, dH, dH_total, in);
+    for (uint32_t e = ranges.root(p); e < ranges.end(p); ++e) {
+      state.H[e] += dH[e];
+      dH[e] = RGB::Zero();
+      if (el.is_leaf(e)) {
+        const RGB dB = rho * dH_total[e];
+        B[e] += dB;
+        check_radiosity(el, e, B[e], "a shot: rho dH at a leaf");
+        U[e] += dB;
+      }
+    }
+    pull(el, ranges, p, B);
+    pull(el, ranges, p, U);
+  };
 
   ConvergenceMonitor monitor(params.tol, params.max_iterations, params.budget);
   const double B_bound = radiosity_bound(scene);
@@ -61,10 +107,15 @@ IterationResult shoot(Hierarchy& h, const IterationParams& params, GatherState& 
       for (uint32_t s = ranges.root(shooter); s < ranges.end(shooter); ++s) {
         if ((U[s] == 0).all()) continue;
         for (uint32_t j = by_source.begin[s]; j < by_source.begin[s + 1]; ++j) {
+          deliver(by_source.order[j], U[s]);
+        }
+      }
+      // The clusters holding the patch send its share of what they carry.
+      const uint32_t root = ranges.root(shooter);
+      for (uint32_t c = el.parent[root]; c != kNoElement; c = el.parent[c]) {
+        for (uint32_t j = by_source.begin[c]; j < by_source.begin[c + 1]; ++j) {
           const uint32_t i = by_source.order[j];
-          const uint32_t r = links.receiver[i];
-          dH[r] += static_cast<double>(links.F[i]) * U[s];
-          touched[el.patch[r]] = 1;
+          deliver(i, g.share(i, root) * U[root]);
         }
       }
       for (uint32_t s = ranges.root(shooter); s < ranges.end(shooter); ++s) U[s] = RGB::Zero();
@@ -75,23 +126,30 @@ IterationResult shoot(Hierarchy& h, const IterationParams& params, GatherState& 
       result.seconds_solve += solve.seconds();
 
       Stopwatch push_pull_time;
-      tbb::parallel_for(size_t(0), touched_list.size(), [&](size_t t) {
-        const uint32_t p = touched_list[t];
-        const RGB& rho = scene.patches[p].rho;
-        push(el, ranges, p, dH, dH_total);
-        for (uint32_t e = ranges.root(p); e < ranges.end(p); ++e) {
-          state.H[e] += dH[e];
-          dH[e] = RGB::Zero();
-          if (el.is_leaf(e)) {
-            const RGB dB = rho * dH_total[e];
-            B[e] += dB;
-            check_radiosity(el, e, B[e], "a shot: rho dH at a leaf");
-            U[e] += dB;
-          }
-        }
-        pull(el, ranges, p, B);
-        pull(el, ranges, p, U);
+      tbb::parallel_for(size_t(0), touched_list.size(),
+                        [&](size_t t) { receive(touched_list[t], RGB::Zero()); });
+      result.seconds_push_pull += push_pull_time.seconds();
+    }
+    if (clusters_pending) {
+      // What reached clusters this sweep goes down to every patch below them.
+      Stopwatch push_pull_time;
+      std::vector<RGB> in(num_patches);
+      push_clusters(el, mode, dH, dH_total, dH_lobe, dH_lobe_total);
+      for (uint32_t p = 0; p < num_patches; ++p) {
+        in[p] = handed_down(el, mode, ranges.root(p), dH_total, dH_lobe_total);
+      }
+      tbb::parallel_for(uint32_t(0), num_patches, [&](uint32_t p) {
+        if ((in[p] != 0).any()) receive(p, in[p]);
       });
+      for (uint32_t c = 0; c < C; ++c) {
+        state.H[c] += dH[c];
+        dH[c] = RGB::Zero();
+        if (mode == Clustering::oriented) {
+          for (int k = 0; k < 6; ++k) state.H_lobe[c][k] += dH_lobe[c][k];
+          dH_lobe[c].fill(RGB::Zero());
+        }
+      }
+      clusters_pending = false;
       result.seconds_push_pull += push_pull_time.seconds();
     }
     double unshot = 0, leaving = 0;
@@ -120,7 +178,11 @@ IterationResult shoot(Hierarchy& h, const IterationParams& params, GatherState& 
     }
   }
   Stopwatch push_pull_time;
-  for (uint32_t p = 0; p < num_patches; ++p) push(el, ranges, p, state.H, state.H_total);
+  h.pull_clusters();
+  if (C > 0) hand_down_clusters(h, state);
+  for (uint32_t p = 0; p < num_patches; ++p) {
+    push(el, ranges, p, state.H, state.H_total, C > 0 ? state.H_in[p] : RGB(RGB::Zero()));
+  }
   result.seconds_push_pull += push_pull_time.seconds();
   return result;
 }

@@ -65,17 +65,54 @@ void write_links_obj(const std::string& path, const Hierarchy& h) {
 nlohmann::json leaf_factor_sums(const Scene& scene, const Hierarchy& h) {
   const Elements& el = h.elements();
   const Links& links = h.links();
+  const uint32_t C = static_cast<uint32_t>(el.num_clusters());
+  const Clustering mode = h.clustering();
+  const Gatherer g(el, links, mode);
+  // Gathering: the irradiance every leaf gets when every radiosity is 1, by the solvers' own
+  // gather and push (through the clusters too).
+  const std::vector<RGB> ones(el.size(), RGB::Ones());
+  std::vector<LobeRGB> ones_lobe(C);
+  for (LobeRGB& l : ones_lobe) l.fill(RGB::Ones());
+  const NodeRadiosity R{ones, ones_lobe};
   std::vector<RGB> gather(el.size(), RGB::Zero()), shoot(el.size(), RGB::Zero());
+  std::vector<LobeRGB> gather_lobe(C), shoot_lobe(C);
+  for (uint32_t e = 0; e < el.size(); ++e) {
+    if (g.oriented_cluster(e)) {
+      g.lobes_at(e, R, gather_lobe[e]);
+    } else {
+      gather[e] = g.at(e, R);
+    }
+  }
+  // Shooting: F_sr = F_rs A_r / A_s over the links whose source is the leaf or an ancestor; a
+  // cluster source hands each patch inside its share (Gatherer::share: by area, or per lobe).
+  for (LobeRGB& l : shoot_lobe) l.fill(RGB::Zero());
   for (size_t i = 0; i < links.size(); ++i) {
     const uint32_t r = links.receiver[i], s = links.source[i];
-    const double F = links.F[i];
-    gather[r] += RGB::Constant(F);
-    shoot[s] += RGB::Constant(F * el.area(r) / el.area(s));
+    const double power = static_cast<double>(links.F[i]) * el.area(r);
+    if (mode == Clustering::oriented && el.is_cluster(s)) {
+      const Vec3 d = el.centroid(r) - el.centroid(s);
+      const double len = d.norm();
+      const std::array<double, 6> lw = lobe_weights(d / (len > 0 ? len : 1));
+      const std::array<double, 6>& a = el.cluster[s].axis_area;
+      double P = 0;
+      for (int k = 0; k < 6; ++k) P += a[k] * lw[k];
+      if (P > 0) {
+        for (int k = 0; k < 6; ++k) shoot_lobe[s][k] += RGB::Constant(power * lw[k] / P);
+      }
+    } else {
+      shoot[s] += RGB::Constant(power / el.area(s));
+    }
   }
   std::vector<RGB> gather_total(el.size()), shoot_total(el.size());
+  std::vector<LobeRGB> gather_lobe_total, shoot_lobe_total;
+  push_clusters(el, mode, gather, gather_total, gather_lobe, gather_lobe_total);
+  push_clusters(el, mode, shoot, shoot_total, shoot_lobe, shoot_lobe_total);
   for (uint32_t p = 0; p < scene.patches.size(); ++p) {
-    push(el, h.ranges(), p, gather, gather_total);
-    push(el, h.ranges(), p, shoot, shoot_total);
+    const uint32_t root = h.ranges().root(p);
+    push(el, h.ranges(), p, gather, gather_total,
+         handed_down(el, mode, root, gather_total, gather_lobe_total));
+    push(el, h.ranges(), p, shoot, shoot_total,
+         handed_down(el, mode, root, shoot_total, shoot_lobe_total));
   }
   const auto summary = [&](const std::vector<RGB>& total) {
     double lo = 0, hi = 0, sum = 0, area = 0;
@@ -116,6 +153,7 @@ HierarchicalSolver::HierarchicalSolver(const Scene& scene, const HierarchicalOpt
   params_.quadrature = options_.quadrature;
   params_.rays = options_.rays;
   params_.seed = options_.seed;
+  params_.clustering = parse_clustering(options_.clustering);
   // A link the oracle keeps may carry up to eps of transport unrefined (rho_r B_s F <= eps, B_s
   // relative to the scene's radiosity scale), so its factor needs no absolute accuracy beyond
   // a small fraction of eps: kNearAbsPerEps of it. Without that floor a pair touching through
@@ -245,9 +283,10 @@ Solution HierarchicalSolver::solution() const {
     leaf_area += A;
   }
   RGB carried = RGB::Zero();
+  const Gatherer g(el, links, h.clustering());
+  const NodeRadiosity R = h.radiosity();
   for (size_t i = 0; i < links.size(); ++i) {
-    carried += static_cast<double>(links.F[i]) * el.area(links.receiver[i]) *
-               h.B[links.source[i]];
+    carried += static_cast<double>(links.F[i]) * el.area(links.receiver[i]) * g.source_B(i, R);
   }
   sol.power.escaped = leaving - carried;
   const double emitted = sol.power.emitted.sum();
@@ -264,11 +303,19 @@ Solution HierarchicalSolver::solution() const {
       << "than the oracle asked";
     warnings.push_back(w.str());
   }
+  if (c.unresolved_cluster_links > 0) {
+    warnings.push_back(std::to_string(c.unresolved_cluster_links) +
+                       " cluster links were kept by a budget before their ends were apart (no "
+                       "far-field factor holds there): they carry nothing");
+  }
   nlohmann::json& st = sol.stats;
   st["elements"] = el.size();
   st["leaves"] = sol.leaves.size();
   st["links"] = links.size();
   st["max_depth"] = h.max_depth();
+  st["clusters"] = el.num_clusters();
+  st["cluster_links"] = c.cluster_links;
+  st["unresolved_cluster_links"] = c.unresolved_cluster_links;
   st["form_factors"] = c.form_factors;
   st["ff_point_evaluations"] = c.ff_point_evaluations;
   st["oracle_estimates"] = c.estimates;
@@ -293,7 +340,8 @@ Solution HierarchicalSolver::solution() const {
                                      : c.stopped_by}};
   st["power_imbalance"] = emitted > 0 ? imbalance / emitted : imbalance;
   st["leaf_factor_sums"] = leaf_factor_sums(scene, h);
-  st["seconds"] = {{"linking", c.seconds_linking},
+  st["seconds"] = {{"clusters", c.seconds_clusters},
+                   {"linking", c.seconds_linking},
                    {"refinement", c.seconds_refinement},
                    {"visibility", c.seconds_visibility},
                    {"solve", seconds_solve_},
@@ -306,6 +354,7 @@ Solution HierarchicalSolver::solution() const {
                                {"eps", params.eps},
                                {"min_area_abs", params.min_area},
                                {"solver", options.solver},
+                               {"clustering", clustering_name(params.clustering)},
                                {"quadrature", params.quadrature},
                                {"rays", params.rays},
                                {"seed", params.seed}};

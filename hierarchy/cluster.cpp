@@ -1,0 +1,523 @@
+#include "hierarchy/cluster.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "kernels/random.h"
+#include "util/check.h"
+
+namespace hrad {
+
+namespace {
+
+
+// A member of a set being split: a patch (ref < 0: patch -1 - ref) or a finished subtree
+// (ref >= 0: a node of the temporary tree).
+struct Item {
+  int64_t ref;
+  Vec3 center;
+};
+
+struct TempNode {
+  std::array<int64_t, 2> child;
+  Vec3 lo, hi;
+};
+
+struct TreeBuilder {
+  const Scene& scene;
+  std::vector<Vec3> patch_lo, patch_hi;
+  std::vector<TempNode> nodes;
+
+  Vec3 lo(int64_t ref) const { return ref < 0 ? patch_lo[-1 - ref] : nodes[ref].lo; }
+  Vec3 hi(int64_t ref) const { return ref < 0 ? patch_hi[-1 - ref] : nodes[ref].hi; }
+
+  // A binary tree over items[begin, end): median split along the widest axis of the centres.
+  int64_t build(std::vector<Item>& items, size_t begin, size_t end) {
+    if (end - begin == 1) return items[begin].ref;
+    Vec3 cmin = items[begin].center, cmax = cmin;
+    for (size_t i = begin + 1; i < end; ++i) {
+      cmin = cmin.cwiseMin(items[i].center);
+      cmax = cmax.cwiseMax(items[i].center);
+    }
+    int axis = 0;
+    const Vec3 extent = cmax - cmin;
+    if (extent.y() > extent[axis]) axis = 1;
+    if (extent.z() > extent[axis]) axis = 2;
+    const size_t mid = begin + (end - begin) / 2;
+    std::nth_element(items.begin() + static_cast<std::ptrdiff_t>(begin),
+                     items.begin() + static_cast<std::ptrdiff_t>(mid),
+                     items.begin() + static_cast<std::ptrdiff_t>(end),
+                     [axis](const Item& a, const Item& b) {
+                       if (a.center[axis] != b.center[axis]) return a.center[axis] < b.center[axis];
+                       return a.ref < b.ref;
+                     });
+    const int64_t left = build(items, begin, mid);
+    const int64_t right = build(items, mid, end);
+    TempNode node;
+    node.child = {left, right};
+    node.lo = lo(left).cwiseMin(lo(right));
+    node.hi = hi(left).cwiseMax(hi(right));
+    nodes.push_back(node);
+    return static_cast<int64_t>(nodes.size() - 1);
+  }
+
+  Item item(int64_t ref) const { return {ref, 0.5 * (lo(ref) + hi(ref))}; }
+};
+
+}  // namespace
+
+Clustering parse_clustering(const std::string& name) {
+  if (name == "none") return Clustering::none;
+  if (name == "isotropic") return Clustering::isotropic;
+  if (name == "oriented") return Clustering::oriented;
+  throw input_error("--clustering", 0,
+                    "unknown clustering '" + name + "'; use none, isotropic or oriented");
+}
+
+const char* clustering_name(Clustering mode) {
+  switch (mode) {
+    case Clustering::none: return "none";
+    case Clustering::isotropic: return "isotropic";
+    case Clustering::oriented: return "oriented";
+  }
+  return "none";
+}
+
+std::array<double, 6> lobe_weights(const Vec3& w) {
+  return {std::max(0.0, w.x()), std::max(0.0, -w.x()), std::max(0.0, w.y()),
+          std::max(0.0, -w.y()), std::max(0.0, w.z()), std::max(0.0, -w.z())};
+}
+
+std::array<double, 6> normal_shares(const Vec3& n) {
+  std::array<double, 6> s{};
+  for (int k = 0; k < 3; ++k) s[2 * k + (n[k] < 0 ? 1 : 0)] = n[k] * n[k];
+  return s;
+}
+
+void build_nodes(const Scene& scene, Clustering mode, Elements& el) {
+  HRAD_CHECK_EQ(el.size(), 0u);
+  const size_t num_patches = scene.patches.size();
+  if (mode == Clustering::none || num_patches < 2) {
+    for (uint32_t p = 0; p < num_patches; ++p) el.add_root(p, scene.patches[p].poly);
+    return;
+  }
+  TreeBuilder tb{scene, {}, {}, {}};
+  tb.patch_lo.resize(num_patches);
+  tb.patch_hi.resize(num_patches);
+  for (size_t p = 0; p < num_patches; ++p) {
+    const Polygon& poly = scene.patches[p].poly;
+    Vec3 lo = poly.v[0], hi = poly.v[0];
+    for (int i = 1; i < poly.n; ++i) {
+      lo = lo.cwiseMin(poly.v[i]);
+      hi = hi.cwiseMax(poly.v[i]);
+    }
+    tb.patch_lo[p] = lo;
+    tb.patch_hi[p] = hi;
+  }
+
+  // Object groups: each a subtree over its own patches and its child groups, innermost first.
+  // The members of group g (g = -1: the scene outside every group) are gathered in members[g + 1].
+  const size_t num_groups = scene.groups.size();
+  std::vector<std::vector<Item>> members(num_groups + 1);
+  for (size_t p = 0; p < num_patches; ++p) {
+    const int face = scene.patches[p].face;
+    int g = face >= 0 && static_cast<size_t>(face) < scene.faces.size() ? scene.faces[face].group : -1;
+    if (g < -1 || g >= static_cast<int>(num_groups)) g = -1;
+    members[static_cast<size_t>(g + 1)].push_back(tb.item(-1 - static_cast<int64_t>(p)));
+  }
+  // Depth of every group (iteratively, so that a deep nesting cannot exhaust the stack; a
+  // parent chain that loops or leaves the table ends at the scene).
+  std::vector<int> parent(num_groups), depth(num_groups, -1);
+  for (size_t g = 0; g < num_groups; ++g) {
+    const int q = scene.groups[g].parent;
+    parent[g] = q >= 0 && static_cast<size_t>(q) < num_groups && static_cast<size_t>(q) != g ? q : -1;
+  }
+  for (size_t g = 0; g < num_groups; ++g) {
+    int d = 0;
+    for (int q = parent[g]; q >= 0 && d <= static_cast<int>(num_groups); q = parent[q]) ++d;
+    if (d > static_cast<int>(num_groups)) parent[g] = -1, d = 0;  // a loop: treat as top level
+    depth[g] = d;
+  }
+  std::vector<size_t> by_depth(num_groups);
+  for (size_t g = 0; g < num_groups; ++g) by_depth[g] = g;
+  std::stable_sort(by_depth.begin(), by_depth.end(),
+                   [&](size_t a, size_t b) { return depth[a] > depth[b]; });
+  for (size_t g : by_depth) {
+    std::vector<Item>& m = members[g + 1];
+    if (m.empty()) continue;
+    const int64_t ref = tb.build(m, 0, m.size());
+    members[static_cast<size_t>(parent[g] + 1)].push_back(tb.item(ref));
+    std::vector<Item>().swap(m);
+  }
+  std::vector<Item>& top = members[0];
+  const int64_t root = tb.build(top, 0, top.size());
+  HRAD_CHECK_GE(root, 0);
+
+  // Cluster ids breadth-first from the root, so that parents precede children.
+  std::vector<int64_t> order{root};
+  std::vector<uint32_t> id_of(tb.nodes.size(), kNoElement);
+  for (size_t head = 0; head < order.size(); ++head) {
+    id_of[static_cast<size_t>(order[head])] = static_cast<uint32_t>(head);
+    for (int64_t c : tb.nodes[static_cast<size_t>(order[head])].child) {
+      if (c >= 0) order.push_back(c);
+    }
+  }
+  const uint32_t num_clusters = static_cast<uint32_t>(order.size());
+  HRAD_CHECK_LT(static_cast<size_t>(num_clusters) + num_patches, static_cast<size_t>(kNoElement));
+  const auto element_of = [&](int64_t ref) {
+    return ref < 0 ? num_clusters + static_cast<uint32_t>(-1 - ref) : id_of[static_cast<size_t>(ref)];
+  };
+
+  el.cluster.resize(num_clusters);
+  el.poly.resize(num_clusters);
+  el.parent.assign(num_clusters, kNoElement);
+  el.first_child.assign(num_clusters, kNoElement);
+  el.patch.assign(num_clusters, kNoPatch);
+  el.level.assign(num_clusters, 0);
+  el.path.assign(num_clusters, 0);
+  for (uint32_t p = 0; p < num_patches; ++p) el.add_root(p, scene.patches[p].poly);
+  for (uint32_t c = 0; c < num_clusters; ++c) {
+    const TempNode& t = tb.nodes[static_cast<size_t>(order[c])];
+    ClusterNode& node = el.cluster[c];
+    for (int k = 0; k < 2; ++k) {
+      node.child[k] = element_of(t.child[k]);
+      el.parent[node.child[k]] = c;
+    }
+    node.lo = t.lo;
+    node.hi = t.hi;
+  }
+  // Sums bottom-up: area, centroid, orientation, reflectance, radius.
+  for (uint32_t c = num_clusters; c-- > 0;) {
+    ClusterNode& node = el.cluster[c];
+    double area = 0, rho = 0;
+    Vec3 moment = Vec3::Zero();
+    std::array<double, 6> axis{};
+    for (uint32_t child : node.child) {
+      const double A = el.poly[child].area;
+      area += A;
+      moment += A * el.poly[child].centroid;
+      if (el.is_cluster(child)) {
+        const ClusterNode& cn = el.cluster[child];
+        for (int k = 0; k < 6; ++k) axis[k] += cn.axis_area[k];
+        rho = std::max(rho, cn.rho_max);
+      } else {
+        const std::array<double, 6> s = normal_shares(el.poly[child].normal);
+        for (int k = 0; k < 6; ++k) axis[k] += A * s[k];
+        rho = std::max(rho, scene.patches[el.patch[child]].rho.maxCoeff());
+      }
+    }
+    Polygon& poly = el.poly[c];
+    poly.n = 0;
+    poly.area = area;
+    poly.centroid = area > 0 ? Vec3(moment / area) : Vec3(0.5 * (node.lo + node.hi));
+    poly.normal = Vec3::Zero();
+    node.axis_area = axis;
+    node.rho_max = rho;
+    // The smaller of two bounds: the box's farthest corner, and the children's spheres.
+    double corner = 0, spheres = 0;
+    for (int i = 0; i < 8; ++i) {
+      const Vec3 q((i & 1) ? node.hi.x() : node.lo.x(), (i & 2) ? node.hi.y() : node.lo.y(),
+                   (i & 4) ? node.hi.z() : node.lo.z());
+      corner = std::max(corner, (q - poly.centroid).norm());
+    }
+    for (uint32_t child : node.child) {
+      spheres = std::max(spheres, (el.poly[child].centroid - poly.centroid).norm() +
+                                      node_radius(el, child));
+    }
+    node.radius = std::min(corner, spheres);
+    poly.size = 2 * node.radius;
+  }
+  // Patch ranges in tree order (depth first), top-down: a parent's range splits between its
+  // children in child order.
+  std::vector<uint32_t> count(num_clusters, 0);
+  for (uint32_t c = num_clusters; c-- > 0;) {
+    for (uint32_t child : el.cluster[c].child) count[c] += el.is_cluster(child) ? count[child] : 1;
+  }
+  el.cluster_patches.assign(num_patches, 0);
+  el.cluster[0].first = 0;
+  el.cluster[0].end = count[0];
+  for (uint32_t c = 0; c < num_clusters; ++c) {
+    uint32_t at = el.cluster[c].first;
+    for (uint32_t child : el.cluster[c].child) {
+      if (el.is_cluster(child)) {
+        el.cluster[child].first = at;
+        el.cluster[child].end = at + count[child];
+        at += count[child];
+      } else {
+        el.cluster_patches[at++] = el.patch[child];
+      }
+    }
+  }
+  el.cluster_patch_cdf.assign(num_patches + 1, 0);
+  for (size_t i = 0; i < num_patches; ++i) {
+    el.cluster_patch_cdf[i + 1] = el.cluster_patch_cdf[i] + scene.patches[el.cluster_patches[i]].poly.area;
+  }
+}
+
+double projected_area(const Elements& el, Clustering mode, uint32_t e, const Vec3& w) {
+  if (!el.is_cluster(e)) return el.poly[e].area * std::max(0.0, el.poly[e].normal.dot(w));
+  if (mode != Clustering::oriented) return 0.25 * el.poly[e].area;
+  const std::array<double, 6> lw = lobe_weights(w);
+  const std::array<double, 6>& a = el.cluster[e].axis_area;
+  double P = 0;
+  for (int k = 0; k < 6; ++k) P += a[k] * lw[k];
+  return P;
+}
+
+namespace {
+
+// The largest projected area of node e over all directions (a bound).
+double max_projected_area(const Elements& el, Clustering mode, uint32_t e) {
+  if (!el.is_cluster(e)) return el.poly[e].area;
+  if (mode != Clustering::oriented) return 0.25 * el.poly[e].area;
+  const std::array<double, 6>& a = el.cluster[e].axis_area;
+  // sum_k a_k max(0, +-w_k) <= |(max(a+x, a-x), ...)| |w| (Cauchy-Schwarz).
+  double s = 0;
+  for (int k = 0; k < 3; ++k) {
+    const double m = std::max(a[2 * k], a[2 * k + 1]);
+    s += m * m;
+  }
+  return std::sqrt(s);
+}
+
+bool box_in_front(const ClusterNode& c, double cluster_size, const Polygon& p) {
+  const double tol = kPlaneTolerance * std::max(cluster_size, p.size);
+  for (int i = 0; i < 8; ++i) {
+    const Vec3 q((i & 1) ? c.hi.x() : c.lo.x(), (i & 2) ? c.hi.y() : c.lo.y(),
+                 (i & 4) ? c.hi.z() : c.lo.z());
+    if (plane_distance(p, q) > tol) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+bool nodes_face_each_other(const Elements& el, uint32_t a, uint32_t b) {
+  const bool ca = el.is_cluster(a), cb = el.is_cluster(b);
+  if (!ca && !cb) {
+    return has_part_in_front(el.poly[a], el.poly[b]) && has_part_in_front(el.poly[b], el.poly[a]);
+  }
+  if (ca && cb) return true;
+  const uint32_t c = ca ? a : b, s = ca ? b : a;
+  return box_in_front(el.cluster[c], el.poly[c].size, el.poly[s]);
+}
+
+ClusterEstimate cluster_estimate(const Elements& el, Clustering mode, uint32_t r, uint32_t s) {
+  ClusterEstimate e;
+  const double d = (el.poly[s].centroid - el.poly[r].centroid).norm();
+  const double Rr = node_radius(el, r), Rs = node_radius(el, s);
+  if (r == s || !(d > Rr + Rs)) {
+    e.must_split = true;
+    e.rs = {1, 0, 1};
+    e.sr = {1, 0, 1};
+    return e;
+  }
+  const auto bound = [&](uint32_t source, double gap) {
+    const double F = std::min(1.0, max_projected_area(el, mode, source) / (kPi * gap * gap));
+    return FFEstimate{F, 0, F};
+  };
+  e.rs = bound(s, d - Rr);
+  e.sr = bound(r, d - Rs);
+  return e;
+}
+
+double cluster_link_factor(const Elements& el, Clustering mode, uint32_t r, uint32_t s) {
+  const Vec3 d = el.poly[s].centroid - el.poly[r].centroid;
+  const double d2 = d.squaredNorm();
+  if (!(d2 > 0) || !(el.poly[r].area > 0)) return 0;
+  const Vec3 w = d / std::sqrt(d2);
+  return projected_area(el, mode, s, -w) * projected_area(el, mode, r, w) /
+         (kPi * d2 * el.poly[r].area);
+}
+
+namespace {
+
+// A point on node e drawn by area (u, v, t uniform), with the normal there.
+void sample_node(const Scene& scene, const Elements& el, uint32_t e, double u, double v,
+                 double t, Vec3& x, Vec3& n) {
+  if (!el.is_cluster(e)) {
+    x = el.poly[e].point(u, v);
+    n = el.poly[e].normal;
+    return;
+  }
+  const ClusterNode& c = el.cluster[e];
+  const double lo = el.cluster_patch_cdf[c.first], hi = el.cluster_patch_cdf[c.end];
+  const double target = lo + t * (hi - lo);
+  auto first = el.cluster_patch_cdf.begin() + c.first + 1;
+  auto last = el.cluster_patch_cdf.begin() + c.end;
+  const size_t i = static_cast<size_t>(std::upper_bound(first, last, target) -
+                                       el.cluster_patch_cdf.begin()) - 1;
+  const Polygon& p = scene.patches[el.cluster_patches[std::min<size_t>(i, c.end - 1)]].poly;
+  x = p.point(u, v);
+  n = p.normal;
+}
+
+}  // namespace
+
+double cluster_link_visibility(const Visibility& visibility, const Scene& scene,
+                               const Elements& el, uint32_t r, uint32_t s, int rays,
+                               uint64_t key) {
+  Rng rng(key);
+  double visible = 0, weight = 0;
+  int seen = 0, cast = 0;
+  for (int i = 0; i < rays; ++i) {
+    Vec3 x, nx, y, ny;
+    const double a0 = rng.uniform(), a1 = rng.uniform(), a2 = rng.uniform();
+    const double b0 = rng.uniform(), b1 = rng.uniform(), b2 = rng.uniform();
+    sample_node(scene, el, r, a0, a1, a2, x, nx);
+    sample_node(scene, el, s, b0, b1, b2, y, ny);
+    const Vec3 d = y - x;
+    const double len = d.norm();
+    if (!(len > 0)) continue;
+    const double w = std::max(0.0, nx.dot(d) / len) * std::max(0.0, -ny.dot(d) / len);
+    const bool v = visibility.segment_visible(x, y, nx, ny);
+    ++cast;
+    seen += v ? 1 : 0;
+    weight += w;
+    visible += v ? w : 0;
+  }
+  if (weight > 0) return visible / weight;
+  return cast > 0 ? static_cast<double>(seen) / cast : 1.0;
+}
+
+RGB Gatherer::source_B(size_t i, const NodeRadiosity& B) const {
+  const uint32_t s = links_.source[i];
+  if (!oriented_cluster(s)) return B.B[s];
+  const uint32_t r = links_.receiver[i];
+  const Vec3 d = el_.poly[r].centroid - el_.poly[s].centroid;
+  const double len = d.norm();
+  if (!(len > 0)) return B.B[s];
+  const std::array<double, 6> lw = lobe_weights(d / len);
+  const std::array<double, 6>& a = el_.cluster[s].axis_area;
+  double P = 0;
+  RGB sum = RGB::Zero();
+  for (int k = 0; k < 6; ++k) {
+    const double w = a[k] * lw[k];
+    P += w;
+    sum += w * B.B_lobe[s][k];
+  }
+  return P > 0 ? RGB(sum / P) : RGB(RGB::Zero());
+}
+
+double Gatherer::share(size_t i, uint32_t root) const {
+  const uint32_t s = links_.source[i];
+  const double A = el_.poly[root].area;
+  if (mode_ != Clustering::oriented) return A / el_.poly[s].area;
+  const uint32_t r = links_.receiver[i];
+  const Vec3 d = el_.poly[r].centroid - el_.poly[s].centroid;
+  const double len = d.norm();
+  if (!(len > 0)) return A / el_.poly[s].area;
+  const std::array<double, 6> lw = lobe_weights(d / len);
+  const std::array<double, 6> ns = normal_shares(el_.poly[root].normal);
+  const std::array<double, 6>& a = el_.cluster[s].axis_area;
+  double P = 0, mine = 0;
+  for (int k = 0; k < 6; ++k) {
+    P += a[k] * lw[k];
+    mine += ns[k] * lw[k];
+  }
+  return P > 0 ? A * mine / P : 0;
+}
+
+void Gatherer::add_to_lobes(size_t i, const RGB& x, LobeRGB& H) const {
+  const uint32_t r = links_.receiver[i], s = links_.source[i];
+  const Vec3 d = el_.poly[s].centroid - el_.poly[r].centroid;
+  const double len = d.norm();
+  if (!(len > 0)) return;
+  const std::array<double, 6> lw = lobe_weights(d / len);
+  const std::array<double, 6>& a = el_.cluster[r].axis_area;
+  double P = 0;
+  for (int k = 0; k < 6; ++k) P += a[k] * lw[k];
+  if (!(P > 0)) return;
+  // F_rs = G P_r / A_r with G the irradiance on a surface facing the source: lobe k of the
+  // receiver takes G w_k.
+  const RGB G = (static_cast<double>(links_.F[i]) * el_.poly[r].area / P) * x;
+  for (int k = 0; k < 6; ++k) {
+    if (lw[k] > 0) H[k] += lw[k] * G;
+  }
+}
+
+void Gatherer::lobes_at(uint32_t r, const NodeRadiosity& B, LobeRGB& H) const {
+  for (RGB& h : H) h = RGB::Zero();
+  for (uint32_t i = links_.receiver_begin[r], end = links_.receiver_begin[r + 1]; i < end; ++i) {
+    add_to_lobes(i, source_B(i, B), H);
+  }
+}
+
+RGB Gatherer::at(uint32_t r, const NodeRadiosity& B) const {
+  if (oriented_cluster(r)) {
+    LobeRGB H;
+    lobes_at(r, B, H);
+    const std::array<double, 6>& a = el_.cluster[r].axis_area;
+    RGB sum = RGB::Zero();
+    for (int k = 0; k < 6; ++k) sum += a[k] * H[k];
+    return el_.poly[r].area > 0 ? RGB(sum / el_.poly[r].area) : RGB(RGB::Zero());
+  }
+  RGB H = RGB::Zero();
+  for (uint32_t i = links_.receiver_begin[r], end = links_.receiver_begin[r + 1]; i < end; ++i) {
+    H += static_cast<double>(links_.F[i]) * source_B(i, B);
+  }
+  return H;
+}
+
+void push_clusters(const Elements& el, Clustering mode, const std::vector<RGB>& X,
+                   std::vector<RGB>& X_total, const std::vector<LobeRGB>& X_lobe,
+                   std::vector<LobeRGB>& X_lobe_total) {
+  const uint32_t n = static_cast<uint32_t>(el.num_clusters());
+  const bool oriented = mode == Clustering::oriented;
+  if (oriented) X_lobe_total.resize(n);
+  for (uint32_t c = 0; c < n; ++c) {
+    const uint32_t p = el.parent[c];
+    X_total[c] = p == kNoElement ? X[c] : RGB(X[c] + X_total[p]);
+    if (oriented) {
+      for (int k = 0; k < 6; ++k) {
+        X_lobe_total[c][k] = p == kNoElement ? X_lobe[c][k] : RGB(X_lobe[c][k] + X_lobe_total[p][k]);
+      }
+    }
+  }
+}
+
+RGB handed_down(const Elements& el, Clustering mode, uint32_t root,
+                const std::vector<RGB>& X_total, const std::vector<LobeRGB>& X_lobe_total) {
+  const uint32_t p = el.parent[root];
+  if (p == kNoElement) return RGB::Zero();
+  if (mode != Clustering::oriented) return X_total[p];
+  const std::array<double, 6> s = normal_shares(el.poly[root].normal);
+  RGB sum = RGB::Zero();
+  for (int k = 0; k < 6; ++k) sum += s[k] * X_lobe_total[p][k];
+  return sum;
+}
+
+void pull_clusters(const Elements& el, Clustering mode, std::vector<RGB>& B,
+                   std::vector<LobeRGB>& B_lobe) {
+  const uint32_t n = static_cast<uint32_t>(el.num_clusters());
+  const bool oriented = mode == Clustering::oriented;
+  if (oriented) B_lobe.resize(n);
+  for (uint32_t c = n; c-- > 0;) {
+    const ClusterNode& node = el.cluster[c];
+    RGB sum = RGB::Zero();
+    LobeRGB lobe;
+    for (RGB& x : lobe) x = RGB::Zero();
+    for (uint32_t child : node.child) {
+      const double A = el.poly[child].area;
+      sum += A * B[child];
+      if (!oriented) continue;
+      if (el.is_cluster(child)) {
+        const std::array<double, 6>& a = el.cluster[child].axis_area;
+        for (int k = 0; k < 6; ++k) lobe[k] += a[k] * B_lobe[child][k];
+      } else {
+        const std::array<double, 6> s = normal_shares(el.poly[child].normal);
+        for (int k = 0; k < 6; ++k) lobe[k] += (A * s[k]) * B[child];
+      }
+    }
+    const double A = el.poly[c].area;
+    B[c] = A > 0 ? RGB(sum / A) : RGB(RGB::Zero());
+    if (oriented) {
+      for (int k = 0; k < 6; ++k) {
+        const double a = node.axis_area[k];
+        B_lobe[c][k] = a > 0 ? RGB(lobe[k] / a) : RGB(RGB::Zero());
+      }
+    }
+  }
+}
+
+}  // namespace hrad

@@ -1,0 +1,150 @@
+// Clustering (Sillion 1995, "A Unified Hierarchical Algorithm for Global Illumination with
+// Scattering Volumes and Object Clusters"; Smits, Arvo and Greenberg 1994, "A Clustering
+// Algorithm for Radiosity in Complex Environments"): a binary volume hierarchy over the
+// patches, whose leaves are the patches' quadtree roots, so that refinement starts from the
+// root cluster's link to itself and no pair of patches is linked unless the oracle asks.
+//
+// A cluster exchanges light as a whole. Its radiosity B is the area average over its patches
+// (pull); the light it sends towards a direction w and receives from it depends on its
+// projected area P(w):
+//   isotropic (Sillion 1995): P = A / 4, the mean projected area of one-sided surfaces of
+//     area A over all directions; what a cluster receives goes to every surface inside by
+//     area (the same irradiance everywhere);
+//   oriented (after Smits et al. 1994, who sum the surfaces inside per link): the surfaces'
+//     orientation kept in six axis lobes, P(w) = sum_k a_k max(0, +-w_k), a_k the area of the
+//     patches inside by the square of each normal component (ClusterNode::axis_area); what it
+//     receives is held per lobe and goes to each surface by its normal's squared components,
+//     and what it sends is the lobe-wise average radiosity of the surfaces facing that way.
+//     Exact for axis-aligned surfaces (most of an interior); a smoothed cosine lobe with the
+//     right mean (A / 4) for the others. One fixed cost a link, not one a surface.
+// Both conserve energy by construction: what a link takes from its source, its receiver's
+// surfaces get.
+//
+// Link factors between nodes of which one at least is a cluster are far-field point factors
+// between the centroids, F_rs = V P_s(-w) P_r(w) / (pi d^2 A_r), with P = A max(0, n.w) for a
+// surface; the oracle sees upper bounds from the bounding spheres (cluster_estimate) and a
+// link whose spheres overlap is always split. Visibility: rays between points on the patches
+// inside the two nodes, drawn by area, weighted by the cosines at both ends.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "hierarchy/element.h"
+#include "hierarchy/link.h"
+#include "hierarchy/oracle.h"
+#include "kernels/visibility.h"
+#include "scene/scene.h"
+
+namespace hrad {
+
+enum class Clustering : uint8_t { none, isotropic, oriented };
+
+// "none", "isotropic", "oriented"; parse_clustering throws InputError for another name.
+Clustering parse_clustering(const std::string& name);
+const char* clustering_name(Clustering mode);
+
+// One RGB a lobe (+x, -x, +y, -y, +z, -z).
+using LobeRGB = std::array<RGB, 6>;
+
+// The positive parts of a unit direction's components: max(0, +-w_k) in lobe order.
+std::array<double, 6> lobe_weights(const Vec3& w);
+// A unit normal's share of each lobe: n_k^2 on the side of n_k's sign (they add up to 1).
+std::array<double, 6> normal_shares(const Vec3& n);
+
+// Fills an empty element store with the cluster nodes of the scene (none for Clustering::none
+// or a scene of fewer than two patches) and then the patches' roots, the root of patch p at
+// index num_clusters() + p. The tree follows the scene's object groups (Scene::groups, nested)
+// where it has them, each group a subtree, and splits every set of more than two members at
+// the median of their centroids along the widest axis (ties by index): the same scene gives
+// the same tree.
+void build_nodes(const Scene& scene, Clustering mode, Elements& elements);
+
+// Projected area of node e towards the unit direction w (leaving e).
+double projected_area(const Elements& el, Clustering mode, uint32_t e, const Vec3& w);
+
+// A node's bounding-sphere radius (a surface element's: half its size).
+inline double node_radius(const Elements& el, uint32_t e) {
+  return el.is_cluster(e) ? el.cluster[e].radius : 0.5 * el.poly[e].size;
+}
+
+// Whether a has a part in front of b and b one in front of a, for any two nodes: the polygon
+// test for two surfaces, a box corner in front of the surface's plane for a surface and a
+// cluster, always for two clusters.
+bool nodes_face_each_other(const Elements& el, uint32_t a, uint32_t b);
+
+// The oracle's view of a link r <- s of which one at least is a cluster: rs and sr are upper
+// bounds of the point factor between the nodes' bounding spheres (F_min 0). must_split when
+// the spheres overlap (or r = s): no far-field factor holds there.
+struct ClusterEstimate {
+  FFEstimate rs, sr;
+  bool must_split = false;
+};
+ClusterEstimate cluster_estimate(const Elements& el, Clustering mode, uint32_t r, uint32_t s);
+
+// The unoccluded far-field factor F_rs of a link of which one at least is a cluster.
+double cluster_link_factor(const Elements& el, Clustering mode, uint32_t r, uint32_t s);
+
+// The visible fraction of such a link: `rays` segments between points drawn by area on the
+// patches of r and of s, each weighted by max(0, cos) at both ends (the fraction of the
+// transfer that gets through); the plain fraction when no drawn pair faces each other.
+double cluster_link_visibility(const Visibility& visibility, const Scene& scene,
+                               const Elements& el, uint32_t r, uint32_t s, int rays,
+                               uint64_t key);
+
+// Radiosity at every node for a solver's gather: B for every node, and for an oriented
+// hierarchy each cluster's lobe radiosities (what the surfaces inside facing each lobe emit,
+// area-averaged; zero where no surface faces that way).
+struct NodeRadiosity {
+  const std::vector<RGB>& B;
+  const std::vector<LobeRGB>& B_lobe;  // num_clusters() entries (oriented only)
+};
+
+// Gathering over one receiver's links: sum_s F_rs B_s with B_s the source's radiosity towards
+// r (a cluster's lobe radiosities weighted by its lobes towards r, when oriented).
+// A cluster receiver under the oriented model gathers per lobe instead (gather_cluster_lobes).
+class Gatherer {
+ public:
+  Gatherer(const Elements& el, const Links& links, Clustering mode)
+      : el_(el), links_(links), mode_(mode) {}
+  // Irradiance at r (any node; for an oriented cluster, the area average over its lobes).
+  RGB at(uint32_t r, const NodeRadiosity& B) const;
+  // Per-lobe irradiance at an oriented cluster r: H_lobe[k], the irradiance on a surface
+  // facing lobe k; sum_k axis_area[k] H_lobe[k] / A_r is at(r, B).
+  void lobes_at(uint32_t r, const NodeRadiosity& B, LobeRGB& H_lobe) const;
+  // Adds what link i brings its oriented-cluster receiver when its source sends x, per lobe.
+  void add_to_lobes(size_t i, const RGB& x, LobeRGB& H_lobe) const;
+  // The radiosity link i's source sends towards its receiver.
+  RGB source_B(size_t i, const NodeRadiosity& B) const;
+  // What link i's source sends per unit of a patch's radiosity, when the source is a cluster
+  // holding patch p (root element `root`): dH_r / dB_p (shooting's share of p).
+  double share(size_t i, uint32_t root) const;
+  Clustering mode() const { return mode_; }
+  bool oriented_cluster(uint32_t e) const {
+    return mode_ == Clustering::oriented && el_.is_cluster(e);
+  }
+
+ private:
+  const Elements& el_;
+  const Links& links_;
+  Clustering mode_;
+};
+
+// Push and pull through the clusters. Clusters come before surfaces and parents before
+// children, so push runs forward over 0 .. num_clusters() and pull backward.
+//   push: X_total[c] = X[c] + X_total[parent] (the lobes likewise, when oriented).
+//   handed_down: what the clusters above patch root `root` hand to it: X_total of its parent
+//     (isotropic), or its parent's lobes by the root's normal shares (oriented); zero for a
+//     root without a cluster above.
+//   pull: B[c] = area average of its children; when oriented the lobes too.
+void push_clusters(const Elements& el, Clustering mode, const std::vector<RGB>& X,
+                   std::vector<RGB>& X_total, const std::vector<LobeRGB>& X_lobe,
+                   std::vector<LobeRGB>& X_lobe_total);
+RGB handed_down(const Elements& el, Clustering mode, uint32_t root,
+                const std::vector<RGB>& X_total, const std::vector<LobeRGB>& X_lobe_total);
+void pull_clusters(const Elements& el, Clustering mode, std::vector<RGB>& B,
+                   std::vector<LobeRGB>& B_lobe);
+
+}  // namespace hrad

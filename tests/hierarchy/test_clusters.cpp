@@ -1,0 +1,200 @@
+// The cluster tree (hierarchy/cluster.h): its structure, the far-field factors against the
+// exact kernel, the lobes' consistency, and conservation in a closed scene.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "hierarchy/cluster.h"
+#include "hierarchy/hierarchy.h"
+#include "kernels/form_factor.h"
+#include "util/check.h"
+#include "scene/scene.h"
+#include "tests/hierarchy/cluster_scenes.h"
+
+namespace hrad {
+namespace {
+
+using test::add_box;
+using test::closed_room;
+using test::patch_of;
+using test::scene_of;
+using test::square;
+
+TEST(Clusters, TreeHoldsEveryPatchOnceWithSumsAndBoundsRight) {
+  const Scene scene = closed_room(12);
+  for (Clustering mode : {Clustering::isotropic, Clustering::oriented}) {
+    Elements el;
+    build_nodes(scene, mode, el);
+    const uint32_t C = static_cast<uint32_t>(el.num_clusters());
+    ASSERT_EQ(C, scene.patches.size() - 1);  // a binary tree over the patches
+    ASSERT_EQ(el.size(), C + scene.patches.size());
+    EXPECT_EQ(el.parent[0], kNoElement);
+    std::multiset<uint32_t> seen(el.cluster_patches.begin(), el.cluster_patches.end());
+    for (uint32_t p = 0; p < scene.patches.size(); ++p) EXPECT_EQ(seen.count(p), 1u);
+    for (uint32_t c = 0; c < C; ++c) {
+      const ClusterNode& n = el.cluster[c];
+      double area = 0, axis = 0;
+      for (uint32_t child : n.child) {
+        EXPECT_GT(child, c);  // parents before children
+        EXPECT_EQ(el.parent[child], c);
+        area += el.area(child);
+      }
+      for (double a : n.axis_area) axis += a;
+      EXPECT_NEAR(el.area(c), area, 1e-12 * area);
+      EXPECT_NEAR(axis, area, 1e-9 * area);
+      // Every vertex of every patch inside lies within the radius and the box.
+      double cdf_area = el.cluster_patch_cdf[n.end] - el.cluster_patch_cdf[n.first];
+      EXPECT_NEAR(cdf_area, area, 1e-9 * area);
+      for (uint32_t i = n.first; i < n.end; ++i) {
+        const Polygon& poly = scene.patches[el.cluster_patches[i]].poly;
+        for (int k = 0; k < poly.n; ++k) {
+          EXPECT_LE((poly.v[k] - el.centroid(c)).norm(), n.radius * (1 + 1e-12));
+          EXPECT_TRUE((poly.v[k].array() >= n.lo.array() - 1e-12).all());
+          EXPECT_TRUE((poly.v[k].array() <= n.hi.array() + 1e-12).all());
+        }
+      }
+    }
+    // The same scene gives the same tree.
+    Elements again;
+    build_nodes(scene, mode, again);
+    EXPECT_EQ(again.cluster_patches, el.cluster_patches);
+  }
+}
+
+TEST(Clusters, ObjectGroupsAreSubtrees) {
+  // Two groups of squares interleaved in space: a plain median split would mix them.
+  std::vector<Patch> p;
+  std::vector<int> group;
+  for (int i = 0; i < 12; ++i) {
+    p.push_back(patch_of(square(i, 0, 0, 0.5, true), 0.5));
+    group.push_back(i % 2);
+  }
+  const Scene scene = scene_of(std::move(p), group);
+  Elements el;
+  build_nodes(scene, Clustering::isotropic, el);
+  for (int g = 0; g < 2; ++g) {
+    bool found = false;
+    for (uint32_t c = 0; c < el.num_clusters(); ++c) {
+      const ClusterNode& n = el.cluster[c];
+      if (n.end - n.first != 6) continue;
+      bool all = true;
+      for (uint32_t i = n.first; i < n.end; ++i) all &= (el.cluster_patches[i] % 2) == uint32_t(g);
+      found |= all;
+    }
+    EXPECT_TRUE(found) << "group " << g << " is not one cluster";
+  }
+}
+
+TEST(Clusters, NoneAndSinglePatchBuildNoClusters) {
+  const Scene room = closed_room(0);
+  Elements el;
+  build_nodes(room, Clustering::none, el);
+  EXPECT_EQ(el.num_clusters(), 0u);
+  EXPECT_EQ(el.size(), room.patches.size());
+  const Scene one = scene_of({patch_of(square(0, 0, 0, 1, true), 0.5, 1)});
+  Elements el1;
+  build_nodes(one, Clustering::oriented, el1);
+  EXPECT_EQ(el1.num_clusters(), 0u);
+  EXPECT_THROW(parse_clustering("sphere"), InputError);
+}
+
+// Two clusters of four coplanar squares each (a 2 x 2 panel of side 1), facing each other at
+// distance D: the far-field factor against the exact one, summed over the squares.
+TEST(Clusters, FarFieldFactorMatchesTheExactKernelFarAway) {
+  for (double D : {10.0, 30.0}) {
+    std::vector<Patch> p;
+    for (int i = 0; i < 4; ++i) p.push_back(patch_of(square(0.5 * (i % 2), 0.5 * (i / 2), 0, 0.5, true), 0.5));
+    for (int i = 0; i < 4; ++i) p.push_back(patch_of(square(0.5 * (i % 2), 0.5 * (i / 2), D, 0.5, false), 0.5));
+    const Scene scene = scene_of(std::move(p));
+    Elements el;
+    build_nodes(scene, Clustering::oriented, el);
+    // The two panels are the root's children (the split is along z, the widest spread).
+    const uint32_t a = el.cluster[0].child[0], b = el.cluster[0].child[1];
+    ASSERT_TRUE(el.is_cluster(a) && el.is_cluster(b));
+    double exact = 0;  // F from panel a to panel b: sum over pairs, area-weighted
+    for (uint32_t i = el.cluster[a].first; i < el.cluster[a].end; ++i) {
+      for (uint32_t j = el.cluster[b].first; j < el.cluster[b].end; ++j) {
+        const Polygon& r = scene.patches[el.cluster_patches[i]].poly;
+        const Polygon& s = scene.patches[el.cluster_patches[j]].poly;
+        exact += r.area * link_form_factor(r, s, 4).F;
+      }
+    }
+    exact /= el.area(a);
+    // Oriented lobes are exact for axis-aligned faces: the far-field error is of order
+    // (size / D)^2 (0.5% at D = 10 for a panel of diagonal 1.4).
+    const double oriented = cluster_link_factor(el, Clustering::oriented, a, b);
+    EXPECT_NEAR(oriented, exact, 0.01 * exact) << "D = " << D;
+    // Isotropic: P = A / 4 at both ends, a sixteenth of the facing panels' exchange.
+    const double isotropic = cluster_link_factor(el, Clustering::isotropic, a, b);
+    EXPECT_NEAR(isotropic, exact / 16, 0.01 * exact / 16) << "D = " << D;
+    // And the estimate bounds both.
+    const ClusterEstimate e = cluster_estimate(el, Clustering::oriented, a, b);
+    EXPECT_FALSE(e.must_split);
+    EXPECT_GE(e.rs.F, oriented);
+  }
+}
+
+TEST(Clusters, LobesAndSharesAddUp) {
+  // Lobe weights of a direction and a normal's shares.
+  const Vec3 w = Vec3(0.3, -0.5, 0.8).normalized();
+  const std::array<double, 6> lw = lobe_weights(w);
+  EXPECT_DOUBLE_EQ(lw[0] - lw[1], w.x());
+  EXPECT_DOUBLE_EQ(lw[2] - lw[3], w.y());
+  EXPECT_DOUBLE_EQ(lw[4] - lw[5], w.z());
+  double total = 0;
+  for (double s : normal_shares(w)) total += s;
+  EXPECT_NEAR(total, 1, 1e-15);
+  // An axis-aligned surface's lobe is its exact cosine.
+  const std::array<double, 6> up = normal_shares(Vec3(0, 0, 1));
+  double P = 0;
+  for (int k = 0; k < 6; ++k) P += up[k] * lw[k];
+  EXPECT_DOUBLE_EQ(P, std::max(0.0, w.z()));
+
+  // Refined with clusters: every cluster source's shares over its patches add up to 1 (what a
+  // shot sends is what the gather takes), and an oriented cluster's lobes average to at().
+  const Scene scene = closed_room(9);
+  std::unique_ptr<Oracle> oracle = make_oracle("bf");
+  for (Clustering mode : {Clustering::isotropic, Clustering::oriented}) {
+    RefineParams params;
+    params.oracle = oracle.get();
+    params.eps = 0.05;
+    params.min_area = 1e-3 * scene.total_area();
+    params.clustering = mode;
+    Hierarchy h(scene, params);
+    h.link_and_refine();
+    const Elements& el = h.elements();
+    const Links& links = h.links();
+    const Gatherer g(el, links, mode);
+    size_t checked = 0;
+    for (size_t i = 0; i < links.size() && checked < 200; ++i) {
+      const uint32_t s = links.source[i];
+      if (!el.is_cluster(s)) continue;
+      double sum = 0;
+      for (uint32_t k = el.cluster[s].first; k < el.cluster[s].end; ++k) {
+        sum += g.share(i, h.ranges().root(el.cluster_patches[k]));
+      }
+      EXPECT_NEAR(sum, 1, 1e-9) << clustering_name(mode) << " link " << i << " source " << s << " receiver " << links.receiver[i];
+      ++checked;
+    }
+    EXPECT_GT(checked, 0u);
+    if (mode != Clustering::oriented) continue;
+    std::vector<RGB> B(el.size());
+    for (uint32_t e = 0; e < el.size(); ++e) B[e] = RGB(1 + e % 7, 2, 3 + e % 3);
+    std::vector<LobeRGB> B_lobe;
+    pull_clusters(el, mode, B, B_lobe);
+    const NodeRadiosity R{B, B_lobe};
+    for (uint32_t c = 0; c < el.num_clusters(); ++c) {
+      LobeRGB H;
+      g.lobes_at(c, R, H);
+      RGB sum = RGB::Zero();
+      for (int k = 0; k < 6; ++k) sum += el.cluster[c].axis_area[k] * H[k];
+      const RGB at = g.at(c, R);
+      EXPECT_NEAR((sum / el.area(c) - at).abs().maxCoeff(), 0, 1e-12 * (1 + at.abs().maxCoeff()));
+    }
+  }
+}
+
+}  // namespace
+}  // namespace hrad
