@@ -1,0 +1,64 @@
+// Writes the generated hall with n boxes (experiments/scale_scene.h) nearest to a face count,
+// as OBJ and MTL, for the scale series (experiments/scale/scale_series.py) and runs by hand.
+//
+// Usage: study_write_scale_scene OUT.obj FACES [SEED]
+// The material library goes beside OUT.obj, named as it with .mtl; the scene's box count and
+// its actual face count are printed on standard output. Bad arguments, or a file that cannot
+// be written, exit with status 2.
+#include <cerrno>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "experiments/scale_scene.h"
+#include "util/check.h"
+#include "util/output_file.h"
+
+namespace {
+
+// A whole decimal number in [lo, hi], or an InputError naming the argument.
+uint64_t parse(const char* text, const char* what, uint64_t lo, uint64_t hi) {
+  char* end = nullptr;
+  errno = 0;
+  const unsigned long long v = std::strtoull(text, &end, 10);
+  if (*text == '\0' || *text == '-' || *text == '+' || *end != '\0' || errno == ERANGE || v < lo ||
+      v > hi) {
+    throw hrad::InputError(std::string(what) + " '" + text + "': give a whole number from " +
+                           std::to_string(lo) + " to " + std::to_string(hi));
+  }
+  return v;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 3 || argc > 4) {
+    std::fprintf(stderr, "usage: %s OUT.obj FACES [SEED]\n", argv[0]);
+    return 2;
+  }
+  try {
+    const std::string obj = argv[1];
+    const size_t dot = obj.rfind('.'), slash = obj.find_last_of('/');
+    if (dot == std::string::npos || (slash != std::string::npos && dot < slash) ||
+        obj.substr(dot) != ".obj") {
+      throw hrad::InputError(obj + ": the output must be a .obj file");
+    }
+    const std::string mtl = obj.substr(0, dot) + ".mtl";
+    const std::string mtl_name = slash == std::string::npos ? mtl : mtl.substr(slash + 1);
+    // 10^8 faces is some 6 GB of text: beyond what any run of the series can solve.
+    const long faces = static_cast<long>(parse(argv[2], "FACES", 1, 100000000));
+    const uint64_t seed = argc > 3 ? parse(argv[3], "SEED", 0, UINT64_MAX) : 1;
+    hrad::install_interrupt_cleanup();
+    const hrad::ScaleSceneParams params = hrad::scale_scene_params_for_faces(faces, seed);
+    hrad::write_text_file(mtl, hrad::scale_scene_mtl());
+    hrad::write_text_file(obj, hrad::scale_scene_obj(params, mtl_name));
+    std::printf("%s: %ld faces (%ld boxes, seed %llu; asked for %ld)\n", obj.c_str(),
+                hrad::scale_scene_faces(params), params.boxes,
+                static_cast<unsigned long long>(seed), faces);
+  } catch (const hrad::InputError& e) {
+    std::fprintf(stderr, "%s: error: %s\n", argv[0], e.what());
+    return 2;
+  }
+  return 0;
+}
