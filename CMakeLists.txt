@@ -124,9 +124,6 @@ if(HRAD_PYTHON)
     "PYTHONPATH=${CMAKE_BINARY_DIR}/python;HRAD_BINARY=$<TARGET_FILE:hrad>;HRAD_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
 endif()
 add_test(NAME sweep_small COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/experiments/test_sweep.py --hrad $<TARGET_FILE:hrad>)
-# The scale series on two tiny halls; it needs study_write_scale_scene beside hrad.
-add_test(NAME scale_series_small COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/experiments/test_scale_series.py --hrad $<TARGET_FILE:hrad>)
-set_tests_properties(scale_series_small PROPERTIES TIMEOUT 120)
 # A single-node Slurm the test starts and stops itself; skipped (77) without slurm-wlm and munge.
 add_test(NAME sweep_slurm COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/experiments/test_sweep_slurm.py --hrad $<TARGET_FILE:hrad>)
 set_tests_properties(sweep_slurm PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77 RUN_SERIAL ON)
@@ -142,6 +139,10 @@ if(HRAD_STUDIES)
     target_compile_options(study_${name} PRIVATE ${HRAD_WARNINGS})
     target_link_libraries(study_${name} PRIVATE hrad_lib)
   endforeach()
+  # The scale series on two tiny halls (it writes them with study_write_scale_scene).
+  add_test(NAME scale_series_small COMMAND /usr/bin/python3
+           ${CMAKE_SOURCE_DIR}/tests/experiments/test_scale_series.py --hrad $<TARGET_FILE:hrad>)
+  set_tests_properties(scale_series_small PROPERTIES TIMEOUT 120)
 endif()
 
 # Fuzzing (scripts/fuzz; clang only): the libFuzzer target of the OBJ/MTL import and scene checks,
