@@ -2,12 +2,13 @@
 // hall is a closed rectangular room whose floor, ceiling and walls are tiled into quads of one
 // cell (so its own faces grow with the scene); one ceiling tile in nine is a lamp. The boxes
 // (5 faces each, open at the bottom) stand on the floor, one to a cell of a jittered grid,
-// about one in six stacked on another box, some pairs pushed together until their sides touch.
-// The hall grows with n at a constant density of boxes per floor area, so the face count goes
-// from 10^3 to 10^6 and beyond by the one parameter n, while what a face sees stays alike.
+// about one in six stacked on another box, some pairs pushed together until they touch along a
+// vertical edge. The hall grows with n at a constant density of boxes per floor area, so the
+// face count goes from 10^3 to 10^6 and beyond by the one parameter n, while what a face sees
+// stays alike.
 //
 // Geometry is in integer millimetres (written as metres with three decimals), y up, so that
-// contacts (a stacked box on its carrier's top, touching sides, boxes on the floor) are exact
+// contacts (a stacked box on its carrier's top, touching edges, boxes on the floor) are exact
 // in the file. Every reflectance is below 1; the same parameters give the same text.
 #pragma once
 
