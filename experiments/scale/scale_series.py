@@ -454,7 +454,7 @@ def raise_interrupt(signum, frame):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(description=" ".join(__doc__.split("\n\n")[0].split()))
     ap.add_argument("--hrad", required=True, help="the hrad executable (study_write_scale_scene "
                     "is looked for beside it)")
     ap.add_argument("--out", required=True, help="folder for the runs, the numbers and the figure")
@@ -467,7 +467,8 @@ def main():
     ap.add_argument("--timeout", type=float, default=3600,
                     help="seconds after which a run is stopped and recorded as timed out "
                     "(default %(default)s; 0: none)")
-    ap.add_argument("--extra", default="", help="more hrad solve options, one string")
+    ap.add_argument("--extra", default="", help="more hrad solve options, one string "
+                    "(--extra \"--min-area-abs 0.5\", or --extra=--rays=4)")
     ap.add_argument("--seed", type=int, default=1, help="the scenes' seed (default 1)")
     ap.add_argument("--retry-failed", action="store_true", help="redo failed and timed-out runs")
     ap.add_argument("--plot-only", action="store_true",
