@@ -139,6 +139,10 @@ if(HRAD_STUDIES)
     target_compile_options(study_${name} PRIVATE ${HRAD_WARNINGS})
     target_link_libraries(study_${name} PRIVATE hrad_lib)
   endforeach()
+  # The scale series on two tiny halls (it writes them with study_write_scale_scene).
+  add_test(NAME scale_series_small COMMAND /usr/bin/python3
+           ${CMAKE_SOURCE_DIR}/tests/experiments/test_scale_series.py --hrad $<TARGET_FILE:hrad>)
+  set_tests_properties(scale_series_small PROPERTIES TIMEOUT 120)
 endif()
 
 # Fuzzing (scripts/fuzz; clang only): the libFuzzer target of the OBJ/MTL import and scene checks,
