@@ -306,7 +306,7 @@ ClusterEstimate cluster_estimate(const Elements& el, Clustering mode, uint32_t r
   ClusterEstimate e;
   const double d = (el.poly[s].centroid - el.poly[r].centroid).norm();
   const double Rr = node_radius(el, r), Rs = node_radius(el, s);
-  if (r == s || !(d > Rr + Rs)) {
+  if (r == s || !(d > kClusterSeparation * (Rr + Rs))) {
     e.must_split = true;
     e.rs = {1, 0, 1};
     e.sr = {1, 0, 1};
@@ -321,13 +321,15 @@ ClusterEstimate cluster_estimate(const Elements& el, Clustering mode, uint32_t r
   return e;
 }
 
-double cluster_link_factor(const Elements& el, Clustering mode, uint32_t r, uint32_t s) {
+double cluster_link_factor(const Elements& el, Clustering mode, uint32_t r, uint32_t s,
+                           double inverse_square) {
   const Vec3 d = el.poly[s].centroid - el.poly[r].centroid;
   const double d2 = d.squaredNorm();
   if (!(d2 > 0) || !(el.poly[r].area > 0)) return 0;
   const Vec3 w = d / std::sqrt(d2);
-  return projected_area(el, mode, s, -w) * projected_area(el, mode, r, w) /
-         (kPi * d2 * el.poly[r].area);
+  const double inv = inverse_square > 0 ? inverse_square : 1 / d2;
+  return projected_area(el, mode, s, -w) * projected_area(el, mode, r, w) * inv /
+         (kPi * el.poly[r].area);
 }
 
 namespace {
@@ -354,28 +356,55 @@ void sample_node(const Scene& scene, const Elements& el, uint32_t e, double u, d
 
 }  // namespace
 
+namespace {
+
+// Pair i of the n a link's key draws: a point and its normal on each end.
+struct SamplePair {
+  Vec3 x, nx, y, ny;
+};
+template <class F>
+void for_each_sample_pair(const Scene& scene, const Elements& el, uint32_t r, uint32_t s, int n,
+                          uint64_t key, F&& f) {
+  Rng rng(key);
+  for (int i = 0; i < n; ++i) {
+    SamplePair p;
+    const double a0 = rng.uniform(), a1 = rng.uniform(), a2 = rng.uniform();
+    const double b0 = rng.uniform(), b1 = rng.uniform(), b2 = rng.uniform();
+    sample_node(scene, el, r, a0, a1, a2, p.x, p.nx);
+    sample_node(scene, el, s, b0, b1, b2, p.y, p.ny);
+    f(p);
+  }
+}
+
+}  // namespace
+
+double cluster_inverse_square(const Scene& scene, const Elements& el, uint32_t r, uint32_t s,
+                              int n, uint64_t key) {
+  double sum = 0;
+  int count = 0;
+  for_each_sample_pair(scene, el, r, s, n, key, [&](const SamplePair& p) {
+    const double d2 = (p.y - p.x).squaredNorm();
+    if (d2 > 0) sum += 1 / d2, ++count;
+  });
+  return count > 0 ? sum / count : 0;
+}
+
 double cluster_link_visibility(const Visibility& visibility, const Scene& scene,
                                const Elements& el, uint32_t r, uint32_t s, int rays,
                                uint64_t key) {
-  Rng rng(key);
   double visible = 0, weight = 0;
   int seen = 0, cast = 0;
-  for (int i = 0; i < rays; ++i) {
-    Vec3 x, nx, y, ny;
-    const double a0 = rng.uniform(), a1 = rng.uniform(), a2 = rng.uniform();
-    const double b0 = rng.uniform(), b1 = rng.uniform(), b2 = rng.uniform();
-    sample_node(scene, el, r, a0, a1, a2, x, nx);
-    sample_node(scene, el, s, b0, b1, b2, y, ny);
-    const Vec3 d = y - x;
+  for_each_sample_pair(scene, el, r, s, rays, key, [&](const SamplePair& p) {
+    const Vec3 d = p.y - p.x;
     const double len = d.norm();
-    if (!(len > 0)) continue;
-    const double w = std::max(0.0, nx.dot(d) / len) * std::max(0.0, -ny.dot(d) / len);
-    const bool v = visibility.segment_visible(x, y, nx, ny);
+    if (!(len > 0)) return;
+    const double w = std::max(0.0, p.nx.dot(d) / len) * std::max(0.0, -p.ny.dot(d) / len);
+    const bool v = visibility.segment_visible(p.x, p.y, p.nx, p.ny);
     ++cast;
     seen += v ? 1 : 0;
     weight += w;
     visible += v ? w : 0;
-  }
+  });
   if (weight > 0) return visible / weight;
   return cast > 0 ? static_cast<double>(seen) / cast : 1.0;
 }

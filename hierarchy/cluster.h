@@ -20,9 +20,9 @@
 // Both conserve energy by construction: what a link takes from its source, its receiver's
 // surfaces get.
 //
-// Link factors between nodes of which one at least is a cluster are far-field point factors
-// between the centroids, F_rs = V P_s(-w) P_r(w) / (pi d^2 A_r), with P = A max(0, n.w) for a
-// surface; the oracle sees upper bounds from the bounding spheres (cluster_estimate) and a
+// Link factors between nodes of which one at least is a cluster are far-field factors,
+// F_rs = V P_s(-w) P_r(w) <1/d^2> / (pi A_r), w the direction between the centroids, P =
+// A max(0, n.w) for a surface and <1/d^2> the mean over the link's sample point pairs; the oracle sees upper bounds from the bounding spheres (cluster_estimate) and a
 // link whose spheres overlap is always split. Visibility: rays between points on the patches
 // inside the two nodes, drawn by area, weighted by the cosines at both ends.
 #pragma once
@@ -75,17 +75,35 @@ inline double node_radius(const Elements& el, uint32_t e) {
 // cluster, always for two clusters.
 bool nodes_face_each_other(const Elements& el, uint32_t a, uint32_t b);
 
+// A link with a cluster at one end is kept only when its ends' centroids are this many times
+// the sum of their radii apart. A cluster hands what it receives to every surface inside by
+// orientation alone, so a surface in the open gets the average over the cluster's surfaces,
+// those in its own shadow included, and light that should have been reflected goes into
+// cavities that absorb it. Measured on RenderPark's classroom (oriented, defaults, against
+// the unclustered answer): separation 1, L1 of patch luminance 5.2% and 10% of the emission
+// lost; 2, 3.1%; 3, 1.9% at 1.6 times the links of 1 (office2: 1.27%, 0.85%, 0.50%).
+constexpr double kClusterSeparation = 3;
+
 // The oracle's view of a link r <- s of which one at least is a cluster: rs and sr are upper
 // bounds of the point factor between the nodes' bounding spheres (F_min 0). must_split when
-// the spheres overlap (or r = s): no far-field factor holds there.
+// the ends are closer than kClusterSeparation (or r = s): the far field does not hold there.
 struct ClusterEstimate {
   FFEstimate rs, sr;
   bool must_split = false;
 };
 ClusterEstimate cluster_estimate(const Elements& el, Clustering mode, uint32_t r, uint32_t s);
 
-// The unoccluded far-field factor F_rs of a link of which one at least is a cluster.
-double cluster_link_factor(const Elements& el, Clustering mode, uint32_t r, uint32_t s);
+// The unoccluded far-field factor F_rs of a link of which one at least is a cluster, with the
+// mean inverse square distance between its ends (cluster_inverse_square; <= 0: 1 / d^2 at the
+// centroids, which by Jensen's inequality only bounds it from below: low by tens of percent
+// for nodes a few radii apart, a loss every such link repeats).
+double cluster_link_factor(const Elements& el, Clustering mode, uint32_t r, uint32_t s,
+                           double inverse_square = 0);
+
+// The mean of 1 / d^2 over n pairs of points drawn by area on the patches of r and s: the
+// pairs cluster_link_visibility traces for the same key.
+double cluster_inverse_square(const Scene& scene, const Elements& el, uint32_t r, uint32_t s,
+                              int n, uint64_t key);
 
 // The visible fraction of such a link: `rays` segments between points drawn by area on the
 // patches of r and of s, each weighted by max(0, cos) at both ends (the fraction of the

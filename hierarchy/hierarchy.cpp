@@ -1,9 +1,15 @@
 #include "hierarchy/hierarchy.h"
 
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <limits>
+#include <stdexcept>
+#include <string>
+#include <utility>
 
 #include "hierarchy/numerical_guard.h"
 #include "kernels/form_factor.h"
@@ -14,6 +20,9 @@
 namespace hrad {
 
 namespace {
+// Point pairs a cluster link samples for its mean inverse square distance, and at most as many
+// for its visible fraction (the first rays of the same pairs).
+constexpr int kClusterSamples = 16;
 // Enough work per task to amortise scheduling, small enough to balance two cores.
 constexpr size_t kGrain = 64;
 
@@ -173,11 +182,9 @@ OracleAnswer Hierarchy::decide(const Candidate& c) const {
 float Hierarchy::visible_fraction(const Candidate& c) const {
   if (params_.rays == 0) return 1.f;
   const uint64_t key = pair_key(params_.seed, elements_.key(c.r), elements_.key(c.s));
-  if (elements_.is_cluster(c.r) || elements_.is_cluster(c.s)) {
-    if (c.r == c.s) return 1.f;  // split before it carries anything
-    return static_cast<float>(cluster_link_visibility(*visibility_, scene_, elements_, c.r, c.s,
-                                                      params_.rays, key));
-  }
+  // The oracle does not look at a cluster link's visibility (see estimate): it is traced only
+  // for a link kept, when its factor is computed.
+  if (elements_.is_cluster(c.r) || elements_.is_cluster(c.s)) return 1.f;
   return static_cast<float>(link_visibility(*visibility_, elements_.poly[c.r],
                                             elements_.poly[c.s], params_.rays, key));
 }
@@ -190,6 +197,19 @@ uint64_t Hierarchy::link_and_refine() {
     candidates.push_back({0, 0, 1.f, -1.f});  // the root cluster's link to itself
   } else {
     const uint32_t n = static_cast<uint32_t>(scene_.patches.size());
+    // All pairs come before any refinement can stop: refuse a candidate list the budget
+    // cannot hold (16 bytes a facing pair, at most n (n - 1) of them) rather than be killed.
+    const double pairs = static_cast<double>(n) * (n > 0 ? n - 1 : 0);
+    const double bytes = pairs * sizeof(Candidate);
+    if (params_.budget.max_memory > 0 && bytes > static_cast<double>(params_.budget.max_memory)) {
+      throw std::runtime_error(
+          "without clustering the " + std::to_string(n) + " patches need up to " +
+          std::to_string(static_cast<uint64_t>(pairs)) + " initial links (" +
+          std::to_string(static_cast<uint64_t>(bytes / (1 << 20))) +
+          " MiB), beyond the memory budget (max_memory " +
+          std::to_string(params_.budget.max_memory >> 20) +
+          " MiB); use --clustering oriented or isotropic");
+    }
     for (uint32_t r = 0; r < n; ++r) {
       for (uint32_t s = 0; s < n; ++s) {
         if (r == s) continue;
@@ -292,19 +312,62 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
     children.resize(split.size());
     num_children.assign(split.size(), 0);
     const int q = params_.quadrature;
+    // Reciprocity, A_r F_rs = A_s F_sr: where both directions of a surface pair are kept in
+    // this pass, one integral serves both (near pairs cost thousands of evaluations each).
+    std::vector<uint32_t> partner(n, kNoElement);
+    {
+      std::vector<std::pair<uint64_t, uint32_t>> pairs;
+      for (size_t i = 0; i < n; ++i) {
+        const Candidate& c = candidates[i];
+        if (answers[i].action != Refinement::keep || c.V <= 0 || c.F >= 0) continue;
+        if (elements_.is_cluster(c.r) || elements_.is_cluster(c.s)) continue;
+        const uint64_t lo = std::min(c.r, c.s), hi = std::max(c.r, c.s);
+        pairs.push_back({(lo << 32) | hi, static_cast<uint32_t>(i)});
+      }
+      std::sort(pairs.begin(), pairs.end());
+      for (size_t k = 0; k + 1 < pairs.size(); ++k) {
+        if (pairs[k].first != pairs[k + 1].first) continue;
+        partner[pairs[k].second] = pairs[k + 1].second;
+        partner[pairs[k + 1].second] = pairs[k].second;
+        ++k;
+      }
+    }
+    // The unoccluded factor of every candidate computed here (the one with r < s of a pair),
+    // and the visible fraction of the cluster links kept.
+    std::vector<double> F_open(n, -1);
+    std::vector<float> V_traced(n, -1.f);
+    std::atomic<uint64_t> cluster_visibility_ns{0};
     parallel_over(n, [&](size_t i) {
       const Candidate& c = candidates[i];
       if (answers[i].action != Refinement::keep) return;
       if (c.V <= 0) return;  // fully hidden: carries nothing
+      if (partner[i] != kNoElement && c.r > c.s) return;  // its partner computes it
       if (c.F >= 0) {
         F[i] = c.F;
       } else if (elements_.is_cluster(c.r) || elements_.is_cluster(c.s)) {
         // A budget may keep a link the far field does not hold for: it carries nothing.
         const bool unresolved =
             cluster_estimate(elements_, params_.clustering, c.r, c.s).must_split;
-        const double f = unresolved ? 0.0
-                                    : cluster_link_factor(elements_, params_.clustering, c.r,
-                                                          c.s) * c.V;
+        const uint64_t key = pair_key(params_.seed, elements_.key(c.r), elements_.key(c.s));
+        double V = 1;
+        if (!unresolved && params_.rays > 0) {
+          enable_ftz_daz();
+          const auto t0 = std::chrono::steady_clock::now();
+          V = cluster_link_visibility(*visibility_, scene_, elements_, c.r, c.s,
+                                      std::min(params_.rays, kClusterSamples), key);
+          cluster_visibility_ns.fetch_add(
+              static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                        std::chrono::steady_clock::now() - t0)
+                                        .count()),
+              std::memory_order_relaxed);
+        }
+        V_traced[i] = static_cast<float>(V);
+        const double f =
+            unresolved ? 0.0
+                       : cluster_link_factor(elements_, params_.clustering, c.r, c.s,
+                                             cluster_inverse_square(scene_, elements_, c.r, c.s,
+                                                                    kClusterSamples, key)) *
+                             V;
         check_link_factor(elements_, c.r, c.s, f);
         // No surface of one end faces the other (an oriented cluster's lobes): nothing to carry.
         F[i] = unresolved ? -2.f : f > 0 ? static_cast<float>(f) : -1.f;
@@ -314,8 +377,22 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
             link_form_factor(elements_.poly[c.r], elements_.poly[c.s], q, params_.near);
         check_link_factor(elements_, c.r, c.s, ff.F * c.V);
         F[i] = static_cast<float>(ff.F * c.V);
+        F_open[i] = ff.F;
         evaluations[i] = ff.evaluations;
       }
+    });
+    // Thread seconds, over the threads' count: what the pass spent waiting on rays.
+    const double cluster_rays_seconds =
+        1e-9 * static_cast<double>(cluster_visibility_ns.load()) /
+        std::max(1, tbb::this_task_arena::max_concurrency());
+    counters_.seconds_visibility += cluster_rays_seconds;
+    counters_.seconds_refinement -= cluster_rays_seconds;
+    parallel_over(n, [&](size_t i) {
+      const Candidate& c = candidates[i];
+      if (partner[i] == kNoElement || c.r < c.s) return;
+      const double f = F_open[partner[i]] * elements_.area(c.s) / elements_.area(c.r) * c.V;
+      check_link_factor(elements_, c.r, c.s, f);
+      F[i] = static_cast<float>(f);
     });
     parallel_over(split.size(), [&](size_t k_split) {
       const size_t i = split[k_split];
@@ -376,10 +453,13 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
         if (c.F < 0 && (elements_.is_cluster(c.r) || elements_.is_cluster(c.s))) {
           ++counters_.cluster_links;
           ++counters_.links_created;
-          out.add(c.r, c.s, F[i], c.V);
+          out.add(c.r, c.s, F[i], V_traced[i]);
           continue;
         }
-        if (c.F < 0) {
+        if (c.F < 0 && evaluations[i] == 0) {
+          ++counters_.reciprocal_factors;
+          ++counters_.links_created;
+        } else if (c.F < 0) {
           ++counters_.form_factors;
           counters_.ff_point_evaluations += static_cast<uint64_t>(evaluations[i]);
           ++counters_.links_created;

@@ -94,6 +94,7 @@ struct RefineParams {
 
 struct HierarchyCounters {
   uint64_t form_factors = 0;        // link form factors computed (average_point_ff calls)
+  uint64_t reciprocal_factors = 0;  // link factors taken from the other direction's integral
   uint64_t ff_point_evaluations = 0;  // point-to-polygon evaluations inside them
   uint64_t estimates = 0;           // candidate links the oracle was asked about
   uint64_t links_created = 0;       // links that were kept after being computed

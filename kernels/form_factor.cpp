@@ -185,11 +185,43 @@ Cell make_cell(const Polygon& p, double q, const Vec3& nx, const Polygon& s, Cou
 bool by_error(const Cell& a, const Cell& b) { return a.error < b.error; }
 
 // A quad longer one way than the other by more than 3/2 as strips of aspect near 1 (images
-// of parameter strips, so each is again a planar convex quad); triangles as they are. At most
+// of parameter strips, so each is again a planar convex quad); a sliver triangle likewise as
+// a tip and trapezoids; other triangles as they are. At most
 // kMaxStrips strips: a sliver (a receiver clipped to a thin front part) would otherwise become
 // millions of cells, whose own adaptivity handles what aspect remains.
 constexpr long kMaxStrips = 64;
 void near_square_cells(const Polygon& p, std::vector<Polygon>& cells) {
+  if (p.n == 3) {
+    // A sliver triangle (apex far from its shortest edge, the base) as a tip triangle and
+    // trapezoids cut parallel to the base, each about as long as the base is wide: split4
+    // keeps a sliver a sliver, and at a gap g its cells had to shrink to g along the long
+    // axis while already far thinner across (two facing slivers 3 mm apart in the RenderPark
+    // classroom took 2.5 million evaluations a pair, 25 thousand as strips).
+    int apex = 0;
+    double base = 0;
+    for (int i = 0; i < 3; ++i) {
+      const double len = (p.v[(i + 2) % 3] - p.v[(i + 1) % 3]).norm();
+      if (i == 0 || len < base) base = len, apex = i;
+    }
+    const Vec3& a = p.v[apex];
+    const Vec3& b = p.v[(apex + 1) % 3];
+    const Vec3& c = p.v[(apex + 2) % 3];
+    const double length = (0.5 * (b + c) - a).norm();
+    const int n = length > 1.5 * base
+                      ? static_cast<int>(std::min<double>(std::lround(length / base), kMaxStrips))
+                      : 1;
+    if (n == 1) {
+      cells.push_back(p);
+      return;
+    }
+    const auto at = [&](double t, const Vec3& end) { return Vec3(a + t * (end - a)); };
+    cells.push_back(make_triangle(a, at(1.0 / n, b), at(1.0 / n, c)));
+    for (int i = 1; i < n; ++i) {
+      const double t0 = double(i) / n, t1 = double(i + 1) / n;
+      cells.push_back(make_quad(at(t0, b), at(t1, b), at(t1, c), at(t0, c)));
+    }
+    return;
+  }
   if (p.n != 4) {
     cells.push_back(p);
     return;

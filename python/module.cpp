@@ -178,7 +178,14 @@ Result solve(const PyScene& s, py::object progress, const py::kwargs& kwargs) {
     py::dict tree = polygons(el.poly);
     tree["parent"] = array_of<int64_t>(parent);
     tree["first_child"] = array_of<int64_t>(first_child);
-    tree["patch"] = array_of<uint32_t>(el.patch);
+    std::vector<int64_t> node_patch(el.size());
+    std::vector<uint8_t> is_cluster(el.size());
+    for (size_t e = 0; e < el.size(); ++e) {
+      is_cluster[e] = el.is_cluster(static_cast<uint32_t>(e)) ? 1 : 0;
+      node_patch[e] = is_cluster[e] ? -1 : int64_t(el.patch[e]);
+    }
+    tree["patch"] = array_of<int64_t>(node_patch);
+    tree["is_cluster"] = array_of<bool>(is_cluster);
     tree["level"] = array_of<int32_t>(el.level);
     tree["B"] = rgb_array(solver->hierarchy().B);
     std::vector<double> node_area(el.size());

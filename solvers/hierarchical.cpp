@@ -317,6 +317,7 @@ Solution HierarchicalSolver::solution() const {
   st["cluster_links"] = c.cluster_links;
   st["unresolved_cluster_links"] = c.unresolved_cluster_links;
   st["form_factors"] = c.form_factors;
+  st["reciprocal_factors"] = c.reciprocal_factors;
   st["ff_point_evaluations"] = c.ff_point_evaluations;
   st["oracle_estimates"] = c.estimates;
   st["occluded_pairs_dropped"] = c.occluded_dropped;

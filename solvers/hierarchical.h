@@ -30,7 +30,7 @@ struct HierarchicalOptions {
   double tol = 1e-6;                  // relative change of B that stops an iteration
   int max_iterations = 1000;          // per solve
   int max_refinements = 12;           // multigridding rounds
-  std::string clustering = "isotropic";  // none, isotropic, oriented (hierarchy/cluster.h)
+  std::string clustering = "oriented";  // none, isotropic, oriented (hierarchy/cluster.h)
   std::string dump_links;             // OBJ of link segments, if not empty
   // Budgets (0: none; max_memory 0: the default, half the physical memory and at most 8 GiB).
   // Reaching one stops refinement; the solve finishes on the hierarchy built so far and

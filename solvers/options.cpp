@@ -97,10 +97,10 @@ std::vector<OptionSpec> make_table() {
       integer("quadrature", 1, 16, "4", kHierarchical,
               "receiver points per side of a link's form factor",
               [](SolveOptions& o, const OptionValue& v) { o.hier.quadrature = int(as_int(v)); }),
-      text("clustering", {"none", "isotropic", "oriented"}, "isotropic", kHierarchical,
+      text("clustering", {"none", "isotropic", "oriented"}, "oriented", kHierarchical,
            "clusters over the patches, refinement from the root cluster's link to itself: "
-           "isotropic (Sillion 1995) or oriented (six orientation lobes, after Smits et al. "
-           "1994); none links every pair of patches first",
+           "oriented (six orientation lobes, after Smits et al. 1994) or isotropic (Sillion "
+           "1995); none links every pair of patches first, as hrad did before clustering",
            [](SolveOptions& o, const OptionValue& v) { o.hier.clustering = as_text(v); }),
       integer("max-refinements", 0, 1000, "12", kHierarchical, "multigridding rounds at most",
               [](SolveOptions& o, const OptionValue& v) {

@@ -133,10 +133,20 @@ def test_arrays_describe_the_hierarchy(solved):
     assert r.links.receiver.max() < n_el and r.links.source.max() < n_el
     assert np.all((r.links.V >= 0) & (r.links.V <= 1))
     assert np.all(r.links.F >= 0) and np.all(r.links.F <= r.links.V + 1e-6)
-    roots = r.tree.level == 0
-    assert np.all(r.tree.parent[roots] == -1)
-    assert np.all(r.tree.level[~roots] == r.tree.level[r.tree.parent[~roots]] + 1)
-    leaves = r.tree.first_child == -1
+    # Clusters first (the root cluster has no parent), then the patches' quadtrees, whose roots
+    # hang from clusters.
+    clusters = r.tree.is_cluster
+    assert r.tree.clusters == clusters.sum() > 0 and np.all(clusters[: r.tree.clusters])
+    assert r.tree.parent[0] == -1 and np.all(r.tree.patch[clusters] == -1)
+    children = r.tree.cluster_children.reshape(-1, 2)
+    assert np.all(r.tree.parent[children] == np.arange(r.tree.clusters)[:, None])
+    np.testing.assert_allclose(r.tree.area[: r.tree.clusters],
+                               r.tree.area[children].sum(1), rtol=1e-12)
+    roots = (r.tree.level == 0) & ~clusters
+    assert np.all(clusters[r.tree.parent[roots]])
+    assert np.all(r.tree.level[~roots & ~clusters] ==
+                  r.tree.level[r.tree.parent[~roots & ~clusters]] + 1)
+    leaves = (r.tree.first_child == -1) & ~clusters
     assert leaves.sum() == r.stats.leaves == len(r.leaves.B)
     # The leaves tile every face: their area-weighted B is the face's B.
     area = np.array([_area(p, n) for p, n in zip(r.leaves.polygon, r.leaves.vertices)])

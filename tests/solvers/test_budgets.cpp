@@ -80,9 +80,12 @@ TEST(Budgets, DefaultMemoryBudgetIsSetAndCapped) {
 }
 
 // A limit no solve can meet (a nanosecond): refinement stops at its first check, the
-// iteration after its first sweep, and the answer is still returned with the reason.
+// iteration after its first sweep, and the answer is still returned with the reason. Without
+// clustering, so that the patches' initial links exist (with clusters the stop keeps only the
+// root cluster's link to itself, which carries nothing: see the next test).
 TEST(Budgets, TimeLimitStopsRefinementAndIteration) {
   HierarchicalOptions o;
+  o.clustering = "none";
   o.time_limit = 1e-9;
   const Solution s = solve_hierarchical(cornell_scene(), o);
   EXPECT_EQ(s.stats["refinement_stopped_by"], "time_limit");
@@ -90,6 +93,23 @@ TEST(Budgets, TimeLimitStopsRefinementAndIteration) {
   EXPECT_EQ(s.stats["stopped_by"], "time_limit");
   EXPECT_EQ(s.stats["iterations"].get<int>(), 1);
   for (const RGB& b : s.face_B) EXPECT_TRUE(b.allFinite());
+}
+
+// With clusters a budget that stops refinement at once leaves the root cluster's self-link,
+// which no far-field factor holds for: it is counted, warned about, and carries nothing.
+TEST(Budgets, ClusteredStopAtTheRootLinkIsReported) {
+  HierarchicalOptions o;
+  o.time_limit = 1e-9;
+  const Solution s = solve_hierarchical(cornell_scene(), o);
+  EXPECT_EQ(s.stats["refinement_stopped_by"], "time_limit");
+  EXPECT_EQ(s.stats["unresolved_cluster_links"].get<int>(), 1);
+  EXPECT_EQ(s.stats["links"].get<int>(), 0);
+  bool warned = false;
+  for (const auto& w : s.stats["warnings"]) {
+    warned = warned || w.get<std::string>().find("cluster links were kept") != std::string::npos;
+  }
+  EXPECT_TRUE(warned);
+  for (size_t f = 0; f < s.face_B.size(); ++f) EXPECT_TRUE(s.face_B[f].allFinite());
 }
 
 }  // namespace

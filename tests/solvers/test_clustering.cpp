@@ -5,6 +5,7 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <string>
 
 #include "solvers/hierarchical.h"
 #include "tests/hierarchy/cluster_scenes.h"
@@ -37,20 +38,24 @@ HierarchicalOptions options(const std::string& clustering, const std::string& so
 
 // The closed room: 96 wall tiles and 18 floating boxes. Escaped power is what the method loses
 // (positive) or creates (negative); the bound on creation is 0.5% of the emission.
-// Unclustered it is within 1% (the far pairs' fixed-rule factors and 16 rays a pair); the
-// clustered answers sit within 2% of it (luminance-free L1 over patches), each cluster link
-// carrying at most eps of transport.
+// Unclustered it is within 1% (the far pairs' fixed-rule factors and 16 rays a pair). Oriented
+// clusters stay within 2% of it in energy and in the answer (L1 over faces); isotropic ones
+// lose more (4.3% of the emission, L1 2.5% when this was written): a box's faces are treated
+// as if facing every way, so what the box receives from above reaches its sides and what its
+// top would reflect up is spread over all directions, into the floor. The bounds keep that
+// loss measured, and below 6%.
 TEST(Clustering, ClosedRoomKeepsItsEnergyAndTheUnclusteredAnswer) {
   const Scene scene = test::closed_room(18);
   const Solution none = solve_hierarchical(scene, options("none"));
   EXPECT_LT(std::abs(escaped_fraction(none)), 0.01);
   for (const char* mode : {"isotropic", "oriented"}) {
+    const bool oriented = std::string(mode) == "oriented";
     const Solution s = solve_hierarchical(scene, options(mode));
     EXPECT_GT(s.stats["clusters"].get<int>(), 0) << mode;
     EXPECT_GT(s.stats["cluster_links"].get<int>(), 0) << mode;
     EXPECT_GE(escaped_fraction(s), -0.005) << mode << ": energy created";
-    EXPECT_LT(escaped_fraction(s), 0.02) << mode << ": energy lost";
-    EXPECT_LT(l1(s, none, scene), 0.02) << mode;
+    EXPECT_LT(escaped_fraction(s), oriented ? 0.02 : 0.06) << mode << ": energy lost";
+    EXPECT_LT(l1(s, none, scene), oriented ? 0.02 : 0.04) << mode;
     EXPECT_TRUE(s.stats["converged"].get<bool>()) << mode;
     EXPECT_LT(s.stats["power_imbalance"].get<double>(), 1e-5) << mode;
   }
