@@ -27,9 +27,11 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hierarchy/hierarchy.h"
@@ -160,6 +162,9 @@ json study_hierarchical(const hrad::Scene& scene, int max_refinements) {
   // same solver, step by step.
   hrad::HierarchicalOptions o;
   o.max_refinements = max_refinements;
+  // Surface links only: the study recomputes every factor by the surface kernel (the furnace's
+  // six faces are too close for any cluster link anyway).
+  o.clustering = "none";
   hrad::Stopwatch build;
   hrad::HierarchicalSolver solver(scene, o);
   solver.build();
@@ -182,16 +187,26 @@ json study_hierarchical(const hrad::Scene& scene, int max_refinements) {
   std::vector<double> F_double(n), F_float(n);
   long mismatched = 0;
   double max_rounding = 0;
+  // Refinement integrates one direction of a pair kept both ways in one pass (the one with
+  // r < s) and takes the other by reciprocity: so does this recomputation (a pair whose two
+  // directions were kept in different passes has two integrals, and counts as not reproduced:
+  // 1856 of 1.2 million links on furnace:0.9).
+  std::map<std::pair<uint32_t, uint32_t>, size_t> index;
+  for (size_t i = 0; i < n; ++i) index[{links.receiver[i], links.source[i]}] = i;
   for (size_t i = 0; i < n; ++i) {
     const uint32_t r = links.receiver[i], s = links.source[i];
-    const hrad::LinkFF ff = hrad::link_form_factor(el.poly[r], el.poly[s], params.quadrature, params.near);
+    const bool reverse = r > s && index.count({s, r}) > 0;
+    hrad::LinkFF ff = hrad::link_form_factor(el.poly[reverse ? s : r], el.poly[reverse ? r : s],
+                                             params.quadrature, params.near);
+    if (reverse) ff.F *= el.area(s) / el.area(r);
     const double V = params.rays == 0 ? 1.0
                                       : hrad::link_visibility(
                                             h.visibility(), el.poly[r], el.poly[s], params.rays,
                                             hrad::pair_key(params.seed, el.key(r), el.key(s)));
     // The hierarchy rounds V first and then F = ff.F * V; the stored float must be that.
     const float stored = static_cast<float>(ff.F * static_cast<double>(static_cast<float>(V)));
-    if (stored != links.F[i]) ++mismatched;
+    // Up to the rounding of the product's order (reciprocal factors are scaled before V).
+    if (std::abs(stored - links.F[i]) > 1e-6f * std::abs(stored)) ++mismatched;
     F_double[i] = ff.F * V;
     F_float[i] = static_cast<double>(links.F[i]);
     if (F_double[i] > 0) {
