@@ -302,11 +302,12 @@ bool nodes_face_each_other(const Elements& el, uint32_t a, uint32_t b) {
   return box_in_front(el.cluster[c], el.poly[c].size, el.poly[s]);
 }
 
-ClusterEstimate cluster_estimate(const Elements& el, Clustering mode, uint32_t r, uint32_t s) {
+ClusterEstimate cluster_estimate(const Elements& el, Clustering mode, uint32_t r, uint32_t s,
+                                 double separation) {
   ClusterEstimate e;
   const double d = (el.poly[s].centroid - el.poly[r].centroid).norm();
   const double Rr = node_radius(el, r), Rs = node_radius(el, s);
-  if (r == s || !(d > kClusterSeparation * (Rr + Rs))) {
+  if (r == s || !(d > separation * (Rr + Rs))) {
     e.must_split = true;
     e.rs = {1, 0, 1};
     e.sr = {1, 0, 1};

@@ -82,6 +82,7 @@ bool nodes_face_each_other(const Elements& el, uint32_t a, uint32_t b);
 // cavities that absorb it. Measured on RenderPark's classroom (oriented, defaults, against
 // the unclustered answer): separation 1, L1 of patch luminance 5.2% and 10% of the emission
 // lost; 2, 3.1%; 3, 1.9% at 1.6 times the links of 1 (office2: 1.27%, 0.85%, 0.50%).
+// (The default of --cluster-separation.)
 constexpr double kClusterSeparation = 3;
 
 // The oracle's view of a link r <- s of which one at least is a cluster: rs and sr are upper
@@ -91,7 +92,8 @@ struct ClusterEstimate {
   FFEstimate rs, sr;
   bool must_split = false;
 };
-ClusterEstimate cluster_estimate(const Elements& el, Clustering mode, uint32_t r, uint32_t s);
+ClusterEstimate cluster_estimate(const Elements& el, Clustering mode, uint32_t r, uint32_t s,
+                                 double separation = kClusterSeparation);
 
 // The unoccluded far-field factor F_rs of a link of which one at least is a cluster, with the
 // mean inverse square distance between its ends (cluster_inverse_square; <= 0: 1 / d^2 at the

@@ -133,7 +133,7 @@ LinkEstimate Hierarchy::estimate(const Candidate& c) const {
   LinkEstimate l;
   const bool clustered = elements_.is_cluster(c.r) || elements_.is_cluster(c.s);
   if (clustered) {
-    const ClusterEstimate ce = cluster_estimate(elements_, params_.clustering, c.r, c.s);
+    const ClusterEstimate ce = cluster_estimate(elements_, params_.clustering, c.r, c.s, params_.cluster_separation);
     l.rs = ce.rs;
     l.sr = ce.sr;
   } else {
@@ -163,7 +163,7 @@ LinkEstimate Hierarchy::estimate(const Candidate& c) const {
 
 OracleAnswer Hierarchy::decide(const Candidate& c) const {
   if (elements_.is_cluster(c.r) || elements_.is_cluster(c.s)) {
-    const ClusterEstimate ce = cluster_estimate(elements_, params_.clustering, c.r, c.s);
+    const ClusterEstimate ce = cluster_estimate(elements_, params_.clustering, c.r, c.s, params_.cluster_separation);
     if (ce.must_split) {
       // Overlapping spheres (or a cluster's link to itself): split the larger node, or the
       // other where the larger is a surface at the minimum area; a cluster always splits.
@@ -347,7 +347,7 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
       } else if (elements_.is_cluster(c.r) || elements_.is_cluster(c.s)) {
         // A budget may keep a link the far field does not hold for: it carries nothing.
         const bool unresolved =
-            cluster_estimate(elements_, params_.clustering, c.r, c.s).must_split;
+            cluster_estimate(elements_, params_.clustering, c.r, c.s, params_.cluster_separation).must_split;
         const uint64_t key = pair_key(params_.seed, elements_.key(c.r), elements_.key(c.s));
         double V = 1;
         if (!unresolved && params_.rays > 0) {

@@ -89,6 +89,7 @@ struct RefineParams {
   uint64_t seed = 1;
   NearTolerance near;   // adaptive form factors of near pairs
   Clustering clustering = Clustering::none;  // none: every pair of patches linked first
+  double cluster_separation = kClusterSeparation;  // hierarchy/cluster.h
   RefineBudget budget;
 };
 

@@ -33,6 +33,8 @@ void check_options(const HierarchicalOptions& o) {
   if (!(o.tol > 0)) throw input_error("--tol", 0, "the tolerance must be positive");
   if (o.max_iterations < 1) throw input_error("--max-iterations", 0, "must be at least 1");
   if (o.max_refinements < 0) throw input_error("--max-refinements", 0, "must be >= 0");
+  if (!(o.cluster_separation >= 1))
+    throw input_error("--cluster-separation", 0, "must be at least 1 (spheres apart)");
   if (o.min_area_abs < 0 && !(o.min_area >= 0 && o.min_area < 1))
     throw input_error("--min-area", 0, "a fraction of the scene's area, in [0, 1)");
 }
@@ -154,6 +156,7 @@ HierarchicalSolver::HierarchicalSolver(const Scene& scene, const HierarchicalOpt
   params_.rays = options_.rays;
   params_.seed = options_.seed;
   params_.clustering = parse_clustering(options_.clustering);
+  params_.cluster_separation = options_.cluster_separation;
   // A link the oracle keeps may carry up to eps of transport unrefined (rho_r B_s F <= eps, B_s
   // relative to the scene's radiosity scale), so its factor needs no absolute accuracy beyond
   // a small fraction of eps: kNearAbsPerEps of it. Without that floor a pair touching through
@@ -356,6 +359,7 @@ Solution HierarchicalSolver::solution() const {
                                {"min_area_abs", params.min_area},
                                {"solver", options.solver},
                                {"clustering", clustering_name(params.clustering)},
+                               {"cluster_separation", params.cluster_separation},
                                {"quadrature", params.quadrature},
                                {"rays", params.rays},
                                {"seed", params.seed}};

@@ -102,6 +102,10 @@ std::vector<OptionSpec> make_table() {
            "oriented (six orientation lobes, after Smits et al. 1994) or isotropic (Sillion "
            "1995); none links every pair of patches first, as hrad did before clustering",
            [](SolveOptions& o, const OptionValue& v) { o.hier.clustering = as_text(v); }),
+      real("cluster-separation", 1, 1000, "3", kHierarchical,
+           "a link with a cluster at an end is kept only when its ends are this many times "
+           "the sum of their radii apart (closer: split); lower is cheaper and coarser",
+           [](SolveOptions& o, const OptionValue& v) { o.hier.cluster_separation = as_real(v); }),
       integer("max-refinements", 0, 1000, "12", kHierarchical, "multigridding rounds at most",
               [](SolveOptions& o, const OptionValue& v) {
                 o.hier.max_refinements = int(as_int(v));
