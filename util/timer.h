@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <cstdio>
 
 namespace hrad {
 
@@ -19,11 +20,24 @@ class Stopwatch {
   std::chrono::steady_clock::time_point start_;
 };
 
-// Peak resident set size of this process so far, in bytes (getrusage reports KiB on Linux).
+// Peak resident set size of this process so far, in bytes: VmHWM of /proc/self/status, the
+// high-water mark of this program's own memory. getrusage's ru_maxrss would do where there is
+// no /proc, but Linux keeps it across exec, so an hrad started by a large process (a Python
+// script with matplotlib loaded, 60 MB) reported at least its parent's size.
 inline uint64_t peak_memory_bytes() {
+  if (std::FILE* f = std::fopen("/proc/self/status", "r")) {
+    char line[256];
+    unsigned long long kib = 0;
+    bool found = false;
+    while (!found && std::fgets(line, sizeof line, f)) {
+      found = std::sscanf(line, "VmHWM: %llu kB", &kib) == 1;
+    }
+    std::fclose(f);
+    if (found) return static_cast<uint64_t>(kib) * 1024u;
+  }
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
-  return static_cast<uint64_t>(u.ru_maxrss) * 1024u;
+  return static_cast<uint64_t>(u.ru_maxrss) * 1024u;  // KiB on Linux
 }
 
 }  // namespace hrad

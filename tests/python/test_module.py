@@ -241,3 +241,14 @@ def test_render(solved):
     assert img.mean() > 0
     with pytest.raises(ValueError, match="spp"):
         hrad.render(solved, spp=0)
+
+
+def test_peak_memory_is_hrad_own_not_its_parents(tmp_path):
+    # Linux keeps getrusage's ru_maxrss across exec: an hrad started by a 300 MB process used to
+    # report at least 300 MB. stats.peak_memory_bytes is hrad's own high-water mark (VmHWM).
+    ballast = b"\x01" * (300 << 20)  # committed pages, not a lazily zeroed mapping
+    out = tmp_path / "cube.json"
+    subprocess.run([HRAD, "solve", "cube", "--json", str(out)], check=True, capture_output=True)
+    peak = json.loads(out.read_text())["stats"]["peak_memory_bytes"]
+    assert 1 << 20 < peak < 150 << 20, peak
+    assert len(ballast) == 300 << 20
