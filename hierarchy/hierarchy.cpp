@@ -81,10 +81,16 @@ const size_t kRefineBytesPerElement =
     + 2 * sizeof(RGB)              // the solvers' H and H_total
     + 2 * sizeof(uint32_t);        // receiver_begin, old_to_new
 // A candidate costs its slot, its answer, form factor, evaluation count, child pairs and child
-// count, and its slot in the next pass.
+// count, its slot in the next pass, and the reciprocity pass's partner, pair key, unoccluded
+// factor and traced visible fraction. It holds a link's old and new arrays both, so the budget
+// charges it once a link, at the larger of a round's old and new counts (charging the sum, as
+// it did, counted the arrays twice: the 10^5-face hall stopped at max_memory with an estimate
+// of 8 GiB and a measured peak of 3.2 GB).
 const size_t kRefineBytesPerLink = 2 * Links::kBytesPerLink + 2 * (2 * 2 * sizeof(uint32_t)) +
                                    sizeof(OracleAnswer) + sizeof(float) + sizeof(long) +
-                                   4 * (4 * sizeof(uint32_t)) + sizeof(uint8_t);
+                                   4 * (4 * sizeof(uint32_t)) + sizeof(uint8_t) +
+                                   sizeof(uint32_t) + sizeof(std::pair<uint64_t, uint32_t>) +
+                                   sizeof(double) + sizeof(float);
 
 size_t refinement_memory_bytes(size_t elements, size_t links) {
   return elements * kRefineBytesPerElement + links * kRefineBytesPerLink;
@@ -281,7 +287,7 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
         } else if (budget.max_elements > 0 && new_elements > budget.max_elements) {
           stop = "max_elements";
         } else if (budget.max_memory > 0 &&
-                   refinement_memory_bytes(new_elements, links_after + links_.size()) >
+                   refinement_memory_bytes(new_elements, std::max(links_after, links_.size())) >
                        budget.max_memory) {
           stop = "max_memory";
         } else if ((i & 1023) == 1023 && budget.out_of_time()) {
