@@ -351,16 +351,31 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
       if (c.F >= 0) {
         F[i] = c.F;
       } else if (elements_.is_cluster(c.r) || elements_.is_cluster(c.s)) {
-        // A budget may keep a link the far field does not hold for: it carries nothing.
         const bool unresolved =
-            cluster_estimate(elements_, params_.clustering, c.r, c.s, params_.cluster_separation).must_split;
+            cluster_estimate(elements_, params_.clustering, c.r, c.s, params_.cluster_separation)
+                .must_split;
         const uint64_t key = pair_key(params_.seed, elements_.key(c.r), elements_.key(c.s));
-        double V = 1;
-        if (!unresolved && params_.rays > 0) {
-          enable_ftz_daz();
-          const auto t0 = std::chrono::steady_clock::now();
-          V = cluster_link_visibility(*visibility_, scene_, elements_, c.r, c.s,
-                                      std::min(params_.rays, kClusterSamples), key);
+        enable_ftz_daz();
+        const auto t0 = std::chrono::steady_clock::now();
+        double f = 0, V = 1;
+        if (unresolved) {
+          // A budget kept a link the far field does not hold for: its factor by sampling.
+          const ClusterSample sample =
+              cluster_sampled_factor(params_.rays > 0 ? visibility_.get() : nullptr, scene_,
+                                     elements_, c.r, c.s, kClusterSamples, key);
+          f = sample.F;
+          V = sample.V;
+        } else {
+          if (params_.rays > 0) {
+            V = cluster_link_visibility(*visibility_, scene_, elements_, c.r, c.s,
+                                        std::min(params_.rays, kClusterSamples), key);
+          }
+          f = cluster_link_factor(elements_, params_.clustering, c.r, c.s,
+                                  cluster_inverse_square(scene_, elements_, c.r, c.s,
+                                                         kClusterSamples, key)) *
+              V;
+        }
+        if (params_.rays > 0) {
           cluster_visibility_ns.fetch_add(
               static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
                                         std::chrono::steady_clock::now() - t0)
@@ -368,16 +383,10 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
               std::memory_order_relaxed);
         }
         V_traced[i] = static_cast<float>(V);
-        const double f =
-            unresolved ? 0.0
-                       : cluster_link_factor(elements_, params_.clustering, c.r, c.s,
-                                             cluster_inverse_square(scene_, elements_, c.r, c.s,
-                                                                    kClusterSamples, key)) *
-                             V;
         check_link_factor(elements_, c.r, c.s, f);
         // No surface of one end faces the other (an oriented cluster's lobes): nothing to carry.
-        F[i] = unresolved ? -2.f : f > 0 ? static_cast<float>(f) : -1.f;
-        evaluations[i] = 1;
+        F[i] = f > 0 ? static_cast<float>(f) : -1.f;
+        evaluations[i] = unresolved ? 2 : 1;
       } else {
         const LinkFF ff =
             link_form_factor(elements_.poly[c.r], elements_.poly[c.s], q, params_.near);
@@ -448,15 +457,13 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
     for (size_t i = 0; i < n; ++i) {
       const Candidate& c = candidates[i];
       if (answers[i].action == Refinement::keep) {
-        if (F[i] == -2.f) {
-          ++counters_.unresolved_cluster_links;
-          continue;
-        }
+
         if (F[i] < 0) {
           ++counters_.occluded_dropped;
           continue;
         }
         if (c.F < 0 && (elements_.is_cluster(c.r) || elements_.is_cluster(c.s))) {
+          if (evaluations[i] == 2) ++counters_.unresolved_cluster_links;
           ++counters_.cluster_links;
           ++counters_.links_created;
           out.add(c.r, c.s, F[i], V_traced[i]);

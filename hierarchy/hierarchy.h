@@ -103,8 +103,8 @@ struct HierarchyCounters {
                                     // surfaces all face away from each other (no link)
   uint64_t splits = 0;              // elements split
   uint64_t cluster_links = 0;       // links kept with a cluster at one end at least
-  // Cluster links a budget kept although their bounding spheres overlap (no far-field factor
-  // holds there): they carry nothing, and the light they stand for is lost.
+  // Cluster links a budget kept before their ends were apart (no far-field factor holds
+  // there): their factors come from 16 sampled point pairs (cluster_sampled_factor), noisy.
   uint64_t unresolved_cluster_links = 0;
   double seconds_clusters = 0;      // building the cluster tree
   double seconds_linking = 0;       // initial patch pairs (without their visibility)
