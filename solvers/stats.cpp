@@ -1,0 +1,88 @@
+#include "solvers/stats.h"
+
+namespace hrad {
+namespace {
+
+// The keys both methods write under the same name.
+nlohmann::json core_json(const CoreStats& s) {
+  return {{"elements", s.elements},
+          {"leaves", s.leaves},
+          {"form_factors", s.form_factors},
+          {"rays", s.rays},
+          {"iterations", s.iterations},
+          {"residual", s.residual},
+          {"converged", s.converged},
+          {"seconds", s.seconds},
+          {"peak_memory_bytes", s.peak_memory_bytes}};
+}
+
+nlohmann::json to_json(const FactorSumSummary& s) {
+  return {{"min", s.min}, {"max", s.max}, {"area_mean", s.area_mean}};
+}
+
+}  // namespace
+
+const CoreStats& core_stats(const MethodStats& stats) {
+  return std::visit([](const auto& s) -> const CoreStats& { return s; }, stats);
+}
+
+nlohmann::json to_json(const FlatStats& s) {
+  nlohmann::json j = core_json(s);
+  j["kernel_evaluations"] = s.kernel_evaluations;
+  if (!s.warnings.empty()) {
+    std::string w = s.warnings[0];
+    for (size_t i = 1; i < s.warnings.size(); ++i) w += "; " + s.warnings[i];
+    j["warning"] = w;
+  }
+  j["element_pairs"] = s.element_pairs;
+  j["ff_rule"] = s.ff_rule;
+  j["partly_occluded_pairs"] = s.partly_occluded_pairs;
+  j["solver"] = s.solver;
+  if (s.shots) j["shots"] = *s.shots;
+  j["factorizations"] = s.factorizations;
+  j["matrix_bytes"] = s.matrix_bytes;
+  return j;
+}
+
+nlohmann::json to_json(const BudgetStats& b) {
+  return {{"max_links", b.max_links},
+          {"max_elements", b.max_elements},
+          {"max_memory", b.max_memory},
+          {"time_limit", b.time_limit},
+          {"estimated_memory_bytes", b.estimated_memory_bytes},
+          {"stopped_by", b.stopped_by}};
+}
+
+nlohmann::json to_json(const LeafFactorSums& s) {
+  return {{"gather", to_json(s.gather)}, {"shoot", to_json(s.shoot)}};
+}
+
+nlohmann::json to_json(const HierarchicalStats& s) {
+  nlohmann::json j = core_json(s);
+  j["ff_point_evaluations"] = s.kernel_evaluations;
+  j["warnings"] = s.warnings;
+  j["links"] = s.links;
+  j["max_depth"] = s.max_depth;
+  j["clusters"] = s.clusters;
+  j["cluster_links"] = s.cluster_links;
+  j["unresolved_cluster_links"] = s.unresolved_cluster_links;
+  j["reciprocal_factors"] = s.reciprocal_factors;
+  j["oracle_estimates"] = s.oracle_estimates;
+  j["occluded_pairs_dropped"] = s.occluded_pairs_dropped;
+  j["bytes_per_link"] = s.bytes_per_link;
+  j["link_bytes"] = s.link_bytes;
+  j["residual_history"] = s.residual_history;
+  j["stopped_by"] = s.stopped_by;
+  j["refinement_rounds"] = s.refinement_rounds;
+  j["refinement_stopped_by"] = s.refinement_stopped_by;
+  j["budget"] = to_json(s.budget);
+  j["power_imbalance"] = s.power_imbalance;
+  j["leaf_factor_sums"] = to_json(s.leaf_factor_sums);
+  return j;
+}
+
+nlohmann::json to_json(const MethodStats& stats) {
+  return std::visit([](const auto& s) { return to_json(s); }, stats);
+}
+
+}  // namespace hrad

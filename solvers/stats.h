@@ -1,0 +1,99 @@
+// What a solve cost and how it ended: one struct per method over a shared core, and one
+// serializer (stats.cpp) that makes them the "stats" object of `hrad solve`'s JSON (README.md,
+// "hrad solve"), whose keys scripts and tests read.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace hrad {
+
+// What both methods report, under one name each.
+struct CoreStats {
+  uint64_t elements = 0;
+  uint64_t leaves = 0;
+  // Element-pair form factors computed: flat, the facing pairs; hierarchical, link factors.
+  uint64_t form_factors = 0;
+  // Point-to-polygon kernel calls inside those factors. JSON: "kernel_evaluations" (flat),
+  // "ff_point_evaluations" (hierarchical), the names the file format has always had.
+  uint64_t kernel_evaluations = 0;
+  uint64_t rays = 0;       // visibility rays traced
+  int64_t iterations = 0;  // sweeps of the iterative solver, over all solves
+  double residual = 0;     // of the last solve (flat: residual; hierarchical: change of B)
+  bool converged = false;
+  std::map<std::string, double> seconds;  // wall seconds per phase, "total" among them
+  uint64_t peak_memory_bytes = 0;         // of the process so far
+  // JSON: "warnings" (hierarchical), "warning" (flat, where it is at most the one message of a
+  // solve that did not converge, and the key is absent without it).
+  std::vector<std::string> warnings;
+};
+
+struct FlatStats : CoreStats {
+  uint64_t element_pairs = 0;          // unordered pairs facing each other
+  std::string ff_rule;                 // "adaptive", or "link rule, N x N far"
+  uint64_t partly_occluded_pairs = 0;  // visible fraction strictly between 0 and 1
+  std::string solver;                  // jacobi, gauss-seidel, southwell, direct
+  std::optional<int64_t> shots;        // southwell only
+  int factorizations = 0;              // LU factorizations kept (direct), one per distinct channel
+  uint64_t matrix_bytes = 0;           // the dense form-factor matrix
+};
+
+// The refinement budgets in force (0: none) and the one that stopped refinement, if any.
+struct BudgetStats {
+  uint64_t max_links = 0;
+  uint64_t max_elements = 0;
+  uint64_t max_memory = 0;
+  double time_limit = 0;
+  uint64_t estimated_memory_bytes = 0;  // refinement_memory_bytes of the final hierarchy
+  std::string stopped_by;               // max_links, max_elements, max_memory, time_limit or ""
+};
+
+// A form-factor sum over the leaves (hierarchical.cpp, leaf_factor_sums).
+struct FactorSumSummary {
+  double min = 0;
+  double max = 0;
+  double area_mean = 0;
+};
+
+struct LeafFactorSums {
+  FactorSumSummary gather;  // links at the leaf and its ancestors
+  FactorSumSummary shoot;   // links whose source is the leaf or an ancestor
+};
+
+struct HierarchicalStats : CoreStats {
+  uint64_t links = 0;
+  int max_depth = 0;
+  uint64_t clusters = 0;
+  uint64_t cluster_links = 0;
+  uint64_t unresolved_cluster_links = 0;
+  uint64_t reciprocal_factors = 0;
+  uint64_t oracle_estimates = 0;
+  uint64_t occluded_pairs_dropped = 0;
+  uint64_t bytes_per_link = 0;
+  uint64_t link_bytes = 0;
+  std::vector<double> residual_history;  // every sweep's, over all solves
+  std::string stopped_by;                // the last solve's: tol, max_iterations, stalled, ...
+  int refinement_rounds = 0;
+  std::string refinement_stopped_by;
+  BudgetStats budget;
+  double power_imbalance = 0;  // |emitted - absorbed - escaped| / emitted, summed over RGB
+  LeafFactorSums leaf_factor_sums;
+};
+
+using MethodStats = std::variant<FlatStats, HierarchicalStats>;
+
+const CoreStats& core_stats(const MethodStats& stats);
+
+// The "stats" of `hrad solve`; the only place stats become JSON.
+nlohmann::json to_json(const FlatStats& stats);
+nlohmann::json to_json(const HierarchicalStats& stats);
+nlohmann::json to_json(const MethodStats& stats);
+nlohmann::json to_json(const BudgetStats& budget);
+nlohmann::json to_json(const LeafFactorSums& sums);
+
+}  // namespace hrad
