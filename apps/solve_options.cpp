@@ -100,19 +100,14 @@ SolveRun run_solve(SolveSettings& s) {
 
 void write_solve_outputs(const SolveSettings& s, const SolveRun& run, bool to_stdout) {
   const nlohmann::json& j = run.json;
-  const nlohmann::json& st = j["stats"];
-  if (st.contains("warning")) {
-    std::fprintf(stderr, "hrad: warning: %s\n", st["warning"].get<std::string>().c_str());
-  }
-  if (st.contains("warnings")) {
-    for (const auto& w : st["warnings"]) {
-      if (w.is_string()) std::fprintf(stderr, "hrad: warning: %s\n", w.get<std::string>().c_str());
-    }
-  }
+  const CoreStats& st = run.solution.core_stats();
+  for (const std::string& w : st.warnings) std::fprintf(stderr, "hrad: warning: %s\n", w.c_str());
   if (!s.json.empty() || to_stdout) emit_json(s.json, j);
   if (!s.ply.empty()) write_ply(s.ply, run.scene, run.solution.leaves);
   // One screen: what was solved, what it cost, whether power balances.
-  auto count = [&](const char* key) { return st.contains(key) ? st[key].dump() : std::string("-"); };
+  const bool flat = std::holds_alternative<FlatStats>(run.solution.stats);
+  const auto text = [](const nlohmann::json& value) { return value.dump(); };
+  const std::string links = flat ? "-" : text(run.solution.hierarchical_stats().links);
   const Power& p = run.solution.power;
   const RGB balance = (p.emitted - p.absorbed - p.escaped).abs() / p.emitted.max(1e-300);
   std::fprintf(stderr,
@@ -120,11 +115,11 @@ void write_solve_outputs(const SolveSettings& s, const SolveRun& run, bool to_st
                "hrad: %s iterations, residual %s, %.3f s, peak memory %.1f MB\n"
                "hrad: power emitted %.6g, absorbed %.6g, escaped %.6g (R+G+B); balance error %.2e\n",
                run.scene.name.c_str(), run.solution.method.c_str(),
-               st.value("solver", std::string("-")).c_str(),
-               count("elements").c_str(), count("leaves").c_str(), count("links").c_str(),
-               count("form_factors").c_str(), count("rays").c_str(), count("iterations").c_str(),
-               count("residual").c_str(), st["seconds"].value("total", 0.0),
-               st.value("peak_memory_bytes", 0.0) / 1e6, p.emitted.sum(), p.absorbed.sum(),
+               flat ? run.solution.flat_stats().solver.c_str() : "-",
+               text(st.elements).c_str(), text(st.leaves).c_str(), links.c_str(),
+               text(st.form_factors).c_str(), text(st.rays).c_str(), text(st.iterations).c_str(),
+               text(st.residual).c_str(), st.seconds.at("total"),
+               static_cast<double>(st.peak_memory_bytes) / 1e6, p.emitted.sum(), p.absorbed.sum(),
                p.escaped.sum(), balance.maxCoeff());
 }
 

@@ -108,12 +108,13 @@ Reference make_flat_reference(const Scene& scene, const ReferenceOptions& o) {
   ref.settings["solver"] = "direct";
   ref.settings["rays"] = o.flat_rays;
   ref.settings["ff_tol"] = o.flat_ff_tol;
+  const CoreStats& st = sol.core_stats();
   ref.cost = {{"seconds", clock.seconds()},
-              {"rays", sol.stats.value("rays", uint64_t(0))},
+              {"rays", st.rays},
               {"samples", 0},
-              {"elements", sol.stats.value("elements", int64_t(0))},
-              {"form_factors", sol.stats.value("form_factors", int64_t(0))},
-              {"residual", sol.stats.value("residual", 0.0)}};
+              {"elements", st.elements},
+              {"form_factors", st.form_factors},
+              {"residual", st.residual}};
   return ref;
 }
 

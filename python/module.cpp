@@ -275,7 +275,7 @@ PYBIND11_MODULE(hrad, m) {
       .def_readonly("leaves", &Result::leaves)
       .def_readonly("links", &Result::links)
       .def_readonly("tree", &Result::tree)
-      .def_property_readonly("stats", [](const Result& r) { return Stats{r.solution.stats}; })
+      .def_property_readonly("stats", [](const Result& r) { return Stats{hrad::stats_json(r.solution)}; })
       .def_property_readonly("power",
                              [](const Result& r) {
                                return from_json(

@@ -72,7 +72,8 @@ Solution solve_flat(const Scene& scene, const FlatOptions& o) {
   check_flat_options(o);
   Solution sol;
   sol.method = "flat";
-  nlohmann::json seconds;
+  FlatStats st;
+  std::map<std::string, double>& seconds = st.seconds;
   Stopwatch total;
 
   Stopwatch phase;
@@ -109,9 +110,9 @@ Solution solve_flat(const Scene& scene, const FlatOptions& o) {
   const IterationReport rep = system.solve(o.solver, E, B, o.tol, o.max_iterations);
   seconds["solve"] = phase.seconds();
   if (!rep.converged) {
-    sol.stats["warning"] = o.solver + " did not converge within " +
-                           std::to_string(o.max_iterations) + " iterations (residual " +
-                           std::to_string(rep.residual) + ")";
+    st.warnings.push_back(o.solver + " did not converge within " +
+                          std::to_string(o.max_iterations) + " iterations (residual " +
+                          std::to_string(rep.residual) + ")");
   }
 
   // Power balance: emitted = absorbed + escaped when B solves the system and F is reciprocal.
@@ -159,25 +160,25 @@ Solution solve_flat(const Scene& scene, const FlatOptions& o) {
   }
 
   seconds["total"] = total.seconds();
-  sol.stats["elements"] = n;
-  sol.stats["leaves"] = n;
-  sol.stats["element_pairs"] = M.pairs;
-  sol.stats["form_factors"] = M.pairs;
-  sol.stats["kernel_evaluations"] = M.evaluations;
-  sol.stats["ff_rule"] = o.quadrature > 0 ? "link rule, " + std::to_string(o.quadrature) + " x " +
-                                                std::to_string(o.quadrature) + " far"
-                                          : std::string("adaptive");
-  sol.stats["partly_occluded_pairs"] = M.partial.size();
-  sol.stats["rays"] = vis ? vis->rays() : 0;
-  sol.stats["solver"] = o.solver;
-  sol.stats["iterations"] = rep.iterations;
-  if (o.solver == "southwell") sol.stats["shots"] = rep.shots;
-  sol.stats["residual"] = rep.residual;
-  sol.stats["converged"] = rep.converged;
-  sol.stats["factorizations"] = system.factorizations();
-  sol.stats["matrix_bytes"] = static_cast<uint64_t>(n) * n * sizeof(double);
-  sol.stats["seconds"] = seconds;
-  sol.stats["peak_memory_bytes"] = peak_memory_bytes();
+  st.elements = n;
+  st.leaves = n;
+  st.element_pairs = M.pairs;
+  st.form_factors = M.pairs;
+  st.kernel_evaluations = M.evaluations;
+  st.ff_rule = o.quadrature > 0 ? "link rule, " + std::to_string(o.quadrature) + " x " +
+                                      std::to_string(o.quadrature) + " far"
+                                : std::string("adaptive");
+  st.partly_occluded_pairs = M.partial.size();
+  st.rays = vis ? vis->rays() : 0;
+  st.solver = o.solver;
+  st.iterations = rep.iterations;
+  if (o.solver == "southwell") st.shots = rep.shots;
+  st.residual = rep.residual;
+  st.converged = rep.converged;
+  st.factorizations = system.factorizations();
+  st.matrix_bytes = static_cast<uint64_t>(n) * n * sizeof(double);
+  st.peak_memory_bytes = peak_memory_bytes();
+  sol.stats = std::move(st);
   return sol;
 }
 

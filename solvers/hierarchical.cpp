@@ -64,7 +64,7 @@ void write_links_obj(const std::string& path, const Hierarchy& h) {
 // second order in the spread since the mean is right but growing fast with rho (the furnace
 // at rho = 0.9: sums 0.85 .. 1.20 give B 6.5% high), and into energy gained or lost; in an
 // open scene both are the fraction of the view that reaches surfaces.
-nlohmann::json leaf_factor_sums(const Scene& scene, const Hierarchy& h) {
+LeafFactorSums leaf_factor_sums(const Scene& scene, const Hierarchy& h) {
   const Elements& el = h.elements();
   const Links& links = h.links();
   const uint32_t C = static_cast<uint32_t>(el.num_clusters());
@@ -128,9 +128,9 @@ nlohmann::json leaf_factor_sums(const Scene& scene, const Hierarchy& h) {
       sum += el.area(e) * x;
       area += el.area(e);
     }
-    return nlohmann::json{{"min", lo}, {"max", hi}, {"area_mean", area > 0 ? sum / area : 0}};
+    return FactorSumSummary{lo, hi, area > 0 ? sum / area : 0};
   };
-  return {{"gather", summary(gather_total)}, {"shoot", summary(shoot_total)}};
+  return {summary(gather_total), summary(shoot_total)};
 }
 
 }  // namespace
@@ -262,7 +262,9 @@ Solution HierarchicalSolver::solution() const {
   const GatherState& state = state_;
   const RefineParams& params = params_;
   const std::string& refinement_stopped_by = refinement_stopped_by_;
-  nlohmann::json warnings = warnings_;
+  HierarchicalStats st;
+  st.warnings = warnings_;
+  std::vector<std::string>& warnings = st.warnings;
   const Elements& el = h.elements();
   const Links& links = h.links();
   Solution sol;
@@ -311,49 +313,48 @@ Solution HierarchicalSolver::solution() const {
                        " cluster links were kept by a budget before their ends were apart (no "
                        "far-field factor holds there): they carry nothing");
   }
-  nlohmann::json& st = sol.stats;
-  st["elements"] = el.size();
-  st["leaves"] = sol.leaves.size();
-  st["links"] = links.size();
-  st["max_depth"] = h.max_depth();
-  st["clusters"] = el.num_clusters();
-  st["cluster_links"] = c.cluster_links;
-  st["unresolved_cluster_links"] = c.unresolved_cluster_links;
-  st["form_factors"] = c.form_factors;
-  st["reciprocal_factors"] = c.reciprocal_factors;
-  st["ff_point_evaluations"] = c.ff_point_evaluations;
-  st["oracle_estimates"] = c.estimates;
-  st["occluded_pairs_dropped"] = c.occluded_dropped;
-  st["rays"] = h.visibility().rays();
-  st["bytes_per_link"] = Links::kBytesPerLink;
-  st["link_bytes"] = links.bytes();
-  st["iterations"] = iterations_;
-  st["residual"] = last.residual;
-  st["residual_history"] = history_;
-  st["converged"] = last.converged;
-  st["stopped_by"] = last.stopped_by;
-  st["refinement_rounds"] = rounds_;
-  st["refinement_stopped_by"] = refinement_stopped_by;
-  st["budget"] = {{"max_links", budget.max_links},
-                  {"max_elements", budget.max_elements},
-                  {"max_memory", budget.max_memory},
-                  {"time_limit", budget.time_limit},
-                  {"estimated_memory_bytes", refinement_memory_bytes(el.size(), links.size())},
-                  {"stopped_by", c.stopped_by.empty() && last.stopped_by == "time_limit"
-                                     ? std::string("time_limit")
-                                     : c.stopped_by}};
-  st["power_imbalance"] = emitted > 0 ? imbalance / emitted : imbalance;
-  st["leaf_factor_sums"] = leaf_factor_sums(scene, h);
-  st["seconds"] = {{"clusters", c.seconds_clusters},
-                   {"linking", c.seconds_linking},
-                   {"refinement", c.seconds_refinement},
-                   {"visibility", c.seconds_visibility},
-                   {"solve", seconds_solve_},
-                   {"push_pull", seconds_push_pull_},
-                   {"total", std::chrono::duration<double>(std::chrono::steady_clock::now() -
-                                                           start_).count()}};
-  st["peak_memory_bytes"] = peak_memory_bytes();
-  st["warnings"] = warnings;
+  st.elements = el.size();
+  st.leaves = sol.leaves.size();
+  st.links = links.size();
+  st.max_depth = h.max_depth();
+  st.clusters = el.num_clusters();
+  st.cluster_links = c.cluster_links;
+  st.unresolved_cluster_links = c.unresolved_cluster_links;
+  st.form_factors = c.form_factors;
+  st.reciprocal_factors = c.reciprocal_factors;
+  st.kernel_evaluations = c.ff_point_evaluations;
+  st.oracle_estimates = c.estimates;
+  st.occluded_pairs_dropped = c.occluded_dropped;
+  st.rays = h.visibility().rays();
+  st.bytes_per_link = Links::kBytesPerLink;
+  st.link_bytes = links.bytes();
+  st.iterations = iterations_;
+  st.residual = last.residual;
+  st.residual_history = history_;
+  st.converged = last.converged;
+  st.stopped_by = last.stopped_by;
+  st.refinement_rounds = rounds_;
+  st.refinement_stopped_by = refinement_stopped_by;
+  st.budget.max_links = budget.max_links;
+  st.budget.max_elements = budget.max_elements;
+  st.budget.max_memory = budget.max_memory;
+  st.budget.time_limit = budget.time_limit;
+  st.budget.estimated_memory_bytes = refinement_memory_bytes(el.size(), links.size());
+  st.budget.stopped_by = c.stopped_by.empty() && last.stopped_by == "time_limit"
+                             ? std::string("time_limit")
+                             : c.stopped_by;
+  st.power_imbalance = emitted > 0 ? imbalance / emitted : imbalance;
+  st.leaf_factor_sums = leaf_factor_sums(scene, h);
+  st.seconds = {{"clusters", c.seconds_clusters},
+                {"linking", c.seconds_linking},
+                {"refinement", c.seconds_refinement},
+                {"visibility", c.seconds_visibility},
+                {"solve", seconds_solve_},
+                {"push_pull", seconds_push_pull_},
+                {"total", std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                                        start_).count()}};
+  st.peak_memory_bytes = peak_memory_bytes();
+  sol.stats = std::move(st);
   sol.extra["hierarchical"] = {{"oracle", oracle_->name()},
                                {"eps", params.eps},
                                {"min_area_abs", params.min_area},

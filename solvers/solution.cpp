@@ -20,6 +20,22 @@ std::vector<RGB> face_averages(const Scene& scene, const LeafMesh& leaves) {
   return sum;
 }
 
+const FlatStats& Solution::flat_stats() const {
+  const FlatStats* s = std::get_if<FlatStats>(&stats);
+  if (s == nullptr) check_failed(__FILE__, __LINE__, "flat stats of a " + method + " solution");
+  return *s;
+}
+
+const HierarchicalStats& Solution::hierarchical_stats() const {
+  const HierarchicalStats* s = std::get_if<HierarchicalStats>(&stats);
+  if (s == nullptr) {
+    check_failed(__FILE__, __LINE__, "hierarchical stats of a " + method + " solution");
+  }
+  return *s;
+}
+
+nlohmann::json stats_json(const Solution& s) { return to_json(s.stats); }
+
 nlohmann::json solution_json(const Scene& scene, const Solution& s) {
   nlohmann::json patches = nlohmann::json::array();
   for (size_t f = 0; f < scene.faces.size(); ++f) {
@@ -45,7 +61,7 @@ nlohmann::json solution_json(const Scene& scene, const Solution& s) {
        {{"emitted", to_json(s.power.emitted)},
         {"absorbed", to_json(s.power.absorbed)},
         {"escaped", to_json(s.power.escaped)}}},
-      {"stats", s.stats},
+      {"stats", stats_json(s)},
       {"warnings", scene.warnings},
   };
   for (auto it = s.extra.begin(); it != s.extra.end(); ++it) j[it.key()] = it.value();

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "scene/scene.h"
+#include "solvers/stats.h"
 
 namespace hrad {
 
@@ -38,8 +39,13 @@ struct Solution {
   std::vector<RGB> face_B;  // area average of B per OBJ face
   Power power;
   LeafMesh leaves;
-  nlohmann::json stats = nlohmann::json::object();  // elements, form_factors, rays, ...
+  MethodStats stats;  // FlatStats or HierarchicalStats, as method says
   nlohmann::json extra = nlohmann::json::object();  // method-specific results (per_emitter, ...)
+
+  const CoreStats& core_stats() const { return hrad::core_stats(stats); }
+  // The method's own stats; a CHECK failure for the other method.
+  const FlatStats& flat_stats() const;
+  const HierarchicalStats& hierarchical_stats() const;
 };
 
 // Area-weighted per-face averages of the leaves' radiosity.
@@ -47,6 +53,9 @@ std::vector<RGB> face_averages(const Scene& scene, const LeafMesh& leaves);
 
 // The JSON of `hrad solve`: patches (one per OBJ face), power, stats, and the extra keys.
 nlohmann::json solution_json(const Scene& scene, const Solution& solution);
+
+// Its "stats" object (to_json of the method's stats).
+nlohmann::json stats_json(const Solution& solution);
 
 nlohmann::json to_json(const RGB& c);
 

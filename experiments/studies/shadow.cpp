@@ -207,11 +207,11 @@ int main(int argc, char** argv) {
                 band_exact += B_exact[k];
               }
             }
+            const hrad::HierarchicalStats& st = sol.hierarchical_stats();
             runs << oracle << ',' << eps_scale << ',' << o.eps << ',' << rays << ',' << seed << ','
-                 << sol.stats["links"] << ',' << sol.stats["elements"] << ',' << sol.stats["leaves"]
-                 << ',' << sol.stats["rays"] << ',' << seconds << ',' << shadow / shadow_exact
-                 << ',' << err / total_exact << ',' << band_err / band_exact << ','
-                 << sol.stats["converged"] << '\n';
+                 << st.links << ',' << st.elements << ',' << st.leaves << ',' << st.rays << ','
+                 << seconds << ',' << shadow / shadow_exact << ',' << err / total_exact << ','
+                 << band_err / band_exact << ',' << (st.converged ? "true" : "false") << '\n';
             if (seed == 1) {
               for (const Vec3& x : profile) {
                 prof << oracle << ',' << eps_scale << ',' << rays << ',' << seed << ',' << x.x()

@@ -360,9 +360,9 @@ inline std::string check_geometry(const Scene& scene, bool closed,
       if (contraction && !(sol.leaves.B[k] >= 0).all())
         return std::string(method) + ": leaf radiosity negative in a contraction";
     }
-    if (contraction && !sol.stats.value("converged", false))
+    if (contraction && !sol.core_stats().converged)
       return std::string(method) + ": a contraction did not converge (" +
-             sol.stats.value("stopped_by", std::string("?")) + ")";
+             (sol.method == "hierarchical" ? sol.hierarchical_stats().stopped_by : "?") + ")";
     return {};
   };
   {
@@ -382,7 +382,7 @@ inline std::string check_geometry(const Scene& scene, bool closed,
     } catch (const NumericalError& e) {
       return std::string(solver) + ": " + e.what();
     }
-    const double sums = sol.stats["leaf_factor_sums"]["gather"]["max"].get<double>();
+    const double sums = sol.hierarchical_stats().leaf_factor_sums.gather.max;
     const std::string broken = check_solution(sol, solver, sums);
     if (!broken.empty()) return broken;
   }

@@ -22,9 +22,10 @@ const Scene& cornell_scene() {
 // exactly as in an unbudgeted solve (see Hierarchical.CornellDefaultsBalancePowerAndConverge:
 // under 1e-6 of the emission at tol 1e-6).
 void expect_finished_on_a_valid_hierarchy(const Solution& s, const char* budget) {
-  EXPECT_EQ(s.stats["refinement_stopped_by"], budget);
-  EXPECT_EQ(s.stats["budget"]["stopped_by"], budget);
-  EXPECT_FALSE(s.stats["warnings"].empty());
+  const HierarchicalStats& st = s.hierarchical_stats();
+  EXPECT_EQ(st.refinement_stopped_by, budget);
+  EXPECT_EQ(st.budget.stopped_by, budget);
+  EXPECT_FALSE(st.warnings.empty());
   const Power& p = s.power;
   for (int c = 0; c < 3; ++c) {
     EXPECT_NEAR((p.absorbed[c] + p.escaped[c]) / p.emitted[c], 1, 1e-6) << budget << " " << c;
@@ -34,10 +35,11 @@ void expect_finished_on_a_valid_hierarchy(const Solution& s, const char* budget)
 
 TEST(Budgets, UnbudgetedCornellIsStoppedByTheOracle) {
   const Solution s = solve_hierarchical(cornell_scene(), HierarchicalOptions{});
-  EXPECT_EQ(s.stats["budget"]["stopped_by"], "");
+  const HierarchicalStats& st = s.hierarchical_stats();
+  EXPECT_EQ(st.budget.stopped_by, "");
   // The budgets below are well under what the defaults build, so they must bind.
-  EXPECT_GT(s.stats["links"].get<uint64_t>(), 3000u);
-  EXPECT_GT(s.stats["elements"].get<uint64_t>(), 200u);
+  EXPECT_GT(st.links, 3000u);
+  EXPECT_GT(st.elements, 200u);
 }
 
 TEST(Budgets, MaxLinksBoundsTheLinks) {
@@ -47,8 +49,8 @@ TEST(Budgets, MaxLinksBoundsTheLinks) {
   expect_finished_on_a_valid_hierarchy(s, "max_links");
   // The check counts at least one link a candidate and four for each split, an upper bound of
   // what a pass leaves (hidden children are dropped), so the bound holds exactly.
-  EXPECT_LE(s.stats["links"].get<uint64_t>(), 3000u);
-  EXPECT_GT(s.stats["links"].get<uint64_t>(), 1000u);  // it refined up to near the budget
+  EXPECT_LE(s.hierarchical_stats().links, 3000u);
+  EXPECT_GT(s.hierarchical_stats().links, 1000u);  // it refined up to near the budget
 }
 
 TEST(Budgets, MaxElementsBoundsTheElements) {
@@ -56,8 +58,8 @@ TEST(Budgets, MaxElementsBoundsTheElements) {
   o.max_elements = 200;
   const Solution s = solve_hierarchical(cornell_scene(), o);
   expect_finished_on_a_valid_hierarchy(s, "max_elements");
-  EXPECT_LE(s.stats["elements"].get<uint64_t>(), 200u);
-  EXPECT_GT(s.stats["elements"].get<uint64_t>(), 200u - 4u * 5u);  // splits add 4 at a time
+  EXPECT_LE(s.core_stats().elements, 200u);
+  EXPECT_GT(s.core_stats().elements, 200u - 4u * 5u);  // splits add 4 at a time
 }
 
 TEST(Budgets, MaxMemoryBoundsTheEstimate) {
@@ -65,10 +67,9 @@ TEST(Budgets, MaxMemoryBoundsTheEstimate) {
   o.max_memory = 200000;
   const Solution s = solve_hierarchical(cornell_scene(), o);
   expect_finished_on_a_valid_hierarchy(s, "max_memory");
-  EXPECT_LE(s.stats["budget"]["estimated_memory_bytes"].get<uint64_t>(), 200000u);
-  EXPECT_EQ(s.stats["budget"]["estimated_memory_bytes"].get<uint64_t>(),
-            refinement_memory_bytes(s.stats["elements"].get<size_t>(),
-                                    s.stats["links"].get<size_t>()));
+  const HierarchicalStats& st = s.hierarchical_stats();
+  EXPECT_LE(st.budget.estimated_memory_bytes, 200000u);
+  EXPECT_EQ(st.budget.estimated_memory_bytes, refinement_memory_bytes(st.elements, st.links));
 }
 
 TEST(Budgets, DefaultMemoryBudgetIsSetAndCapped) {
@@ -76,7 +77,7 @@ TEST(Budgets, DefaultMemoryBudgetIsSetAndCapped) {
   EXPECT_GT(m, 0u);
   EXPECT_LE(m, uint64_t(8) << 30);
   const Solution s = solve_hierarchical(cornell_scene(), HierarchicalOptions{});
-  EXPECT_EQ(s.stats["budget"]["max_memory"].get<uint64_t>(), m);
+  EXPECT_EQ(s.hierarchical_stats().budget.max_memory, m);
 }
 
 // A limit no solve can meet (a nanosecond): refinement stops at its first check, the
@@ -88,10 +89,11 @@ TEST(Budgets, TimeLimitStopsRefinementAndIteration) {
   o.clustering = "none";
   o.time_limit = 1e-9;
   const Solution s = solve_hierarchical(cornell_scene(), o);
-  EXPECT_EQ(s.stats["refinement_stopped_by"], "time_limit");
-  EXPECT_EQ(s.stats["budget"]["stopped_by"], "time_limit");
-  EXPECT_EQ(s.stats["stopped_by"], "time_limit");
-  EXPECT_EQ(s.stats["iterations"].get<int>(), 1);
+  const HierarchicalStats& st = s.hierarchical_stats();
+  EXPECT_EQ(st.refinement_stopped_by, "time_limit");
+  EXPECT_EQ(st.budget.stopped_by, "time_limit");
+  EXPECT_EQ(st.stopped_by, "time_limit");
+  EXPECT_EQ(st.iterations, 1);
   for (const RGB& b : s.face_B) EXPECT_TRUE(b.allFinite());
 }
 
@@ -101,12 +103,13 @@ TEST(Budgets, ClusteredStopAtTheRootLinkIsReported) {
   HierarchicalOptions o;
   o.time_limit = 1e-9;
   const Solution s = solve_hierarchical(cornell_scene(), o);
-  EXPECT_EQ(s.stats["refinement_stopped_by"], "time_limit");
-  EXPECT_EQ(s.stats["unresolved_cluster_links"].get<int>(), 1);
-  EXPECT_EQ(s.stats["links"].get<int>(), 0);
+  const HierarchicalStats& st = s.hierarchical_stats();
+  EXPECT_EQ(st.refinement_stopped_by, "time_limit");
+  EXPECT_EQ(st.unresolved_cluster_links, 1u);
+  EXPECT_EQ(st.links, 0u);
   bool warned = false;
-  for (const auto& w : s.stats["warnings"]) {
-    warned = warned || w.get<std::string>().find("cluster links were kept") != std::string::npos;
+  for (const std::string& w : st.warnings) {
+    warned = warned || w.find("cluster links were kept") != std::string::npos;
   }
   EXPECT_TRUE(warned);
   for (size_t f = 0; f < s.face_B.size(); ++f) EXPECT_TRUE(s.face_B[f].allFinite());

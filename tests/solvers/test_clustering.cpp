@@ -51,13 +51,13 @@ TEST(Clustering, ClosedRoomKeepsItsEnergyAndTheUnclusteredAnswer) {
   for (const char* mode : {"isotropic", "oriented"}) {
     const bool oriented = std::string(mode) == "oriented";
     const Solution s = solve_hierarchical(scene, options(mode));
-    EXPECT_GT(s.stats["clusters"].get<int>(), 0) << mode;
-    EXPECT_GT(s.stats["cluster_links"].get<int>(), 0) << mode;
+    EXPECT_GT(s.hierarchical_stats().clusters, 0u) << mode;
+    EXPECT_GT(s.hierarchical_stats().cluster_links, 0u) << mode;
     EXPECT_GE(escaped_fraction(s), -0.005) << mode << ": energy created";
     EXPECT_LT(escaped_fraction(s), oriented ? 0.02 : 0.06) << mode << ": energy lost";
     EXPECT_LT(l1(s, none, scene), oriented ? 0.02 : 0.04) << mode;
-    EXPECT_TRUE(s.stats["converged"].get<bool>()) << mode;
-    EXPECT_LT(s.stats["power_imbalance"].get<double>(), 1e-5) << mode;
+    EXPECT_TRUE(s.core_stats().converged) << mode;
+    EXPECT_LT(s.hierarchical_stats().power_imbalance, 1e-5) << mode;
   }
 }
 
@@ -75,7 +75,7 @@ TEST(Clustering, EverySolverGivesTheSameAnswerOnAClusteredHierarchy) {
     const Solution shot = solve_hierarchical(scene, o);
     EXPECT_LT(l1(jacobi, gs, scene), 1e-5) << mode;
     EXPECT_LT(l1(shot, gs, scene), 1e-5) << mode;
-    EXPECT_EQ(jacobi.stats["links"], gs.stats["links"]);
+    EXPECT_EQ(jacobi.hierarchical_stats().links, gs.hierarchical_stats().links);
   }
 }
 
@@ -95,7 +95,7 @@ TEST(Clustering, SameAnswerWithOneAndTwoThreads) {
     for (size_t i = 0; i < one.leaves.size(); ++i) {
       ASSERT_EQ((one.leaves.B[i] - two.leaves.B[i]).abs().maxCoeff(), 0.0) << mode << " leaf " << i;
     }
-    EXPECT_EQ(one.stats["links"], two.stats["links"]);
+    EXPECT_EQ(one.hierarchical_stats().links, two.hierarchical_stats().links);
   }
 }
 
@@ -105,8 +105,8 @@ TEST(Clustering, LinkBudgetHoldsFromTheRootLink) {
   HierarchicalOptions o = options("isotropic");
   o.max_links = 500;
   const Solution s = solve_hierarchical(scene, o);
-  EXPECT_LE(s.stats["links"].get<uint64_t>(), 500u);
-  EXPECT_EQ(s.stats["refinement_stopped_by"], "max_links");
+  EXPECT_LE(s.hierarchical_stats().links, 500u);
+  EXPECT_EQ(s.hierarchical_stats().refinement_stopped_by, "max_links");
 }
 
 // Cornell Box: clustered within 1% of unclustered at the defaults (the criterion).

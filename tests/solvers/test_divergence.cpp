@@ -38,10 +38,11 @@ TEST(Divergence, EverySolverNamesTheLeafAndLinkWhereTheGrowthStarts) {
     o.solver = solver;
     o.rays = 0;  // no visibility: the copies behind are not hidden
     const Solution sol = solve_hierarchical(scene, o);
-    EXPECT_FALSE(sol.stats["converged"].get<bool>());
-    EXPECT_EQ(sol.stats["stopped_by"], "diverged");
-    ASSERT_FALSE(sol.stats["warnings"].empty());
-    const std::string w = sol.stats["warnings"].back().get<std::string>();
+    const HierarchicalStats& st = sol.hierarchical_stats();
+    EXPECT_FALSE(st.converged);
+    EXPECT_EQ(st.stopped_by, "diverged");
+    ASSERT_FALSE(st.warnings.empty());
+    const std::string w = st.warnings.back();
     EXPECT_NE(w.find("the growth starts at leaf"), std::string::npos) << w;
     EXPECT_NE(w.find("rho times its factor sum is"), std::string::npos) << w;
     EXPECT_NE(w.find("its largest link is from source"), std::string::npos) << w;

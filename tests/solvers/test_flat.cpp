@@ -31,7 +31,7 @@ TEST_P(FlatFurnace, BEqualsEOverOneMinusRho) {
   o.solver = solver;
   o.ff_tol = 1e-9;
   const Solution s = solve_flat(scene, o);
-  ASSERT_TRUE(s.stats["converged"].get<bool>());
+  ASSERT_TRUE(s.core_stats().converged);
   const double expected = 1.0 / (1.0 - rho);
   ASSERT_EQ(s.leaves.size(), 6u * 4u);
   for (size_t k = 0; k < s.leaves.size(); ++k) {
@@ -165,8 +165,7 @@ TEST(Flat, LinkRuleAgreesWithTheAdaptiveKernelAtAFractionOfItsCost) {
       EXPECT_NEAR(rule.face_B[f][c] / adaptive.face_B[f][c], 1, 5e-3) << "face " << f;
     }
   }
-  EXPECT_LT(5 * rule.stats["kernel_evaluations"].get<double>(),
-            adaptive.stats["kernel_evaluations"].get<double>());
+  EXPECT_LT(5 * rule.core_stats().kernel_evaluations, adaptive.core_stats().kernel_evaluations);
 }
 
 // Two lights: the per-emitter solutions, each one back-substitution on the kept LU, add up to
@@ -188,7 +187,7 @@ TEST(Flat, PerEmitterSolutionsAddUp) {
   const Solution s = solve_flat(scene, o);
   const auto& lights = s.extra["per_emitter"];
   ASSERT_EQ(lights.size(), 2u);
-  EXPECT_EQ(s.stats["factorizations"].get<int>(), 3);
+  EXPECT_EQ(s.flat_stats().factorizations, 3);
   for (size_t f = 0; f < scene.faces.size(); ++f) {
     for (int c = 0; c < 3; ++c) {
       double sum = 0;

@@ -34,8 +34,8 @@ TEST(Hierarchical, FurnaceEveryOracleEverySolver) {
         o.min_area_abs = 0.05;
         o.tol = 1e-10;
         const Solution s = solve_hierarchical(scene, o);
-        EXPECT_EQ(s.stats["leaves"].get<size_t>(), 96u) << oracle << " " << solver;
-        EXPECT_TRUE(s.stats["converged"].get<bool>()) << oracle << " " << solver;
+        EXPECT_EQ(s.core_stats().leaves, 96u) << oracle << " " << solver;
+        EXPECT_TRUE(s.core_stats().converged) << oracle << " " << solver;
         const double exact = 1 / (1 - rho);
         for (size_t f = 0; f < s.face_B.size(); ++f) {
           for (int c = 0; c < 3; ++c) {
@@ -69,10 +69,9 @@ TEST(Hierarchical, FurnaceAtPracticalEpsIsExactOnAverageAndConvergesWithEps) {
       o.min_area_abs = 0.0125;  // 64 leaves a face
       o.tol = 1e-10;
       const Solution s = solve_hierarchical(scene, o);
-      const auto& sums = s.stats["leaf_factor_sums"];
-      for (const char* way : {"gather", "shoot"}) {
-        EXPECT_NEAR(sums[way]["area_mean"].get<double>(), 1, 1e-5) << oracle << " " << way;
-      }
+      const LeafFactorSums& sums = s.hierarchical_stats().leaf_factor_sums;
+      EXPECT_NEAR(sums.gather.area_mean, 1, 1e-5) << oracle << " gather";
+      EXPECT_NEAR(sums.shoot.area_mean, 1, 1e-5) << oracle << " shoot";
       for (const RGB& B : s.face_B) error[k] = std::max(error[k], (B / exact - 1).abs().maxCoeff());
     }
     EXPECT_LT(error[1], 0.1 * error[0]) << oracle << ": " << error[0] << " then " << error[1];
@@ -127,9 +126,9 @@ TEST(Hierarchical, GatherAndShootAgreeOnTheSameHierarchy) {
   const Solution gs = cornell("gather-gs", "f", 0.05, 1e-12);
   for (const char* solver : {"gather-jacobi", "shoot"}) {
     const Solution other = cornell(solver, "f", 0.05, 1e-12);
-    ASSERT_EQ(other.stats["links"], gs.stats["links"]);
-    ASSERT_EQ(other.stats["elements"], gs.stats["elements"]);
-    EXPECT_TRUE(other.stats["converged"].get<bool>()) << solver;
+    ASSERT_EQ(other.hierarchical_stats().links, gs.hierarchical_stats().links);
+    ASSERT_EQ(other.core_stats().elements, gs.core_stats().elements);
+    EXPECT_TRUE(other.core_stats().converged) << solver;
     for (size_t f = 0; f < gs.face_B.size(); ++f) {
       for (int c = 0; c < 3; ++c) {
         EXPECT_NEAR(other.face_B[f][c], gs.face_B[f][c], 1e-5 * gs.face_B[f][c])
@@ -149,10 +148,14 @@ TEST(Hierarchical, SameAnswerWithOneAndTwoThreads) {
     tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
     two = cornell("gather-gs", "bf", -1, 1e-6);
   }
-  for (const char* key : {"elements", "links", "form_factors", "rays", "iterations",
-                          "residual_history", "refinement_rounds"}) {
-    EXPECT_EQ(one.stats[key], two.stats[key]) << key;
-  }
+  const HierarchicalStats &a = one.hierarchical_stats(), &b = two.hierarchical_stats();
+  EXPECT_EQ(a.elements, b.elements);
+  EXPECT_EQ(a.links, b.links);
+  EXPECT_EQ(a.form_factors, b.form_factors);
+  EXPECT_EQ(a.rays, b.rays);
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(a.residual_history, b.residual_history);
+  EXPECT_EQ(a.refinement_rounds, b.refinement_rounds);
   ASSERT_EQ(one.leaves.size(), two.leaves.size());
   for (size_t i = 0; i < one.leaves.size(); ++i) {
     ASSERT_TRUE((one.leaves.B[i] == two.leaves.B[i]).all()) << "leaf " << i;
@@ -162,9 +165,10 @@ TEST(Hierarchical, SameAnswerWithOneAndTwoThreads) {
 // At the defaults on the Cornell Box: power balance, a converged answer, compact links.
 TEST(Hierarchical, CornellDefaultsBalancePowerAndConverge) {
   const Solution s = cornell("gather-gs", "bf", -1, 1e-6);
-  EXPECT_TRUE(s.stats["converged"].get<bool>());
-  EXPECT_EQ(s.stats["stopped_by"], "tol");
-  EXPECT_LE(s.stats["bytes_per_link"].get<int>(), 32);
+  const HierarchicalStats& st = s.hierarchical_stats();
+  EXPECT_TRUE(st.converged);
+  EXPECT_EQ(st.stopped_by, "tol");
+  EXPECT_LE(st.bytes_per_link, 32u);
   const Power& p = s.power;
   for (int c = 0; c < 3; ++c) {
     // The imbalance is the power the links carry from the last sweep's change of B, at most
@@ -173,9 +177,8 @@ TEST(Hierarchical, CornellDefaultsBalancePowerAndConverge) {
     EXPECT_GT(p.escaped[c], 0.1 * p.emitted[c]);  // the box is open at the front
     EXPECT_GT(p.absorbed[c], 0.1 * p.emitted[c]);
   }
-  const auto& sec = s.stats["seconds"];
   for (const char* phase : {"linking", "refinement", "visibility", "solve", "push_pull"}) {
-    EXPECT_TRUE(sec.contains(phase)) << phase;
+    EXPECT_EQ(st.seconds.count(phase), 1u) << phase;
   }
 }
 
@@ -185,9 +188,9 @@ TEST(Hierarchical, IterationLimitIsReportedNotHidden) {
   o.oracle = "f";
   o.max_iterations = 3;
   const Solution s = solve_hierarchical(scene, o);
-  EXPECT_FALSE(s.stats["converged"].get<bool>());
-  EXPECT_EQ(s.stats["stopped_by"], "max_iterations");
-  EXPECT_FALSE(s.stats["warnings"].empty());
+  EXPECT_FALSE(s.core_stats().converged);
+  EXPECT_EQ(s.hierarchical_stats().stopped_by, "max_iterations");
+  EXPECT_FALSE(s.core_stats().warnings.empty());
 }
 
 TEST(Hierarchical, DumpLinksWritesOneSegmentPerLink) {
@@ -204,7 +207,7 @@ TEST(Hierarchical, DumpLinksWritesOneSegmentPerLink) {
     v += line.rfind("v ", 0) == 0;
     l += line.rfind("l ", 0) == 0;
   }
-  EXPECT_EQ(l, s.stats["links"].get<size_t>());
+  EXPECT_EQ(l, s.hierarchical_stats().links);
   EXPECT_EQ(v, 2 * l);
   std::remove(o.dump_links.c_str());
 }
@@ -316,8 +319,8 @@ TEST(HierarchicalCornell, DefaultsWithinTwoPercentOfFlat12AtATenthOfTheFormFacto
     norm += A * flat.face_B[f].abs().sum();
   }
   EXPECT_LT(diff / norm, 0.02);
-  const double ff_flat = flat.stats["form_factors"].get<double>();
-  const double ff_hier = hier.stats["form_factors"].get<double>();
+  const double ff_flat = static_cast<double>(flat.core_stats().form_factors);
+  const double ff_hier = static_cast<double>(hier.core_stats().form_factors);
   EXPECT_GE(ff_flat / ff_hier, 10.0) << ff_flat << " vs " << ff_hier;
 }
 

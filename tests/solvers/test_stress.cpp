@@ -30,9 +30,8 @@ Scene stress_scene() {
 
 void expect_sound(const Scene& scene, const Solution& sol, const std::string& what) {
   SCOPED_TRACE(what);
-  EXPECT_TRUE(sol.stats.at("converged").get<bool>()) << sol.stats.dump();
-  EXPECT_EQ(sol.stats.value("warnings", nlohmann::json::array()).size(), 0u)
-      << sol.stats["warnings"].dump();
+  EXPECT_TRUE(sol.core_stats().converged) << stats_json(sol).dump();
+  EXPECT_EQ(sol.core_stats().warnings.size(), 0u) << stats_json(sol).dump();
   size_t bad = 0;
   for (size_t k = 0; k < sol.leaves.size(); ++k) {
     if (!sol.leaves.B[k].isFinite().all() || !(sol.leaves.B[k] >= 0).all()) ++bad;
