@@ -12,6 +12,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <variant>
 
 #include "experiments/error_metrics.h"
 #include "experiments/reference.h"
@@ -21,6 +22,7 @@
 #include "solvers/hierarchical.h"
 #include "solvers/options.h"
 #include "solvers/solution.h"
+#include "solvers/stats.h"
 #include "util/check.h"
 
 namespace py = pybind11;
@@ -71,11 +73,6 @@ py::dict polygons(const std::vector<hrad::Polygon>& polys) {
   d["vertices"] = n;
   return d;
 }
-
-// Stats: the solve's stats with attribute access (r.stats.links) and to_dict().
-struct Stats {
-  nlohmann::json j;
-};
 
 struct Result {
   std::shared_ptr<const hrad::Scene> scene;
@@ -256,18 +253,66 @@ PYBIND11_MODULE(hrad, m) {
                " faces>";
       });
 
-  py::class_<Stats>(m, "Stats")
-      .def("to_dict", [](const Stats& s) { return from_json(s.j); })
-      .def("__getattr__",
-           [](const Stats& s, const std::string& key) {
-             if (!s.j.contains(key)) throw py::attribute_error("no stat '" + key + "'");
-             return from_json(s.j[key]);
-           })
-      .def("__dir__", [](const Stats& s) {
-        std::vector<std::string> keys;
-        for (const auto& [k, v] : s.j.items()) keys.push_back(k);
-        return keys;
-      });
+  // Stats: read-only attributes named as in C++ (solvers/stats.h), to_dict() the "stats" of
+  // `hrad solve`'s JSON. Two names differ from their JSON keys: kernel_evaluations is
+  // "ff_point_evaluations" for the hierarchical method, and the flat method's warnings list is
+  // its "warning" text.
+  py::class_<hrad::FactorSumSummary>(m, "FactorSumSummary")
+      .def_readonly("min", &hrad::FactorSumSummary::min)
+      .def_readonly("max", &hrad::FactorSumSummary::max)
+      .def_readonly("area_mean", &hrad::FactorSumSummary::area_mean);
+  py::class_<hrad::LeafFactorSums>(m, "LeafFactorSums")
+      .def_readonly("gather", &hrad::LeafFactorSums::gather)
+      .def_readonly("shoot", &hrad::LeafFactorSums::shoot)
+      .def("to_dict", [](const hrad::LeafFactorSums& s) { return from_json(hrad::to_json(s)); });
+  py::class_<hrad::BudgetStats>(m, "BudgetStats")
+      .def_readonly("max_links", &hrad::BudgetStats::max_links)
+      .def_readonly("max_elements", &hrad::BudgetStats::max_elements)
+      .def_readonly("max_memory", &hrad::BudgetStats::max_memory)
+      .def_readonly("time_limit", &hrad::BudgetStats::time_limit)
+      .def_readonly("estimated_memory_bytes", &hrad::BudgetStats::estimated_memory_bytes)
+      .def_readonly("stopped_by", &hrad::BudgetStats::stopped_by)
+      .def("to_dict", [](const hrad::BudgetStats& b) { return from_json(hrad::to_json(b)); });
+  py::class_<hrad::CoreStats>(m, "CoreStats")
+      .def_readonly("elements", &hrad::CoreStats::elements)
+      .def_readonly("leaves", &hrad::CoreStats::leaves)
+      .def_readonly("form_factors", &hrad::CoreStats::form_factors)
+      .def_readonly("kernel_evaluations", &hrad::CoreStats::kernel_evaluations)
+      .def_readonly("rays", &hrad::CoreStats::rays)
+      .def_readonly("iterations", &hrad::CoreStats::iterations)
+      .def_readonly("residual", &hrad::CoreStats::residual)
+      .def_readonly("converged", &hrad::CoreStats::converged)
+      .def_readonly("seconds", &hrad::CoreStats::seconds)
+      .def_readonly("peak_memory_bytes", &hrad::CoreStats::peak_memory_bytes)
+      .def_readonly("warnings", &hrad::CoreStats::warnings);
+  py::class_<hrad::FlatStats, hrad::CoreStats>(m, "FlatStats")
+      .def_readonly("element_pairs", &hrad::FlatStats::element_pairs)
+      .def_readonly("ff_rule", &hrad::FlatStats::ff_rule)
+      .def_readonly("partly_occluded_pairs", &hrad::FlatStats::partly_occluded_pairs)
+      .def_readonly("solver", &hrad::FlatStats::solver)
+      .def_readonly("shots", &hrad::FlatStats::shots)
+      .def_readonly("factorizations", &hrad::FlatStats::factorizations)
+      .def_readonly("matrix_bytes", &hrad::FlatStats::matrix_bytes)
+      .def("to_dict", [](const hrad::FlatStats& s) { return from_json(hrad::to_json(s)); });
+  py::class_<hrad::HierarchicalStats, hrad::CoreStats>(m, "HierarchicalStats")
+      .def_readonly("links", &hrad::HierarchicalStats::links)
+      .def_readonly("max_depth", &hrad::HierarchicalStats::max_depth)
+      .def_readonly("clusters", &hrad::HierarchicalStats::clusters)
+      .def_readonly("cluster_links", &hrad::HierarchicalStats::cluster_links)
+      .def_readonly("unresolved_cluster_links", &hrad::HierarchicalStats::unresolved_cluster_links)
+      .def_readonly("reciprocal_factors", &hrad::HierarchicalStats::reciprocal_factors)
+      .def_readonly("oracle_estimates", &hrad::HierarchicalStats::oracle_estimates)
+      .def_readonly("occluded_pairs_dropped", &hrad::HierarchicalStats::occluded_pairs_dropped)
+      .def_readonly("bytes_per_link", &hrad::HierarchicalStats::bytes_per_link)
+      .def_readonly("link_bytes", &hrad::HierarchicalStats::link_bytes)
+      .def_readonly("residual_history", &hrad::HierarchicalStats::residual_history)
+      .def_readonly("stopped_by", &hrad::HierarchicalStats::stopped_by)
+      .def_readonly("refinement_rounds", &hrad::HierarchicalStats::refinement_rounds)
+      .def_readonly("refinement_stopped_by", &hrad::HierarchicalStats::refinement_stopped_by)
+      .def_readonly("budget", &hrad::HierarchicalStats::budget)
+      .def_readonly("power_imbalance", &hrad::HierarchicalStats::power_imbalance)
+      .def_readonly("leaf_factor_sums", &hrad::HierarchicalStats::leaf_factor_sums)
+      .def("to_dict", [](const hrad::HierarchicalStats& s) { return from_json(hrad::to_json(s)); });
 
   py::class_<Result>(m, "Result")
       .def_property_readonly("method", [](const Result& r) { return r.solution.method; })
@@ -275,7 +320,16 @@ PYBIND11_MODULE(hrad, m) {
       .def_readonly("leaves", &Result::leaves)
       .def_readonly("links", &Result::links)
       .def_readonly("tree", &Result::tree)
-      .def_property_readonly("stats", [](const Result& r) { return Stats{hrad::stats_json(r.solution)}; })
+      .def_property_readonly("stats",
+                             [](py::object self) {
+                               // The method's stats class, kept alive by the result.
+                               return std::visit(
+                                   [&](const auto& s) {
+                                     return py::cast(
+                                         &s, py::return_value_policy::reference_internal, self);
+                                   },
+                                   self.cast<const Result&>().solution.stats);
+                             })
       .def_property_readonly("power",
                              [](const Result& r) {
                                return from_json(

@@ -49,25 +49,25 @@ def solve(hrad, rho, method, solver, **options):
     r = hrad.solve(scene, method=method, solver=solver, progress=lambda message: None, **options)
     exact = 1.0 / (1.0 - rho)  # E = 1 on every face
     error = float(abs(r.patches.B - exact).max() / exact)
-    st = r.stats.to_dict()
+    st = r.stats  # hrad.FlatStats or hrad.HierarchicalStats
+    hier = method == "hierarchical"
     flags = " ".join("--%s %s" % (k.replace("_", "-"), v) for k, v in options.items())
     return {
         "rho": rho,
         "method": method,
         "solver": solver,
         "limit": "raised" if "max_iterations" in options else "default",
-        "multigrid": method == "hierarchical" and "max_refinements" not in options,
-        "links": st.get("links", ""),
-        "iterations": st["iterations"],
-        "converged": bool(st["converged"]),
-        "stopped_by": st.get("stopped_by", "tol" if st["converged"] else "max_iterations"),
-        "residual": st["residual"],
-        "seconds_solve": st["seconds"].get("solve", 0.0),
-        "seconds_total": st["seconds"]["total"],
-        "elements": st["elements"],
+        "multigrid": hier and "max_refinements" not in options,
+        "links": st.links if hier else "",
+        "iterations": st.iterations,
+        "converged": st.converged,
+        "stopped_by": st.stopped_by if hier else ("tol" if st.converged else "max_iterations"),
+        "residual": st.residual,
+        "seconds_solve": st.seconds.get("solve", 0.0),
+        "seconds_total": st.seconds["total"],
+        "elements": st.elements,
         "max_rel_error": error,
-        "warnings": [w for w in st.get("warnings", []) if isinstance(w, str)]
-                    + ([st["warning"]] if "warning" in st else []),
+        "warnings": list(st.warnings),
         "command": ("hrad solve furnace:%g --method %s --solver %s %s"
                     % (rho, method, solver, flags)).strip(),
     }

@@ -173,6 +173,46 @@ def test_stats_are_typed_and_to_dict(solved):
     assert set(p) == {"emitted", "absorbed", "escaped"}
 
 
+# The two JSON keys whose typed attribute has another name (solvers/stats.h).
+JSON_KEY_ATTRIBUTE = {"hierarchical": {"ff_point_evaluations": "kernel_evaluations"},
+                      "flat": {"warning": "warnings"}}
+
+
+@pytest.mark.parametrize("kwargs", [{"max_links": 30000},
+                                    {"method": "flat", "solver": "southwell"},
+                                    {"method": "flat", "solver": "jacobi", "max_iterations": 2}])
+def test_typed_stats_to_dict_is_the_cli_stats(tmp_path, cornell, kwargs):
+    args = [x for k, v in kwargs.items() for x in ("--" + k.replace("_", "-"), str(v))]
+    r = hrad.solve(cornell, **kwargs)
+    st = r.stats
+    assert type(st).__name__ == {"flat": "FlatStats", "hierarchical": "HierarchicalStats"}[r.method]
+    d = st.to_dict()
+    assert strip_timings(d) == strip_timings(cli_json(tmp_path, "cornell", *args)["stats"])
+    assert set(d["seconds"]) == set(st.seconds) and "total" in st.seconds
+    assert d["peak_memory_bytes"] == st.peak_memory_bytes > 0
+    # Every key is an attribute, with the same value where it is a plain one.
+    renamed = JSON_KEY_ATTRIBUTE[r.method]
+    for key, value in d.items():
+        attr = getattr(st, renamed.get(key, key))
+        if key in ("budget", "leaf_factor_sums"):
+            assert attr.to_dict() == value
+        elif key == "warning":
+            assert attr == [value]
+        else:
+            assert attr == value, key
+    if r.method == "hierarchical":
+        assert st.budget.max_links == 30000 and st.refinement_stopped_by == "max_links"
+        assert st.leaf_factor_sums.gather.min <= st.leaf_factor_sums.gather.area_mean
+        assert st.leaf_factor_sums.shoot.max == d["leaf_factor_sums"]["shoot"]["max"]
+        assert len(st.residual_history) == st.iterations
+    elif st.solver == "southwell":
+        assert st.shots > 0 and st.converged and st.warnings == []
+    else:
+        assert st.shots is None and not st.converged and len(st.warnings) == 1
+    with pytest.raises(AttributeError):
+        st.links = 0  # read-only
+
+
 def test_flat_result_has_no_links(cornell):
     r = hrad.solve(cornell, method="flat", flat_subdiv=2)
     assert r.method == "flat" and r.links is None and r.tree is None
