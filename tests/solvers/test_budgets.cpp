@@ -24,9 +24,10 @@ const Scene& cornell_scene() {
 // few sampled cluster links carrying most of the light, and converges to the same tolerance
 // with up to twice that imbalance (1.14e-6 at max_memory 1).
 void expect_finished_on_a_valid_hierarchy(const Solution& s, const char* budget) {
-  EXPECT_EQ(s.stats["refinement_stopped_by"], budget);
-  EXPECT_EQ(s.stats["budget"]["stopped_by"], budget);
-  EXPECT_FALSE(s.stats["warnings"].empty());
+  const HierarchicalStats& st = s.hierarchical_stats();
+  EXPECT_EQ(st.refinement_stopped_by, budget);
+  EXPECT_EQ(st.budget.stopped_by, budget);
+  EXPECT_FALSE(st.warnings.empty());
   const Power& p = s.power;
   for (int c = 0; c < 3; ++c) {
     EXPECT_NEAR((p.absorbed[c] + p.escaped[c]) / p.emitted[c], 1, 2e-6) << budget << " " << c;
@@ -36,10 +37,11 @@ void expect_finished_on_a_valid_hierarchy(const Solution& s, const char* budget)
 
 TEST(Budgets, UnbudgetedCornellIsStoppedByTheOracle) {
   const Solution s = solve_hierarchical(cornell_scene(), HierarchicalOptions{});
-  EXPECT_EQ(s.stats["budget"]["stopped_by"], "");
+  const HierarchicalStats& st = s.hierarchical_stats();
+  EXPECT_EQ(st.budget.stopped_by, "");
   // The budgets below are well under what the defaults build, so they must bind.
-  EXPECT_GT(s.stats["links"].get<uint64_t>(), 3000u);
-  EXPECT_GT(s.stats["elements"].get<uint64_t>(), 200u);
+  EXPECT_GT(st.links, 3000u);
+  EXPECT_GT(st.elements, 200u);
 }
 
 TEST(Budgets, MaxLinksBoundsTheLinks) {
@@ -49,8 +51,8 @@ TEST(Budgets, MaxLinksBoundsTheLinks) {
   expect_finished_on_a_valid_hierarchy(s, "max_links");
   // The check counts at least one link a candidate and four for each split, an upper bound of
   // what a pass leaves (hidden children are dropped), so the bound holds exactly.
-  EXPECT_LE(s.stats["links"].get<uint64_t>(), 3000u);
-  EXPECT_GT(s.stats["links"].get<uint64_t>(), 1000u);  // it refined up to near the budget
+  EXPECT_LE(s.hierarchical_stats().links, 3000u);
+  EXPECT_GT(s.hierarchical_stats().links, 1000u);  // it refined up to near the budget
 }
 
 TEST(Budgets, MaxElementsBoundsTheElements) {
@@ -58,8 +60,8 @@ TEST(Budgets, MaxElementsBoundsTheElements) {
   o.max_elements = 200;
   const Solution s = solve_hierarchical(cornell_scene(), o);
   expect_finished_on_a_valid_hierarchy(s, "max_elements");
-  EXPECT_LE(s.stats["elements"].get<uint64_t>(), 200u);
-  EXPECT_GT(s.stats["elements"].get<uint64_t>(), 200u - 4u * 5u);  // splits add 4 at a time
+  EXPECT_LE(s.core_stats().elements, 200u);
+  EXPECT_GT(s.core_stats().elements, 200u - 4u * 5u);  // splits add 4 at a time
 }
 
 TEST(Budgets, MaxMemoryBoundsTheEstimate) {
@@ -67,10 +69,9 @@ TEST(Budgets, MaxMemoryBoundsTheEstimate) {
   o.max_memory = 200000;
   const Solution s = solve_hierarchical(cornell_scene(), o);
   expect_finished_on_a_valid_hierarchy(s, "max_memory");
-  EXPECT_LE(s.stats["budget"]["estimated_memory_bytes"].get<uint64_t>(), 200000u);
-  EXPECT_EQ(s.stats["budget"]["estimated_memory_bytes"].get<uint64_t>(),
-            refinement_memory_bytes(s.stats["elements"].get<size_t>(),
-                                    s.stats["links"].get<size_t>()));
+  const HierarchicalStats& st = s.hierarchical_stats();
+  EXPECT_LE(st.budget.estimated_memory_bytes, 200000u);
+  EXPECT_EQ(st.budget.estimated_memory_bytes, refinement_memory_bytes(st.elements, st.links));
 }
 
 TEST(Budgets, DefaultMemoryBudgetIsSetAndCapped) {
@@ -78,7 +79,7 @@ TEST(Budgets, DefaultMemoryBudgetIsSetAndCapped) {
   EXPECT_GT(m, 0u);
   EXPECT_LE(m, uint64_t(8) << 30);
   const Solution s = solve_hierarchical(cornell_scene(), HierarchicalOptions{});
-  EXPECT_EQ(s.stats["budget"]["max_memory"].get<uint64_t>(), m);
+  EXPECT_EQ(s.hierarchical_stats().budget.max_memory, m);
 }
 
 // A limit no solve can meet (a nanosecond): refinement stops at its first check, the
@@ -90,10 +91,11 @@ TEST(Budgets, TimeLimitStopsRefinementAndIteration) {
   o.clustering = "none";
   o.time_limit = 1e-9;
   const Solution s = solve_hierarchical(cornell_scene(), o);
-  EXPECT_EQ(s.stats["refinement_stopped_by"], "time_limit");
-  EXPECT_EQ(s.stats["budget"]["stopped_by"], "time_limit");
-  EXPECT_EQ(s.stats["stopped_by"], "time_limit");
-  EXPECT_EQ(s.stats["iterations"].get<int>(), 1);
+  const HierarchicalStats& st = s.hierarchical_stats();
+  EXPECT_EQ(st.refinement_stopped_by, "time_limit");
+  EXPECT_EQ(st.budget.stopped_by, "time_limit");
+  EXPECT_EQ(st.stopped_by, "time_limit");
+  EXPECT_EQ(st.iterations, 1);
   for (const RGB& b : s.face_B) EXPECT_TRUE(b.allFinite());
 }
 
@@ -105,15 +107,15 @@ TEST(Budgets, ClusteredStopAtTheRootLinkIsReported) {
   HierarchicalOptions o;
   o.time_limit = 1e-9;
   const Solution s = solve_hierarchical(cornell_scene(), o);
-  EXPECT_EQ(s.stats["refinement_stopped_by"], "time_limit");
-  EXPECT_EQ(s.stats["unresolved_cluster_links"].get<int>(), 1);
-  EXPECT_EQ(s.stats["links"].get<int>(), 1);
-  const double F = s.stats["leaf_factor_sums"]["gather"]["area_mean"].get<double>();
-  EXPECT_GT(F, 0.2);
-  EXPECT_LE(F, 1.0);
+  const HierarchicalStats& st = s.hierarchical_stats();
+  EXPECT_EQ(st.refinement_stopped_by, "time_limit");
+  EXPECT_EQ(st.unresolved_cluster_links, 1u);
+  EXPECT_EQ(st.links, 1u);
+  EXPECT_GT(st.leaf_factor_sums.gather.area_mean, 0.2);
+  EXPECT_LE(st.leaf_factor_sums.gather.area_mean, 1.0);
   bool warned = false;
-  for (const auto& w : s.stats["warnings"]) {
-    warned = warned || w.get<std::string>().find("cluster links were kept") != std::string::npos;
+  for (const std::string& w : st.warnings) {
+    warned = warned || w.find("cluster links were kept") != std::string::npos;
   }
   EXPECT_TRUE(warned);
   for (size_t f = 0; f < s.face_B.size(); ++f) EXPECT_TRUE(s.face_B[f].allFinite());
