@@ -176,8 +176,9 @@ NOISE = {"reflected-L1": "reflected.noise.L1.luminance", "L1": "noise.L1.luminan
          "reflected-L2": "reflected.noise.L2.luminance", "L2": "noise.L2.luminance"}
 
 
-def load_runs(run_dir):
-    """Every finished, successful run of a run folder, as manifests."""
+def load_runs(run_dir, statuses=("ok",)):
+    """Every finished run of a run folder whose status is one of `statuses` (default: the
+    successful ones), as manifests."""
     runs_dir = os.path.join(run_dir, "runs")
     if not os.path.isdir(runs_dir):
         fail(f"{run_dir}: no runs/ folder (not a sweep's run folder)")
@@ -186,7 +187,7 @@ def load_runs(run_dir):
         path = os.path.join(runs_dir, name, "manifest.json")
         if os.path.exists(path):
             m = read_json(path)
-            if m.get("status") == "ok":
+            if m.get("status") in statuses:
                 runs.append(m)
     return runs
 
@@ -215,9 +216,21 @@ def import_hrad(hrad, build=None):
     return module
 
 
+# How a curve names the clustering mode of its runs (hrad solve --clustering).
+CLUSTERING_LABELS = {"oriented": "oriented clustering", "isotropic": "isotropic clustering",
+                     "none": "no clustering"}
+
+
 def curve_label(config):
     """One curve per method and oracle; the flat method's factors by the adaptive kernel
-    ("flat") or by the hierarchy's link rule ("flat, link rule": --flat-quadrature N > 0)."""
+    ("flat") or by the hierarchy's link rule ("flat, link rule": --flat-quadrature N > 0).
+    A hierarchical configuration that names its clustering mode is a curve of its own for
+    each mode ("hierarchical BF, oriented clustering", "hierarchical BF, no clustering");
+    one that leaves it at hrad's default keeps the plain label."""
     if config["method"] == "flat":
         return "flat, link rule" if int(config.get("flat-quadrature", 0)) > 0 else "flat"
-    return f"hierarchical {config.get('oracle', 'bf').upper()}"
+    label = f"hierarchical {config.get('oracle', 'bf').upper()}"
+    if "clustering" in config:
+        mode = str(config["clustering"])
+        label += ", " + CLUSTERING_LABELS.get(mode, f"clustering {mode}")
+    return label

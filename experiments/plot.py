@@ -28,6 +28,10 @@ run is still above the target.
 Each curve connects its Pareto front; every run is drawn as a marker, so runs the front
 leaves out are still seen. The reference's own noise (a Monte Carlo reference) is drawn as a
 dotted line: errors near it are not resolved.
+
+A hierarchical grid that names `clustering` gets one curve per mode and oracle. A run stopped
+by sweep.py's --timeout has no answer: it is drawn on the two time axes as a dashed vertical
+line at the time it had used, and listed in summary.json ("timeouts").
 """
 
 import argparse
@@ -65,9 +69,23 @@ PANELS = ["cpu_seconds", "links", "form_factors", "memory"]
 STYLE = {"flat": ("black", "s"), "flat, link rule": ("tab:gray", "s"),
          "hierarchical F": ("tab:blue", "o"),
          "hierarchical BF": ("tab:red", "^"), "hierarchical ERROR": ("tab:green", "D")}
-CONFIG_KEYS = ["method", "oracle", "eps", "min-area", "min-area-abs", "quadrature", "rays",
+# A curve of one clustering mode ("hierarchical BF, isotropic clustering"): its own colour and
+# marker, whatever the oracle.
+CLUSTERING_STYLE = {"oriented": ("tab:red", "^"), "isotropic": ("tab:purple", "v"),
+                    "none": ("tab:blue", "o")}
+CONFIG_KEYS = ["method", "oracle", "clustering", "eps", "min-area", "min-area-abs", "quadrature", "rays",
                "solver", "flat-subdiv", "ff-tol", "flat-quadrature", "seed", "tol", "max-iterations",
                "max-refinements", "no-visibility"]
+
+
+def style_of(label):
+    """(colour, marker) of a curve label (common.curve_label)."""
+    if label in STYLE:
+        return STYLE[label]
+    for mode, words in common.CLUSTERING_LABELS.items():
+        if label.endswith(", " + words):
+            return CLUSTERING_STYLE[mode]
+    return ("tab:gray", "x")
 
 
 def pareto_front(points):
@@ -110,9 +128,20 @@ def curves_of(runs, error_path, cost):
     return dict(sorted(curves.items(), key=lambda kv: (not kv[0].startswith("flat"), kv[0])))
 
 
-def draw(ax, runs, error_path, cost, target, noise, error_label, legend=True):
+# The cost of a timed-out run, as far as it got: the time axes only (it has no error, links
+# or memory to show).
+TIMEOUT_COSTS = {"seconds": lambda m: m["measured"]["wall_seconds"],
+                 "cpu_seconds": lambda m: m["measured"]["cpu_seconds"]}
+
+
+def draw(ax, runs, error_path, cost, target, noise, error_label, legend=True, timeouts=()):
+    for m in timeouts if cost in TIMEOUT_COSTS else ():
+        label = common.curve_label(m["config"])
+        c = TIMEOUT_COSTS[cost](m)
+        ax.axvline(c, color=style_of(label)[0], linestyle="--", linewidth=1.2,
+                   label=f"{label}: stopped at {c:.0f} s (timeout), no answer")
     for label, points in curves_of(runs, error_path, cost).items():
-        color, marker = STYLE.get(label, ("tab:gray", "x"))
+        color, marker = style_of(label)
         ax.scatter([p[0] for p in points], [p[1] for p in points], color=color, marker=marker,
                    s=14, alpha=0.35, linewidths=0)
         front = pareto_front(points)
@@ -211,6 +240,7 @@ def main():
     args = parser.parse_args()
 
     runs = common.load_runs(args.run_dir)
+    timeouts = common.load_runs(args.run_dir, statuses=("timeout",))
     if not runs:
         common.fail(f"{args.run_dir}: no finished run with status ok")
     with_error = [m for m in runs if m.get("error")]
@@ -228,13 +258,14 @@ def main():
 
     for cost in COSTS:
         fig, ax = plt.subplots(figsize=(6.4, 4.6))
-        draw(ax, with_error, error_path, cost, args.target, noise, error_label)
+        draw(ax, with_error, error_path, cost, args.target, noise, error_label, timeouts=timeouts)
         ax.set_title(title, fontsize=10)
         fig.tight_layout()
         save(fig, out, f"error_vs_{cost}")
     fig, axes = plt.subplots(2, 2, figsize=(11, 8.2))
     for i, (ax, cost) in enumerate(zip(axes.flat, PANELS)):
-        draw(ax, with_error, error_path, cost, args.target, noise, error_label, legend=(i == 0))
+        draw(ax, with_error, error_path, cost, args.target, noise, error_label, legend=(i == 0),
+             timeouts=timeouts)
     fig.suptitle(title, fontsize=11)
     fig.tight_layout()
     save(fig, out, "error_vs_cost")
@@ -244,6 +275,10 @@ def main():
     summary["reference"] = ref
     summary["noise"] = noise
     summary["runs"] = len(runs)
+    summary["timeouts"] = [{"run": m["id"], "label": common.curve_label(m["config"]),
+                            "config": m["config"], "wall_seconds": m["measured"]["wall_seconds"],
+                            "cpu_seconds": m["measured"]["cpu_seconds"],
+                            "max_rss_bytes": m["measured"]["max_rss_bytes"]} for m in timeouts]
     common.write_json_atomic(os.path.join(out, "summary.json"), summary)
     for label, by_flat in summary.get("ratios_flat_over_hierarchical", {}).items():
         for flat, ratios in by_flat.items():

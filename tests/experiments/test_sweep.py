@@ -2,7 +2,8 @@
 """A small sweep as a test (ctest: sweep_small): experiments/sweep.py runs a grid on the
 Cornell Box against a small Monte Carlo reference, writes one complete manifest per run,
 resumes without redoing finished runs, leaves no manifest for a run it interrupts, refuses a
-bad grid; experiments/plot.py draws the run folder.
+bad grid, records a timed-out run; experiments/plot.py draws the run folder, one curve per
+clustering mode when the grid names it.
 
     test_sweep.py --hrad build/hrad
 """
@@ -166,6 +167,44 @@ class SweepTest(unittest.TestCase):
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertIn("1 already finished, 1 to run", r.stdout)
         self.assertEqual(sorted(m["config"]["seed"] for m in manifests(out).values()), [1, 7])
+
+    def test_clustering_curves_and_timeout(self):
+        # A grid naming clustering gives one curve per mode; a timed-out run (a stand-in for
+        # hrad that never finishes the run with seed 7) is recorded and listed by the plot.
+        out = os.path.join(self.tmp.name, "clustering")
+        fake = os.path.join(self.tmp.name, "never_hrad")
+        with open(fake, "w") as f:
+            f.write(f"#!{PYTHON}\nimport os, sys, time\n"
+                    "if '--seed' in sys.argv and sys.argv[sys.argv.index('--seed') + 1] == '7':\n"
+                    "    time.sleep(600)\n"
+                    f"os.execv({HRAD!r}, [{HRAD!r}] + sys.argv[1:])\n")
+        os.chmod(fake, 0o755)
+        grids = [{"method": "hierarchical", "oracle": "bf", "eps": 0.05, "min-area": 2e-3,
+                  "clustering": ["oriented", "isotropic", "none"]},
+                 {"method": "flat", "flat-subdiv": 1, "seed": 7}]
+        r = sweep(out, self.reference, "--timeout", "3", hrad=fake, grids=grids)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        found = manifests(out)
+        self.assertEqual(sorted(m["status"] for m in found.values()), ["ok", "ok", "ok", "timeout"])
+        for m in found.values():
+            if m["config"]["method"] == "hierarchical":
+                self.assertIn("--clustering", m["command"])
+                self.assertEqual(m["command"][m["command"].index("--clustering") + 1],
+                                 m["config"]["clustering"])
+        plots = os.path.join(out, "plots")
+        r = subprocess.run([PYTHON, PLOT, out], capture_output=True, text=True, timeout=300)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with open(os.path.join(plots, "summary.json")) as f:
+            summary = json.load(f)
+        self.assertEqual(set(summary["curves"]), {"hierarchical BF, oriented clustering",
+                                                  "hierarchical BF, isotropic clustering",
+                                                  "hierarchical BF, no clustering"})
+        self.assertEqual([(t["label"], t["config"]["seed"]) for t in summary["timeouts"]],
+                         [("flat", 7)])
+        self.assertGreaterEqual(summary["timeouts"][0]["wall_seconds"], 3)
+        with open(os.path.join(plots, "points.csv")) as f:
+            rows = list(csv.DictReader(f))
+        self.assertEqual(sorted(r["clustering"] for r in rows), ["isotropic", "none", "oriented"])
 
     def test_bad_grid_is_refused(self):
         out = os.path.join(self.tmp.name, "bad")
