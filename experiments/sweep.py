@@ -9,8 +9,8 @@
 A grid is a list of groups; a group maps option names to one value or a list of values, and
 stands for every combination of them (the cartesian product); the sweep runs the union of
 its groups. A spec file is JSON: {"scene", "reference" (a path, relative to the spec file),
-"base": {options of every group}, "grid": [groups]}; command-line --scene, --reference and
---grid take its place. Option names are hrad solve's, without the dashes, as its table lists them (`hrad options`;
+"import": [import options of the scene file, e.g. "--one-sided"], "base": {options of every
+group}, "grid": [groups]}; command-line --scene, --reference and --grid take its place. Option names are hrad solve's, without the dashes, as its table lists them (`hrad options`;
 every option but threads, which the sweep sets, and dump-links), for instance:
 
     method (flat | hierarchical), solver, rays, seed, tol, max-iterations, no-visibility
@@ -105,8 +105,27 @@ def expand_group(group, where):
     return configs
 
 
-def solve_command(hrad, scene, config, threads, json_path, reference):
-    command = [hrad, "solve", scene]
+IMPORT_OPTIONS = {"--one-sided", "--two-sided", "--keep-duplicates"}  # and --tessellation N
+
+
+def check_import_options(options, where):
+    """The spec's "import": hrad's import options of a scene file, as a list of arguments."""
+    if not isinstance(options, list) or not all(isinstance(o, str) for o in options):
+        common.fail(f"{where}: \"import\" is a list of hrad import options, e.g. [\"--one-sided\"]")
+    i = 0
+    while i < len(options):
+        if options[i] == "--tessellation" and i + 1 < len(options) and options[i + 1].isdigit():
+            i += 2
+        elif options[i] in IMPORT_OPTIONS:
+            i += 1
+        else:
+            common.fail(f"{where}: \"import\": {options[i]!r} is not an import option; known: "
+                        f"{', '.join(sorted(IMPORT_OPTIONS))}, --tessellation N")
+    return options
+
+
+def solve_command(hrad, scene, config, threads, json_path, reference, import_options=()):
+    command = [hrad, "solve", scene] + list(import_options)
     for k in sorted(config):
         v = config[k]
         if k in BOOLEAN_KEYS:
@@ -120,11 +139,14 @@ def solve_command(hrad, scene, config, threads, json_path, reference):
     return command
 
 
-def run_id(scene, config, threads, reference_sha):
+def run_id(scene, config, threads, reference_sha, import_options=()):
     """Readable (method and values) and unique (a hash of everything that changes the
-    answer or its cost)."""
-    key = json.dumps({"scene": scene, "config": config, "threads": threads,
-                      "reference_sha256": reference_sha}, sort_keys=True)
+    answer or its cost; the import options only when there are any, so that the IDs of
+    sweeps without them stay what they were)."""
+    key = {"scene": scene, "config": config, "threads": threads, "reference_sha256": reference_sha}
+    if import_options:
+        key["import"] = list(import_options)
+    key = json.dumps(key, sort_keys=True)
     digest = hashlib.sha1(key.encode()).hexdigest()[:10]
     parts = [config["method"]] + [f"{k}-{config[k]}" for k in sorted(config) if k != "method"]
     slug = "_".join(parts).replace("/", "-").replace(" ", "")
@@ -132,9 +154,10 @@ def run_id(scene, config, threads, reference_sha):
 
 
 class Sweep:
-    def __init__(self, args, scene, reference, configs):
+    def __init__(self, args, scene, reference, configs, import_options=()):
         self.args = args
         self.scene = scene
+        self.import_options = list(import_options)
         self.reference = os.path.abspath(reference) if reference else None
         self.configs = configs
         self.hrad = os.path.abspath(args.hrad)
@@ -156,14 +179,14 @@ class Sweep:
             print(text, flush=True)
 
     def run_one(self, index, config):
-        rid = run_id(self.scene, config, self.args.threads, self.reference_sha)
+        rid = run_id(self.scene, config, self.args.threads, self.reference_sha, self.import_options)
         folder = os.path.join(self.args.out, "runs", rid)
         manifest_path = os.path.join(folder, "manifest.json")
         os.makedirs(folder, exist_ok=True)
         json_path = os.path.join(folder, "solve.json")
         stderr_path = os.path.join(folder, "stderr.txt")
         command = solve_command(self.hrad, self.scene, config, self.args.threads, json_path,
-                                self.reference)
+                                self.reference, self.import_options)
         started = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
         load_start = common.load_average()
         if os.path.exists(json_path):
@@ -176,7 +199,8 @@ class Sweep:
         manifest = {
             "id": rid, "command": command, "cwd": os.getcwd(), "git": self.git,
             "hrad": {"path": self.hrad, "sha256": self.hrad_sha}, "scene": self.scene,
-            "config": config, "threads": self.args.threads, "reference": self.reference_info,
+            "import_options": self.import_options, "config": config,
+            "threads": self.args.threads, "reference": self.reference_info,
             "measured": measured, "load_average": {"start": load_start, "end": common.load_average()},
             "started_utc": started, "stderr": stderr[-4000:],
         }
@@ -208,7 +232,7 @@ class Sweep:
         todo = []
         skipped = reused = 0
         for i, config in enumerate(self.configs):
-            rid = run_id(self.scene, config, self.args.threads, self.reference_sha)
+            rid = run_id(self.scene, config, self.args.threads, self.reference_sha, self.import_options)
             path = os.path.join(self.args.out, "runs", rid, "manifest.json")
             for other in self.args.reuse:
                 source = os.path.join(other, "runs", rid)
@@ -285,7 +309,7 @@ class Sweep:
             common.fail(f"sbatch failed (status {proc.returncode}): {stderr.strip()}")
         failures = 0
         for k, (_, config) in enumerate(todo):
-            rid = run_id(self.scene, config, self.args.threads, self.reference_sha)
+            rid = run_id(self.scene, config, self.args.threads, self.reference_sha, self.import_options)
             path = os.path.join(self.args.out, "runs", rid, "manifest.json")
             if not os.path.exists(path):
                 failures += 1
@@ -339,9 +363,11 @@ def main():
         except (OSError, json.JSONDecodeError) as e:
             common.fail(f"{args.spec}: {e}")
         spec_dir = os.path.dirname(os.path.abspath(args.spec))
-        unknown = set(spec) - {"scene", "reference", "base", "grid", "comment"}
+        unknown = set(spec) - {"scene", "reference", "import", "base", "grid", "comment"}
         if unknown:
-            common.fail(f"{args.spec}: unknown keys {sorted(unknown)}; known: scene, reference, base, grid, comment")
+            common.fail(f"{args.spec}: unknown keys {sorted(unknown)}; known: scene, reference, "
+                        "import, base, grid, comment")
+    import_options = check_import_options(spec.get("import", []), args.spec)
     scene = args.scene or spec.get("scene")
     if not scene:
         common.fail("no scene: give --scene or \"scene\" in the spec")
@@ -373,7 +399,7 @@ def main():
                 configs.append(config)
 
     os.makedirs(os.path.join(args.out, "runs"), exist_ok=True)
-    sweep = Sweep(args, scene, reference, configs)
+    sweep = Sweep(args, scene, reference, configs, import_options)
     if args.slurm_task:
         # One array task: its run of the list the submitting sweep wrote, with a manifest.
         todo = common.read_json(args.slurm_task)
@@ -382,10 +408,12 @@ def main():
         print(f"{rid}: {sweep.describe(manifest)}")
         sys.exit(0)
     common.write_json_atomic(os.path.join(args.out, "sweep.json"), {
-        "scene": scene, "reference": sweep.reference_info, "groups": [g for g, _ in groups],
+        "scene": scene, "import_options": import_options, "reference": sweep.reference_info,
+        "groups": [g for g, _ in groups],
         "base": base, "jobs": args.jobs, "threads": args.threads,
         "hrad": {"path": sweep.hrad, "sha256": sweep.hrad_sha}, "git": sweep.git,
-        "runs": [run_id(scene, c, args.threads, sweep.reference_sha) for c in configs]})
+        "runs": [run_id(scene, c, args.threads, sweep.reference_sha, import_options)
+                 for c in configs]})
     # SIGTERM ends a sweep as Ctrl-C does: children stopped, no manifest for them.
     signal.signal(signal.SIGTERM, raise_interrupt)
     failures = sweep.run()

@@ -206,6 +206,26 @@ class SweepTest(unittest.TestCase):
             rows = list(csv.DictReader(f))
         self.assertEqual(sorted(r["clustering"] for r in rows), ["isotropic", "none", "oriented"])
 
+    def test_import_options_of_a_spec(self):
+        # A spec's "import" goes to every run, after the scene: the Cornell Box OBJ two-sided
+        # has twice its faces. An option that is not an import option is refused.
+        out = os.path.join(self.tmp.name, "import")
+        spec = os.path.join(self.tmp.name, "import.json")
+        obj = os.path.join(ROOT, "scenes", "cornell_box.obj")
+        for options, status in [(["--two-sided"], 0), (["--eps", "1"], 2)]:
+            with open(spec, "w") as f:
+                json.dump({"scene": obj, "import": options,
+                           "grid": [{"method": "flat", "flat-subdiv": 1}]}, f)
+            r = subprocess.run([PYTHON, SWEEP, "--hrad", HRAD, "--spec", spec, "--out", out],
+                               capture_output=True, text=True, timeout=300)
+            self.assertEqual(r.returncode, status, r.stderr)
+        self.assertIn("'--eps' is not an import option", r.stderr)
+        (m,) = manifests(out).values()
+        self.assertEqual(m["command"][2:4], [obj, "--two-sided"])
+        self.assertEqual(m["import_options"], ["--two-sided"])
+        with open(os.path.join(out, "runs", m["id"], "solve.json")) as f:
+            self.assertEqual(len(json.load(f)["patches"]), 40)
+
     def test_bad_grid_is_refused(self):
         out = os.path.join(self.tmp.name, "bad")
         for grid, message in [({"method": "flat", "oracel": "bf"}, "unknown option 'oracel'"),
