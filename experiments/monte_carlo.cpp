@@ -100,14 +100,24 @@ class PathTracer {
         ++escaped;
         break;
       }
-      const Patch& z = scene_.patches[static_cast<size_t>(hit->patch)];
-      const double cos_z = -z.poly.normal.dot(dir);
+      int hit_patch = hit->patch;
+      double cos_z = -scene_.patches[static_cast<size_t>(hit_patch)].poly.normal.dot(dir);
+      if (cos_z <= 0) {
+        // A two-sided surface is two coincident patches back to back, and the ray reports
+        // either: past the back of one, its twin facing the ray is what the path meets.
+        const int twin = twin_patch(hit_patch, hit->point);
+        if (twin >= 0) {
+          hit_patch = twin;
+          cos_z = -scene_.patches[static_cast<size_t>(twin)].poly.normal.dot(dir);
+        }
+      }
       if (cos_z <= 0) break;  // the back of a patch sends nothing
+      const Patch& z = scene_.patches[static_cast<size_t>(hit_patch)];
       if (z.E.maxCoeff() > 0) {
         const double distance = (hit->point - x).norm();
         const double p_bounce = cos_x / kPi;
         const double p_light =
-            lights_.pdf_area[static_cast<size_t>(hit->patch)] * distance * distance / cos_z;
+            lights_.pdf_area[static_cast<size_t>(hit_patch)] * distance * distance / cos_z;
         H += T * (p_bounce / (p_bounce + p_light)) * z.E;
       }
       T *= z.rho;
@@ -118,12 +128,39 @@ class PathTracer {
         T /= q;
       }
       x = hit->point;
-      cur = hit->patch;
+      cur = hit_patch;
     }
     return H;
   }
 
  private:
+  // The patch of the other side of patch p's face (Face::input_face, Face::side) that holds x,
+  // or -1 for a one-sided face.
+  int twin_patch(int p, const Vec3& x) const {
+    const int f = scene_.patches[static_cast<size_t>(p)].face;
+    if (f < 0) return -1;
+    const Face& face = scene_.faces[static_cast<size_t>(f)];
+    const int g = face.side == 0 ? f + 1 : f - 1;
+    if (g < 0 || static_cast<size_t>(g) >= scene_.faces.size()) return -1;
+    const Face& other = scene_.faces[static_cast<size_t>(g)];
+    if (other.input_face != face.input_face || other.side == face.side) return -1;
+    int best = -1;
+    double best_outside = 1e300;
+    for (int q = other.first_patch; q < other.first_patch + other.num_patches; ++q) {
+      // How far x is outside q's convex polygon (0 inside): the largest edge violation.
+      const Polygon& poly = scene_.patches[static_cast<size_t>(q)].poly;
+      double outside = 0;
+      for (int i = 0; i < poly.n; ++i) {
+        const Vec3& a = poly.v[i];
+        const Vec3& b = poly.v[(i + 1) % poly.n];
+        const Vec3 inward = poly.normal.cross(b - a).normalized();
+        outside = std::max(outside, -inward.dot(x - a));
+      }
+      if (outside < best_outside) best_outside = outside, best = q;
+    }
+    return best;
+  }
+
   // Direct irradiance from one area sample of the emitters, MIS-weighted against the bounce.
   RGB next_event(const Vec3& x, const Vec3& n, Rng& rng) const {
     const int k = lights_.choose(rng.uniform());

@@ -4,10 +4,15 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <unistd.h>
+#include <fstream>
+#include <filesystem>
+#include <string>
 
 #include "experiments/evaluation_points.h"
 #include "experiments/monte_carlo.h"
 #include "kernels/visibility.h"
+#include "scene/scene.h"
 
 namespace hrad {
 namespace {
@@ -76,6 +81,53 @@ TEST(MonteCarlo, SameAnswerWithAnyNumberOfThreads) {
     }
   }
   EXPECT_EQ(one.mc.rays, two.mc.rays);
+}
+
+// A two-sided surface is two coincident patches back to back, and a ray reports either: the
+// tracer once ended a path whenever it reported the one facing away, which lost a share of the
+// light at every bounce. The furnace written as an OBJ and imported two-sided (every face's
+// front facing in, its back out at the same place) still has B = E / (1 - rho) = 2 on every
+// front; before the fix its mean came out at 1.65. The same z-test as above on the mean over
+// the front points (|z| < 4.64), and a per-point bound at 6 standard errors.
+TEST(MonteCarlo, TwoSidedFurnaceFrontsMatchAnalytic) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("hrad_mc_two_sided_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "f.mtl") << "newmtl m\nKd 0.5 0.5 0.5\nKe " << 1 / M_PI << ' ' << 1 / M_PI
+                               << ' ' << 1 / M_PI << "\n";
+  // The unit cube, each face counter-clockwise seen from inside.
+  std::ofstream(dir / "f.obj") << "mtllib f.mtl\nusemtl m\n"
+                                  "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+                                  "v 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n"
+                                  "f 1 2 3 4\nf 5 8 7 6\nf 1 5 6 2\nf 4 3 7 8\nf 1 4 8 5\nf 2 6 7 3\n";
+  ImportOptions io;
+  io.two_sided = true;
+  const Scene scene = load_scene((dir / "f.obj").string(), io);
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(scene.faces.size(), 12u);
+  EvaluationPointOptions po;
+  po.total = 0;
+  po.min_per_patch = 8;
+  const EvaluationPoints points = make_evaluation_points(scene, po);
+  const Visibility vis(scene);
+  MonteCarloOptions o;
+  o.samples = 128;
+  o.seed = 5;
+  const MonteCarloResult mc = monte_carlo_radiosity(scene, vis, points, o);
+  double sum = 0, var = 0;
+  int n = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const Patch& p = scene.patches[static_cast<size_t>(points.patch[i])];
+    if (scene.faces[static_cast<size_t>(p.face)].side != 0) continue;
+    const double se = mc.standard_error[i][0];
+    ASSERT_GT(se, 0.0);
+    EXPECT_LT(std::abs(mc.B[i][0] - 2.0) / se, 6.0) << "point " << i << " B " << mc.B[i][0];
+    sum += mc.B[i][0];
+    var += se * se;
+    ++n;
+  }
+  ASSERT_EQ(n, 48);
+  EXPECT_LT(std::abs(sum / n - 2.0) / (std::sqrt(var) / n), 4.64) << "mean " << sum / n;
 }
 
 }  // namespace
