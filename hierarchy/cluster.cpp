@@ -410,31 +410,6 @@ double cluster_link_visibility(const Visibility& visibility, const Scene& scene,
   return cast > 0 ? static_cast<double>(seen) / cast : 1.0;
 }
 
-ClusterSample cluster_sampled_factor(const Visibility* visibility, const Scene& scene,
-                                     const Elements& el, uint32_t r, uint32_t s, int n,
-                                     uint64_t key) {
-  ClusterSample out;
-  double sum = 0;
-  int cast = 0, seen = 0;
-  for_each_sample_pair(scene, el, r, s, n, key, [&](const SamplePair& p) {
-    const Vec3 d = p.y - p.x;
-    const double d2 = d.squaredNorm();
-    if (!(d2 > 0)) return;
-    const double len = std::sqrt(d2);
-    const double c = std::max(0.0, p.nx.dot(d) / len) * std::max(0.0, -p.ny.dot(d) / len);
-    bool v = true;
-    if (visibility != nullptr) {
-      v = visibility->segment_visible(p.x, p.y, p.nx, p.ny);
-      ++cast;
-      seen += v ? 1 : 0;
-    }
-    if (v) sum += c / (kPi * d2);
-  });
-  out.F = n > 0 ? std::min(1.0, el.poly[s].area * sum / n) : 0;
-  out.V = cast > 0 ? static_cast<double>(seen) / cast : 1.0;
-  return out;
-}
-
 RGB Gatherer::source_B(size_t i, const NodeRadiosity& B) const {
   const uint32_t s = links_.source[i];
   if (!oriented_cluster(s)) return B.B[s];

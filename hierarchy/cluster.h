@@ -114,18 +114,6 @@ double cluster_link_visibility(const Visibility& visibility, const Scene& scene,
                                const Elements& el, uint32_t r, uint32_t s, int rays,
                                uint64_t key);
 
-// The factor F_rs of nodes too close for the far field (a link a budget kept before it could
-// be split, a cluster's link to itself included), estimated from n point pairs drawn by area:
-// A_s times the mean of max(0, cos_r) max(0, cos_s) / (pi d^2) over the pairs that see each
-// other (visibility null: all). Unbiased but noisy when the nodes are near, and capped at 1.
-struct ClusterSample {
-  double F = 0;
-  double V = 1;  // the fraction of traced pairs that see each other
-};
-ClusterSample cluster_sampled_factor(const Visibility* visibility, const Scene& scene,
-                                     const Elements& el, uint32_t r, uint32_t s, int n,
-                                     uint64_t key);
-
 // Radiosity at every node for a solver's gather: B for every node, and for an oriented
 // hierarchy each cluster's lobe radiosities (what the surfaces inside facing each lobe emit,
 // area-averaged; zero where no surface faces that way).

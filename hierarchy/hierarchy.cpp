@@ -359,12 +359,11 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
         const auto t0 = std::chrono::steady_clock::now();
         double f = 0, V = 1;
         if (unresolved) {
-          // A budget kept a link the far field does not hold for: its factor by sampling.
-          const ClusterSample sample =
-              cluster_sampled_factor(params_.rays > 0 ? visibility_.get() : nullptr, scene_,
-                                     elements_, c.r, c.s, kClusterSamples, key);
-          f = sample.F;
-          V = sample.V;
+          // A budget kept a link the far field does not hold for: it carries nothing (the
+          // light it stands for is lost, counted and warned about). Sampled factors were
+          // tried: at 10^6 faces their noise over 13.7 million such links made rho times some
+          // leaves' factor sums exceed 1 and the iteration diverged.
+          f = 0;
         } else {
           if (params_.rays > 0) {
             V = cluster_link_visibility(*visibility_, scene_, elements_, c.r, c.s,
@@ -385,8 +384,8 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
         V_traced[i] = static_cast<float>(V);
         check_link_factor(elements_, c.r, c.s, f);
         // No surface of one end faces the other (an oriented cluster's lobes): nothing to carry.
-        F[i] = f > 0 ? static_cast<float>(f) : -1.f;
-        evaluations[i] = unresolved ? 2 : 1;
+        F[i] = unresolved ? -2.f : f > 0 ? static_cast<float>(f) : -1.f;
+        evaluations[i] = 1;
       } else {
         const LinkFF ff =
             link_form_factor(elements_.poly[c.r], elements_.poly[c.s], q, params_.near);
@@ -458,12 +457,15 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
       const Candidate& c = candidates[i];
       if (answers[i].action == Refinement::keep) {
 
+        if (F[i] == -2.f) {
+          ++counters_.unresolved_cluster_links;
+          continue;
+        }
         if (F[i] < 0) {
           ++counters_.occluded_dropped;
           continue;
         }
         if (c.F < 0 && (elements_.is_cluster(c.r) || elements_.is_cluster(c.s))) {
-          if (evaluations[i] == 2) ++counters_.unresolved_cluster_links;
           ++counters_.cluster_links;
           ++counters_.links_created;
           out.add(c.r, c.s, F[i], V_traced[i]);

@@ -104,7 +104,7 @@ struct HierarchyCounters {
   uint64_t splits = 0;              // elements split
   uint64_t cluster_links = 0;       // links kept with a cluster at one end at least
   // Cluster links a budget kept before their ends were apart (no far-field factor holds
-  // there): their factors come from 16 sampled point pairs (cluster_sampled_factor), noisy.
+  // there): they carry nothing, and the light they stand for is lost.
   uint64_t unresolved_cluster_links = 0;
   double seconds_clusters = 0;      // building the cluster tree
   double seconds_linking = 0;       // initial patch pairs (without their visibility)

@@ -311,8 +311,8 @@ Solution HierarchicalSolver::solution() const {
   if (c.unresolved_cluster_links > 0) {
     warnings.push_back(std::to_string(c.unresolved_cluster_links) +
                        " cluster links were kept by a budget before their ends were apart (no "
-                       "far-field factor holds there): their factors are estimates from 16 "
-                       "sampled point pairs each, noisy and not refined");
+                       "far-field factor holds there): they carry nothing, and the light they "
+                       "stand for is lost (see power.escaped)");
   }
   st.elements = el.size();
   st.leaves = sol.leaves.size();

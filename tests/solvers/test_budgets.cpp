@@ -20,9 +20,7 @@ const Scene& cornell_scene() {
 // A hierarchy cut short by a budget still has every pair's links tiling it (the candidates
 // left asking for a split are kept whole), so power balances to the iteration's tolerance
 // exactly as in an unbudgeted solve (see Hierarchical.CornellDefaultsBalancePowerAndConverge:
-// under 1e-6 of the emission at tol 1e-6). A clustered hierarchy stopped near its root has a
-// few sampled cluster links carrying most of the light, and converges to the same tolerance
-// with up to twice that imbalance (1.14e-6 at max_memory 1).
+// under 1e-6 of the emission at tol 1e-6).
 void expect_finished_on_a_valid_hierarchy(const Solution& s, const char* budget) {
   const HierarchicalStats& st = s.hierarchical_stats();
   EXPECT_EQ(st.refinement_stopped_by, budget);
@@ -30,7 +28,7 @@ void expect_finished_on_a_valid_hierarchy(const Solution& s, const char* budget)
   EXPECT_FALSE(st.warnings.empty());
   const Power& p = s.power;
   for (int c = 0; c < 3; ++c) {
-    EXPECT_NEAR((p.absorbed[c] + p.escaped[c]) / p.emitted[c], 1, 2e-6) << budget << " " << c;
+    EXPECT_NEAR((p.absorbed[c] + p.escaped[c]) / p.emitted[c], 1, 1e-6) << budget << " " << c;
   }
   for (const RGB& b : s.face_B) EXPECT_TRUE(b.allFinite()) << budget;
 }
@@ -100,9 +98,7 @@ TEST(Budgets, TimeLimitStopsRefinementAndIteration) {
 }
 
 // With clusters a budget that stops refinement at once leaves the root cluster's self-link,
-// which no far-field factor holds for: it is counted, warned about, and its factor is sampled
-// from point pairs (the Cornell Box's mean factor sum is about 0.7: the box is open in front),
-// so that the light is spread over the scene instead of lost.
+// which no far-field factor holds for: it is counted, warned about, and carries nothing.
 TEST(Budgets, ClusteredStopAtTheRootLinkIsReported) {
   HierarchicalOptions o;
   o.time_limit = 1e-9;
@@ -110,9 +106,7 @@ TEST(Budgets, ClusteredStopAtTheRootLinkIsReported) {
   const HierarchicalStats& st = s.hierarchical_stats();
   EXPECT_EQ(st.refinement_stopped_by, "time_limit");
   EXPECT_EQ(st.unresolved_cluster_links, 1u);
-  EXPECT_EQ(st.links, 1u);
-  EXPECT_GT(st.leaf_factor_sums.gather.area_mean, 0.2);
-  EXPECT_LE(st.leaf_factor_sums.gather.area_mean, 1.0);
+  EXPECT_EQ(st.links, 0u);
   bool warned = false;
   for (const std::string& w : st.warnings) {
     warned = warned || w.find("cluster links were kept") != std::string::npos;
