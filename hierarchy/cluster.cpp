@@ -459,10 +459,9 @@ void Gatherer::add_to_lobes(size_t i, const RGB& x, LobeRGB& H) const {
     for (RGB& h : H) h += G;
     return;
   }
-  const std::array<double, 6> lw = lobe_weights(d / len);
-  const std::array<double, 6>& a = el_.cluster[r].axis_area;
-  double P = 0;
-  for (int k = 0; k < 6; ++k) P += a[k] * lw[k];
+  const Vec3 w = d / len;
+  const std::array<double, 6> lw = lobe_weights(w);
+  const double P = projected_area(el_, Clustering::oriented, r, w);
   if (!(P > 0)) return;
   // F_rs = G P_r / A_r with G the irradiance on a surface facing the source: lobe k of the
   // receiver takes G w_k.

@@ -94,10 +94,9 @@ LeafFactorSums leaf_factor_sums(const Scene& scene, const Hierarchy& h) {
     if (mode == Clustering::oriented && el.is_cluster(s)) {
       const Vec3 d = el.centroid(r) - el.centroid(s);
       const double len = d.norm();
-      const std::array<double, 6> lw = lobe_weights(d / (len > 0 ? len : 1));
-      const std::array<double, 6>& a = el.cluster[s].axis_area;
-      double P = 0;
-      for (int k = 0; k < 6; ++k) P += a[k] * lw[k];
+      const Vec3 w = d / (len > 0 ? len : 1);
+      const std::array<double, 6> lw = lobe_weights(w);
+      const double P = projected_area(el, Clustering::oriented, s, w);
       if (P > 0) {
         for (int k = 0; k < 6; ++k) shoot_lobe[s][k] += RGB::Constant(power * lw[k] / P);
       }
