@@ -5,6 +5,7 @@
 #include <CGAL/intersections.h>
 
 #include <algorithm>
+#include <array>
 #include <map>
 #include <optional>
 #include <utility>
@@ -26,6 +27,31 @@ bool on_outline(const K::Point_3& p, const K::Point_3& q, const K::Triangle_3& t
     if (!ft.on_outline[k]) continue;
     const K::Segment_3 edge(t.vertex(k), t.vertex((k + 1) % 3));
     if (edge.has_on(p) && edge.has_on(q)) return true;
+  }
+  return false;
+}
+
+// True if u cannot cross t nor overlap it, decided by exact predicates alone, without the
+// exact constructions of CGAL::intersection (which took the import of a 10^5-face hall, whose
+// boxes stand on its floor tiles, 25 s): u lies in one closed half-space of t's plane and
+// meets the plane in at most one vertex, or in one edge that is on its face's outline (then
+// what the two share is on that outline, a touch). A u not strictly on one side of t's plane
+// everywhere else, or one in t's plane, is left to the exact test.
+bool only_touches(const K::Triangle_3& t, const K::Triangle_3& u, const FaceTriangle& fu) {
+  std::array<CGAL::Orientation, 3> o;
+  int positive = 0, negative = 0;
+  for (int k = 0; k < 3; ++k) {
+    o[k] = CGAL::orientation(t.vertex(0), t.vertex(1), t.vertex(2), u.vertex(k));
+    positive += o[k] == CGAL::POSITIVE;
+    negative += o[k] == CGAL::NEGATIVE;
+  }
+  if (positive > 0 && negative > 0) return false;  // u passes through t's plane
+  const int on_plane = 3 - positive - negative;
+  if (on_plane <= 1) return true;  // apart, or meeting the plane in one vertex
+  if (on_plane == 3) return false;  // coplanar (or t degenerate)
+  for (int k = 0; k < 3; ++k) {
+    // The edge k .. k + 1 is the one in the plane when the third vertex is not.
+    if (o[(k + 2) % 3] != CGAL::COPLANAR) return fu.on_outline[k];
   }
   return false;
 }
@@ -86,6 +112,7 @@ std::vector<FaceIntersection> find_face_intersections(const std::vector<FaceTria
     if (fa.face == fb.face) return;
     const K::Triangle_3& ta = exact[ia];
     const K::Triangle_3& tb = exact[ib];
+    if (only_touches(ta, tb, fb) || only_touches(tb, ta, fa)) return;
     if (!CGAL::do_intersect(ta, tb)) return;
     const auto result = CGAL::intersection(ta, tb);
     if (!result) return;
