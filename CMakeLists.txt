@@ -189,13 +189,18 @@ if(HRAD_FUZZ)
   add_library(hrad_all_fuzz STATIC ${all_sources})
   target_include_directories(hrad_all_fuzz PUBLIC ${all_roots}
                              PRIVATE ${CMAKE_BINARY_DIR}/generated /usr/include/stb)
+  # Without comparison tracing: the decoder reads numbers, not tokens to match, and tracing
+  # every comparison of the Eigen-heavy kernels took 42% of the run.
   target_compile_options(hrad_all_fuzz PRIVATE ${HRAD_WARNINGS} ${HRAD_FUZZ_FLAGS}
-                         -fsanitize=fuzzer-no-link)
+                         -fsanitize=fuzzer-no-link -fno-sanitize-coverage=trace-cmp)
   target_link_libraries(hrad_all_fuzz
     PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json TBB::tbb
     PRIVATE embree OpenEXR::OpenEXR tinyobjloader::tinyobjloader_double CGAL::CGAL)
   add_executable(fuzz_geometry ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz_geometry.cpp)
-  target_compile_options(fuzz_geometry PRIVATE ${HRAD_WARNINGS} ${HRAD_FUZZ_FLAGS} -fsanitize=fuzzer)
+  # (The target too: the Eigen functions it shares with the library are merged at link time,
+  # and the linker may keep its instrumented copies.)
+  target_compile_options(fuzz_geometry PRIVATE ${HRAD_WARNINGS} ${HRAD_FUZZ_FLAGS} -fsanitize=fuzzer
+                         -fno-sanitize-coverage=trace-cmp)
   target_link_options(fuzz_geometry PRIVATE -fsanitize=fuzzer,address,undefined)
   target_include_directories(fuzz_geometry PRIVATE ${CMAKE_SOURCE_DIR})
   target_link_libraries(fuzz_geometry PRIVATE hrad_all_fuzz embree)

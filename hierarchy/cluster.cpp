@@ -379,35 +379,69 @@ void for_each_sample_pair(const Scene& scene, const Elements& el, uint32_t r, ui
 
 }  // namespace
 
+ClusterLinkSamples cluster_link_samples(const Scene& scene, const Elements& el, uint32_t r,
+                                        uint32_t s, int n, const Visibility* visibility,
+                                        int rays, uint64_t key) {
+  // The visible fraction is weighted by both cosines: a pair facing away (weight 0) cannot
+  // change it, so it is traced only when no pair faces the other way (then the plain fraction
+  // answers).
+  struct Segments {
+    std::vector<Vec3> x, nx, y, ny;
+    std::vector<double> w;
+    void clear() { x.clear(), nx.clear(), y.clear(), ny.clear(), w.clear(); }
+    void add(const SamplePair& p, double weight) {
+      x.push_back(p.x), nx.push_back(p.nx), y.push_back(p.y), ny.push_back(p.ny);
+      w.push_back(weight);
+    }
+    int size() const { return static_cast<int>(w.size()); }
+  };
+  thread_local Segments all, facing;
+  thread_local std::vector<uint8_t> visible;
+  all.clear();
+  facing.clear();
+  const bool trace = visibility != nullptr && rays > 0;
+  double sum = 0;
+  int count = 0, drawn = 0;
+  for_each_sample_pair(scene, el, r, s, std::max(n, trace ? rays : 0), key,
+                       [&](const SamplePair& p) {
+    const Vec3 d = p.y - p.x;
+    const double d2 = d.squaredNorm();
+    const bool for_rays = trace && drawn < rays;
+    ++drawn;
+    if (!(d2 > 0)) return;
+    if (drawn <= n) sum += 1 / d2, ++count;
+    if (!for_rays) return;
+    const double len = std::sqrt(d2);
+    const double w = std::max(0.0, p.nx.dot(d) / len) * std::max(0.0, -p.ny.dot(d) / len);
+    all.add(p, w);
+    if (w > 0) facing.add(p, w);
+  });
+  ClusterLinkSamples out;
+  out.inverse_square = count > 0 ? sum / count : 0;
+  Segments& traced = facing.size() > 0 ? facing : all;
+  if (traced.size() == 0) return out;
+  visible.assign(static_cast<size_t>(traced.size()), 0);
+  visibility->segments_visible(traced.x.data(), traced.y.data(), traced.nx.data(),
+                               traced.ny.data(), traced.size(), visible.data());
+  double seen = 0, weight = 0, weighted = 0;
+  for (size_t i = 0; i < traced.w.size(); ++i) {
+    seen += visible[i] ? 1 : 0;
+    weight += traced.w[i];
+    weighted += visible[i] ? traced.w[i] : 0;
+  }
+  out.V = weight > 0 ? weighted / weight : seen / traced.size();
+  return out;
+}
+
 double cluster_inverse_square(const Scene& scene, const Elements& el, uint32_t r, uint32_t s,
                               int n, uint64_t key) {
-  double sum = 0;
-  int count = 0;
-  for_each_sample_pair(scene, el, r, s, n, key, [&](const SamplePair& p) {
-    const double d2 = (p.y - p.x).squaredNorm();
-    if (d2 > 0) sum += 1 / d2, ++count;
-  });
-  return count > 0 ? sum / count : 0;
+  return cluster_link_samples(scene, el, r, s, n, nullptr, 0, key).inverse_square;
 }
 
 double cluster_link_visibility(const Visibility& visibility, const Scene& scene,
                                const Elements& el, uint32_t r, uint32_t s, int rays,
                                uint64_t key) {
-  double visible = 0, weight = 0;
-  int seen = 0, cast = 0;
-  for_each_sample_pair(scene, el, r, s, rays, key, [&](const SamplePair& p) {
-    const Vec3 d = p.y - p.x;
-    const double len = d.norm();
-    if (!(len > 0)) return;
-    const double w = std::max(0.0, p.nx.dot(d) / len) * std::max(0.0, -p.ny.dot(d) / len);
-    const bool v = visibility.segment_visible(p.x, p.y, p.nx, p.ny);
-    ++cast;
-    seen += v ? 1 : 0;
-    weight += w;
-    visible += v ? w : 0;
-  });
-  if (weight > 0) return visible / weight;
-  return cast > 0 ? static_cast<double>(seen) / cast : 1.0;
+  return cluster_link_samples(scene, el, r, s, 0, &visibility, rays, key).V;
 }
 
 RGB Gatherer::source_B(size_t i, const NodeRadiosity& B) const {

@@ -114,6 +114,17 @@ double cluster_link_visibility(const Visibility& visibility, const Scene& scene,
                                const Elements& el, uint32_t r, uint32_t s, int rays,
                                uint64_t key);
 
+// Both from one draw: the mean inverse square distance over the first n pairs, and the
+// visible fraction over the first `rays` (1 without a visibility or rays), as the two
+// functions above answer them for the same key.
+struct ClusterLinkSamples {
+  double inverse_square = 0;
+  double V = 1;
+};
+ClusterLinkSamples cluster_link_samples(const Scene& scene, const Elements& el, uint32_t r,
+                                        uint32_t s, int n, const Visibility* visibility,
+                                        int rays, uint64_t key);
+
 // Radiosity at every node for a solver's gather: B for every node, and for an oriented
 // hierarchy each cluster's lobe radiosities (what the surfaces inside facing each lobe emit,
 // area-averaged; zero where no surface faces that way).

@@ -64,14 +64,10 @@ LinkFF link_form_factor(const Polygon& r, const Polygon& s, int quadrature,
   if (d >= polygon_size(r) + polygon_size(s) || (straddles(r, s) && straddles(s, r))) {
     return {average_point_ff(r, s, quadrature), static_cast<long>(quadrature) * quadrature};
   }
-  // The exact factors obey A_r F_rs = A_s F_sr, so integrate over the smaller of the two: a
-  // large wall with a small panel a millimetre in front of it needs cells at the gap's scale
-  // over the whole wall, but only over the panel the other way round.
-  if (s.area < r.area) {
-    const AreaFF a = area_form_factor(s, r, near.rel, near.abs);
-    return {a.F * s.area / r.area, a.evaluations};
-  }
-  const AreaFF a = area_form_factor(r, s, near.rel, near.abs);
+  // (area_form_factor integrates over the smaller of the two: a large wall with a small panel
+  // a millimetre in front of it needs cells at the gap's scale over the whole wall, but only
+  // over the panel the other way round.)
+  const AreaFF a = area_form_factor(r, s, near.rel, near.abs, near.max_evaluations);
   return {a.F, a.evaluations};
 }
 
@@ -365,13 +361,12 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
           // leaves' factor sums exceed 1 and the iteration diverged.
           f = 0;
         } else {
-          if (params_.rays > 0) {
-            V = cluster_link_visibility(*visibility_, scene_, elements_, c.r, c.s,
-                                        std::min(params_.rays, kClusterSamples), key);
-          }
+          const ClusterLinkSamples samples =
+              cluster_link_samples(scene_, elements_, c.r, c.s, kClusterSamples,
+                                   visibility_.get(), std::min(params_.rays, kClusterSamples), key);
+          V = samples.V;
           f = cluster_link_factor(elements_, params_.clustering, c.r, c.s,
-                                  cluster_inverse_square(scene_, elements_, c.r, c.s,
-                                                         kClusterSamples, key)) *
+                                  samples.inverse_square) *
               V;
         }
         if (params_.rays > 0) {

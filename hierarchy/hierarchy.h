@@ -37,6 +37,7 @@ constexpr double kNearFormFactorAbsTolerance = 1e-8;
 struct NearTolerance {
   double rel = kNearFormFactorTolerance;
   double abs = kNearFormFactorAbsTolerance;
+  long max_evaluations = kMaxFFEvaluations;  // area_form_factor's limit
 };
 
 struct LinkFF {

@@ -243,10 +243,6 @@ void near_square_cells(const Polygon& p, std::vector<Polygon>& cells) {
   }
 }
 
-// Beyond this the answer comes back with its (too large) honest error estimate rather than
-// running on; it is reached only by degenerate input, never by the tolerances in use.
-constexpr long kMaxEvaluations = 4'000'000;
-
 }  // namespace
 
 FrontPieces front_pieces(const Polygon& p, const Polygon& q) {
@@ -283,7 +279,12 @@ FrontPieces front_pieces(const Polygon& p, const Polygon& q) {
   return out;
 }
 
-AreaFF area_form_factor(const Polygon& r, const Polygon& s, double rel_tol, double abs_tol) {
+namespace {
+
+// The adaptive integral of the point factor over r (area_form_factor without its choice of
+// side).
+AreaFF integrate_over_receiver(const Polygon& r, const Polygon& s, double rel_tol,
+                               double abs_tol, long max_evaluations) {
   AreaFF out;
   if (r.n < 3 || s.n < 3 || !(r.area > 0) || !(s.area > 0)) return out;
   // Exchange needs some of each polygon in front of the other; the plane tolerance makes
@@ -324,7 +325,7 @@ AreaFF area_form_factor(const Polygon& r, const Polygon& s, double rel_tol, doub
     return out;
   }
 
-  while (count.evaluations < kMaxEvaluations) {
+  while (count.evaluations < max_evaluations) {
     if (error <= target(value)) {
       // The running sums drift by rounding; decide on exact sums.
       value = error = 0;
@@ -356,6 +357,25 @@ AreaFF area_form_factor(const Polygon& r, const Polygon& s, double rel_tol, doub
   out.error = error / r.area;
   out.evaluations = count.evaluations;
   return out;
+}
+
+}  // namespace
+
+AreaFF area_form_factor(const Polygon& r, const Polygon& s, double rel_tol, double abs_tol,
+                        long max_evaluations) {
+  // Over the smaller of the two, by reciprocity (A_r F_rs = A_s F_sr): a small polygon close
+  // to a large one is a feature narrower than the large one's first cells, which their rule
+  // may miss altogether, error estimate included (a sliver 1e-5 wide along r's edge: F_rs came
+  // out at 1e-4 of its value, claiming an error of 1e-10, a finding of the geometry fuzzer);
+  // over the small one it is the whole domain, and the integral is cheaper. Equal areas: over r.
+  if (s.area < r.area && s.area > 0) {
+    const double ratio = s.area / r.area;
+    AreaFF a = integrate_over_receiver(s, r, rel_tol, abs_tol / ratio, max_evaluations);
+    a.F *= ratio;
+    a.error *= ratio;
+    return a;
+  }
+  return integrate_over_receiver(r, s, rel_tol, abs_tol, max_evaluations);
 }
 
 namespace {
@@ -505,7 +525,9 @@ FFEstimate estimate_ff(const Polygon& r, const Polygon& s) {
       piece.F_min += d.F_min;
       piece.F_max += d.F_max;
     }
-    e.F += pr.p[i].area / r.area * piece.F;
+    // By the pieces' share of r, whose sum rounding can push past 1 (by 2e-9 for a sliver
+    // 1e-6 wide at 35 from the origin), which would put F above F_max.
+    e.F += pr.p[i].area / std::max(r.area, front_area) * piece.F;
     e.F_min = std::min(e.F_min, piece.F_min);
     e.F_max = std::max(e.F_max, piece.F_max);
   }

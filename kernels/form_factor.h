@@ -41,10 +41,16 @@ struct AreaFF {
 };
 
 // Unoccluded form factor from polygon r to polygon s by adaptive quadrature of the point
-// factor over r, to rel_tol relative (or abs_tol absolute, whichever is looser). Correct
-// where r and s share an edge or a vertex, where the integrand is singular.
+// factor over the smaller of the two (over r when their areas are equal; the other
+// direction by reciprocity), to rel_tol relative (or abs_tol absolute, whichever is looser).
+// Correct where r and s share an edge or a vertex, where the integrand is singular.
+// At most max_evaluations point factors: beyond them the answer comes back with its (too
+// large) honest error estimate rather than running on. The default is reached only by
+// degenerate input, never by the tolerances in use; the geometry fuzzer lowers it, since its
+// near-degenerate pairs run 30 times slower under the sanitizers.
+constexpr long kMaxFFEvaluations = 4'000'000;
 AreaFF area_form_factor(const Polygon& r, const Polygon& s, double rel_tol = 1e-6,
-                        double abs_tol = 1e-14);
+                        double abs_tol = 1e-14, long max_evaluations = kMaxFFEvaluations);
 
 // Fixed-rule receiver average: the point factor averaged over an n x n grid of points of r
 // (Gauss-Legendre in the parameter square, area-weighted). n*n evaluations.

@@ -40,7 +40,12 @@ constexpr double kRelativeEpsilon = 1e-4;
 // of the largest coordinate, u. An end must also end up this many u off its own element's
 // plane, or a segment arriving at a grazing angle finds its crossing of that plane (a ray
 // parameter known only to about u / |n . d|) inside the shortened segment.
+// The ends themselves are computed in double precision from the scene's coordinates, so they
+// are off their planes by a few double ulps of those (a box 5e-5 high at 1e7 from the origin,
+// a finding of the geometry fuzzer: 1.9e-9 each, more than the float clearance about the
+// scene's centre); the clearance is kEndClearance times the larger of the two resolutions.
 constexpr double kFloatResolution = 0x1.0p-23;
+constexpr double kDoubleResolution = 0x1.0p-52;
 constexpr double kEndClearance = 32;
 
 const char* error_name(RTCError code) {
@@ -139,9 +144,10 @@ struct Visibility::Impl {
                Vec3& q_short) const {
     const Vec3 d = q - p;
     const double clearance =
-        kEndClearance * kFloatResolution *
-        std::max(extent, std::max((p - center).cwiseAbs().maxCoeff(),
-                                  (q - center).cwiseAbs().maxCoeff()));
+        kEndClearance *
+        std::max(kFloatResolution * std::max(extent, std::max((p - center).cwiseAbs().maxCoeff(),
+                                                              (q - center).cwiseAbs().maxCoeff())),
+                 kDoubleResolution * std::max(p.cwiseAbs().maxCoeff(), q.cwiseAbs().maxCoeff()));
     // How fast the segment leaves each end's plane, per unit of ray parameter; the division
     // only where the relative epsilon would leave an end too close to its plane.
     const double length = (n_p.isZero() || n_q.isZero()) ? d.norm() : 0;
@@ -255,44 +261,92 @@ Visibility::Visibility(const Scene& scene) : impl_(std::make_unique<Impl>()) {
 
 Visibility::~Visibility() = default;
 
+namespace {
+
+// Up to 16 shortened segments (origins relative to the Embree scene's centre) traced as one
+// packet: rays of one link start in one small region and aim at another, coherent enough that
+// 16-wide packets beat single rays (Embree takes every packet size on every CPU). Embree wants
+// the packet and its valid mask aligned to 64 bytes.
+class Packet16 {
+ public:
+  explicit Packet16(RTCScene scene) : scene_(scene) { rtcInitIntersectContext(&context_); }
+  int size() const { return lanes_; }
+  void add(const Vec3& origin, const Vec3& d) {
+    packet_.org_x[lanes_] = static_cast<float>(origin.x());
+    packet_.org_y[lanes_] = static_cast<float>(origin.y());
+    packet_.org_z[lanes_] = static_cast<float>(origin.z());
+    packet_.dir_x[lanes_] = static_cast<float>(d.x());
+    packet_.dir_y[lanes_] = static_cast<float>(d.y());
+    packet_.dir_z[lanes_] = static_cast<float>(d.z());
+    packet_.tnear[lanes_] = 0.0f;
+    packet_.tfar[lanes_] = 1.0f;
+    packet_.time[lanes_] = 0.0f;
+    packet_.mask[lanes_] = 0xffffffffu;
+    packet_.id[lanes_] = 0;
+    packet_.flags[lanes_] = 0;
+    valid_[lanes_] = -1;
+    ++lanes_;
+  }
+  // Traces the lanes added; blocked(l) then says whether lane l hit something. add() starts a
+  // new packet after it.
+  void trace() {
+    for (int l = lanes_; l < 16; ++l) valid_[l] = 0;
+    rtcOccluded16(valid_, scene_, &context_, &packet_);
+    traced_ = lanes_;
+    lanes_ = 0;
+  }
+  int traced() const { return traced_; }
+  bool blocked(int l) const { return packet_.tfar[l] < 0.0f; }  // -inf on a hit
+
+ private:
+  RTCScene scene_;
+  RTCIntersectContext context_;
+  alignas(64) RTCRay16 packet_{};
+  alignas(64) int valid_[16] = {};
+  int lanes_ = 0, traced_ = 0;
+};
+
+}  // namespace
+
 double Visibility::fraction(const Polygon& a, const Polygon& b, int n, uint64_t key) const {
   ensure_ftz_daz();
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  // The rays of one pair start in one small region and aim at another: coherent enough that
-  // 16-wide packets beat single rays (Embree takes every packet size on every CPU). Embree
-  // wants the packet and its valid mask aligned to 64 bytes.
-  alignas(64) RTCRay16 packet{};
-  alignas(64) int valid[16] = {};
-  int lanes = 0, cast = 0, blocked = 0;
-  auto trace = [&] {
-    for (int l = lanes; l < 16; ++l) valid[l] = 0;
-    rtcOccluded16(valid, impl_->scene, &context, &packet);
-    for (int l = 0; l < lanes; ++l) blocked += packet.tfar[l] < 0.0f ? 1 : 0;  // -inf on a hit
-    cast += lanes;
-    lanes = 0;
+  Packet16 packet(impl_->scene);
+  int cast = 0, blocked = 0;
+  const auto trace = [&] {
+    packet.trace();
+    for (int l = 0; l < packet.traced(); ++l) blocked += packet.blocked(l) ? 1 : 0;
+    cast += packet.traced();
   };
   const int N = impl_->for_each_segment(a, b, n, key, [&](const Vec3& p, const Vec3& q) {
-    const Vec3 d = q - p;
-    const Vec3 o = p - impl_->center;
-    packet.org_x[lanes] = static_cast<float>(o.x());
-    packet.org_y[lanes] = static_cast<float>(o.y());
-    packet.org_z[lanes] = static_cast<float>(o.z());
-    packet.dir_x[lanes] = static_cast<float>(d.x());
-    packet.dir_y[lanes] = static_cast<float>(d.y());
-    packet.dir_z[lanes] = static_cast<float>(d.z());
-    packet.tnear[lanes] = 0.0f;
-    packet.tfar[lanes] = 1.0f;
-    packet.time[lanes] = 0.0f;
-    packet.mask[lanes] = 0xffffffffu;
-    packet.id[lanes] = 0;
-    packet.flags[lanes] = 0;
-    valid[lanes] = -1;
-    if (++lanes == 16) trace();
+    packet.add(p - impl_->center, q - p);
+    if (packet.size() == 16) trace();
   });
-  if (lanes > 0) trace();
+  if (packet.size() > 0) trace();
   rays_.fetch_add(static_cast<uint64_t>(cast), std::memory_order_relaxed);
   return static_cast<double>(N - blocked) / N;
+}
+
+void Visibility::segments_visible(const Vec3* p, const Vec3* q, const Vec3* n_p, const Vec3* n_q,
+                                  int n, uint8_t* visible) const {
+  ensure_ftz_daz();
+  Packet16 packet(impl_->scene);
+  int lane_of[16];
+  int cast = 0;
+  const auto trace = [&] {
+    packet.trace();
+    for (int l = 0; l < packet.traced(); ++l) visible[lane_of[l]] = packet.blocked(l) ? 0 : 1;
+    cast += packet.traced();
+  };
+  for (int i = 0; i < n; ++i) {
+    Vec3 p_short, q_short;
+    visible[i] = 1;  // too short or too grazing to trace: as segment_visible
+    if (!impl_->shorten(p[i], q[i], n_p[i], n_q[i], p_short, q_short)) continue;
+    lane_of[packet.size()] = i;
+    packet.add(p_short - impl_->center, q_short - p_short);
+    if (packet.size() == 16) trace();
+  }
+  if (packet.size() > 0) trace();
+  rays_.fetch_add(static_cast<uint64_t>(cast), std::memory_order_relaxed);
 }
 
 std::vector<std::array<Vec3, 2>> Visibility::segments(const Polygon& a, const Polygon& b, int n,

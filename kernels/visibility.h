@@ -38,6 +38,10 @@ class Visibility {
   // The same between points on surfaces of unit normals n_p and n_q, whose planes the ends
   // leave by a clearance even for a grazing segment (as fraction() does).
   bool segment_visible(const Vec3& p, const Vec3& q, const Vec3& n_p, const Vec3& n_q) const;
+  // The same for n segments at once (p[i]..q[i], normals n_p[i], n_q[i]), traced in 16-wide
+  // packets: visible[i] 1 or 0, as segment_visible would answer it.
+  void segments_visible(const Vec3* p, const Vec3* q, const Vec3* n_p, const Vec3* n_q, int n,
+                        uint8_t* visible) const;
 
   // Nearest hit along a ray (dir need not be unit); nullopt if none. Front and back faces.
   std::optional<RayHit> intersect(const Vec3& origin, const Vec3& dir,

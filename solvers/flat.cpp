@@ -97,6 +97,7 @@ Solution solve_flat(const Scene& scene, const FlatOptions& o) {
   FFMatrixOptions fo;
   fo.rel_tol = o.ff_tol;
   fo.abs_tol = o.ff_abs;
+  fo.max_evaluations = o.ff_max_evaluations;
   fo.quadrature = o.quadrature;
   fo.rays = o.rays;
   fo.seed = o.seed;

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "kernels/form_factor.h"
 #include "scene/scene.h"
 #include "solvers/solution.h"
 #include "util/progress.h"
@@ -21,6 +22,7 @@ struct FlatOptions {
   bool visibility = true;
   uint64_t seed = 1;
   double ff_tol = 1e-4;             // relative tolerance of each element-pair form factor
+  long ff_max_evaluations = kMaxFFEvaluations;  // each factor's limit (library only: the fuzzer)
   double ff_abs = 1e-14;            // absolute tolerance of each (library only: a floor for
                                     // studies and the fuzzer, where near pairs must stay cheap)
   int quadrature = 0;               // > 0: far pairs by the fixed rule (FFMatrixOptions)

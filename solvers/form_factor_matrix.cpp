@@ -50,11 +50,13 @@ FFMatrix assemble_form_factors(const std::vector<FFElement>& elements, const Vis
         double F = 0;
         if (options.quadrature > 0) {
           const LinkFF ff = link_form_factor(a.poly, b.poly, options.quadrature,
-                                             NearTolerance{options.rel_tol, std::max(options.abs_tol, kNearFormFactorAbsTolerance)});
+                                             NearTolerance{options.rel_tol, std::max(options.abs_tol, kNearFormFactorAbsTolerance),
+                                                           options.max_evaluations});
           F = ff.F;
           t.evaluations += ff.evaluations;
         } else {
-          const AreaFF ff = area_form_factor(a.poly, b.poly, options.rel_tol, options.abs_tol);
+          const AreaFF ff = area_form_factor(a.poly, b.poly, options.rel_tol, options.abs_tol,
+                                             options.max_evaluations);
           F = ff.F;
           t.evaluations += ff.evaluations;
         }

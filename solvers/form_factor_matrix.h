@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "kernels/form_factor.h"
 #include "scene/scene.h"
 #include "util/progress.h"
 
@@ -25,6 +26,7 @@ struct FFElement {
 struct FFMatrixOptions {
   double rel_tol = 1e-4;
   double abs_tol = 1e-14;      // absolute tolerance of each F (whichever of the two is looser)
+  long max_evaluations = kMaxFFEvaluations;  // of each F (area_form_factor)
   // 0: every pair by the adaptive kernel to rel_tol. N > 0: the hierarchy's link rule
   // (link_form_factor): pairs far apart compared with their sizes by the fixed N x N receiver
   // rule, near ones adaptively to rel_tol, so the flat and the hierarchical method can be

@@ -163,6 +163,8 @@ HierarchicalSolver::HierarchicalSolver(const Scene& scene, const HierarchicalOpt
   // on the SPLASH room; the relative tolerance still holds wherever F is large.
   constexpr double kNearAbsPerEps = 1e-3;
   params_.near.abs = std::max(kNearFormFactorAbsTolerance, kNearAbsPerEps * params_.eps);
+  params_.near.rel = options_.near_tol;
+  params_.near.max_evaluations = options_.near_max_evaluations;
   params_.budget.max_links = options_.max_links;
   params_.budget.max_elements = options_.max_elements;
   params_.budget.max_memory =
@@ -275,7 +277,6 @@ Solution HierarchicalSolver::solution() const {
 
   // Power: absorbed from the irradiance the last sweep gathered, escaped from the power the
   // links carry with the final radiosity; they add up to the emission at a fixed point.
-  double leaf_area = 0;
   RGB leaving = RGB::Zero();
   for (uint32_t e = 0; e < el.size(); ++e) {
     if (!el.is_leaf(e)) continue;
@@ -284,7 +285,6 @@ Solution HierarchicalSolver::solution() const {
     sol.power.emitted += p.E * A;
     sol.power.absorbed += (1 - p.rho) * state.H_total[e] * A;
     leaving += h.B[e] * A;
-    leaf_area += A;
   }
   RGB carried = RGB::Zero();
   const Gatherer g(el, links, h.clustering());

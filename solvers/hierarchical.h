@@ -41,6 +41,10 @@ struct HierarchicalOptions {
   uint64_t max_memory = 0;            // bytes, estimated (hierarchy/hierarchy.h)
   double time_limit = 0;              // seconds for the whole solve, checked in refinement
                                       // and between iterations
+  // Library only (the geometry fuzzer, whose near pairs must stay cheap under the
+  // sanitizers): the near pairs' adaptive form factor tolerance and evaluation limit.
+  double near_tol = kNearFormFactorTolerance;
+  long near_max_evaluations = kMaxFFEvaluations;
 };
 
 // The default memory budget: half the physical memory, at most 8 GiB.

@@ -23,6 +23,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <cstdio>
 #include <sstream>
 #include <string>
@@ -240,6 +241,11 @@ inline bool unit_interval(double x, double slack = 1e-9) {
 // against them.
 constexpr double kFuzzFFTol = 1e-3;
 constexpr double kFuzzFFAbs = 1e-7;
+// And the adaptive rule's evaluation limit: a pair that reaches it (polygons crossing each
+// other, a singular line inside the receiver) answers with its honest, larger error estimate,
+// which the checks below allow for. At the library's 4 million a single such pair took 40 s
+// under the sanitizers and coverage, which libFuzzer reports as a hang.
+constexpr long kFuzzMaxEvaluations = 50'000;
 
 // The first property the scene breaks, or an empty string. See the top of the file.
 inline std::string check_geometry(const Scene& scene, bool closed,
@@ -271,7 +277,16 @@ inline std::string check_geometry(const Scene& scene, bool closed,
       const FrontPieces pieces = front_pieces(r, s);
       double piece_area = 0;
       for (int k = 0; k < pieces.count; ++k) piece_area += pieces.p[k].area;
-      if (!(piece_area <= r.area * (1 + 1e-9)))
+      // Within rounding: a clipped vertex is off by a few ulps of the coordinates, which moves
+      // the area by that times the perimeter, a relative 2e-9 for a sliver 1e-6 wide at 35
+      // from the origin (a finding of the fuzzer, crash-1e1e30b5...).
+      double perimeter = 0, reach = 0;
+      for (int k = 0; k < r.n; ++k) {
+        perimeter += (r.v[(k + 1) % r.n] - r.v[k]).norm();
+        reach = std::max(reach, r.v[k].cwiseAbs().maxCoeff());
+      }
+      const double rounding = 64 * std::numeric_limits<double>::epsilon() * reach * perimeter;
+      if (!(piece_area <= r.area * (1 + 1e-9) + rounding))
         return at_pair("front pieces larger than the polygon", i, j, piece_area / r.area);
       const FFEstimate e = estimate_ff(r, s);
       // Ordered within rounding: F is an area-weighted mean of pieces whose areas add up to
@@ -279,10 +294,13 @@ inline std::string check_geometry(const Scene& scene, bool closed,
       const double slack = 1e-9 * e.F + 1e-300;
       if (!std::isfinite(e.F) || !std::isfinite(e.F_max) || e.F < 0 || e.F_min > e.F + slack ||
           e.F > e.F_max + slack)
-        return at_pair("estimate not finite or not ordered (F)", i, j, e.F);
+        return at_pair(("estimate not finite or not ordered (F_min " + std::to_string(e.F_min) +
+                        ", F_max " + std::to_string(e.F_max) + ", F)")
+                           .c_str(),
+                       i, j, e.F);
       const double avg = average_point_ff(r, s, 3);
       if (!unit_interval(avg)) return at_pair("average point factor outside [0, 1]", i, j, avg);
-      const AreaFF a = area_form_factor(r, s, kFuzzFFTol, kFuzzFFAbs);
+      const AreaFF a = area_form_factor(r, s, kFuzzFFTol, kFuzzFFAbs, kFuzzMaxEvaluations);
       if (!unit_interval(a.F, kFuzzFFTol)) return at_pair("area factor outside [0, 1]", i, j, a.F);
       if (!std::isfinite(a.error) || a.error < 0)
         return at_pair("area factor error not finite", i, j, a.error);
@@ -376,6 +394,8 @@ inline std::string check_geometry(const Scene& scene, bool closed,
     h.max_elements = 1000;
     h.min_area = 1e-2;
     h.max_iterations = 3000;
+    h.near_tol = kFuzzFFTol;
+    h.near_max_evaluations = kFuzzMaxEvaluations;
     Solution sol;
     try {
       sol = solve_hierarchical(scene, h);
@@ -398,6 +418,7 @@ inline std::string check_geometry(const Scene& scene, bool closed,
   f.subdiv = 1;
   f.ff_tol = kFuzzFFTol;
   f.ff_abs = kFuzzFFAbs;
+  f.ff_max_evaluations = kFuzzMaxEvaluations;
   return check_solution(solve_flat(scene, f), "flat", max_row * (1 + 4 * kFuzzFFTol));
 }
 
