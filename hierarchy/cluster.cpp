@@ -384,22 +384,19 @@ ClusterLinkSamples cluster_link_samples(const Scene& scene, const Elements& el, 
                                         int rays, uint64_t key) {
   // The visible fraction is weighted by both cosines: a pair facing away (weight 0) cannot
   // change it, so it is traced only when no pair faces the other way (then the plain fraction
-  // answers).
+  // answers). Pairs to trace are kept on the stack, kMaxClusterRays at most.
+  HRAD_CHECK_LE(rays, kMaxClusterRays);
   struct Segments {
-    std::vector<Vec3> x, nx, y, ny;
-    std::vector<double> w;
-    void clear() { x.clear(), nx.clear(), y.clear(), ny.clear(), w.clear(); }
+    Vec3 x[kMaxClusterRays], nx[kMaxClusterRays], y[kMaxClusterRays], ny[kMaxClusterRays];
+    double w[kMaxClusterRays];
+    int size = 0;
     void add(const SamplePair& p, double weight) {
-      x.push_back(p.x), nx.push_back(p.nx), y.push_back(p.y), ny.push_back(p.ny);
-      w.push_back(weight);
+      x[size] = p.x, nx[size] = p.nx, y[size] = p.y, ny[size] = p.ny, w[size] = weight;
+      ++size;
     }
-    int size() const { return static_cast<int>(w.size()); }
   };
-  thread_local Segments all, facing;
-  thread_local std::vector<uint8_t> visible;
-  all.clear();
-  facing.clear();
   const bool trace = visibility != nullptr && rays > 0;
+  Segments facing, all;  // all: only while no facing pair has been drawn
   double sum = 0;
   int count = 0, drawn = 0;
   for_each_sample_pair(scene, el, r, s, std::max(n, trace ? rays : 0), key,
@@ -413,23 +410,25 @@ ClusterLinkSamples cluster_link_samples(const Scene& scene, const Elements& el, 
     if (!for_rays) return;
     const double len = std::sqrt(d2);
     const double w = std::max(0.0, p.nx.dot(d) / len) * std::max(0.0, -p.ny.dot(d) / len);
-    all.add(p, w);
-    if (w > 0) facing.add(p, w);
+    if (w > 0) {
+      facing.add(p, w);
+    } else if (facing.size == 0) {
+      all.add(p, w);
+    }
   });
   ClusterLinkSamples out;
   out.inverse_square = count > 0 ? sum / count : 0;
-  Segments& traced = facing.size() > 0 ? facing : all;
-  if (traced.size() == 0) return out;
-  visible.assign(static_cast<size_t>(traced.size()), 0);
-  visibility->segments_visible(traced.x.data(), traced.y.data(), traced.nx.data(),
-                               traced.ny.data(), traced.size(), visible.data());
+  const Segments& traced = facing.size > 0 ? facing : all;
+  if (traced.size == 0) return out;
+  uint8_t visible[kMaxClusterRays];
+  visibility->segments_visible(traced.x, traced.y, traced.nx, traced.ny, traced.size, visible);
   double seen = 0, weight = 0, weighted = 0;
-  for (size_t i = 0; i < traced.w.size(); ++i) {
+  for (int i = 0; i < traced.size; ++i) {
     seen += visible[i] ? 1 : 0;
     weight += traced.w[i];
     weighted += visible[i] ? traced.w[i] : 0;
   }
-  out.V = weight > 0 ? weighted / weight : seen / traced.size();
+  out.V = weight > 0 ? weighted / weight : seen / traced.size;
   return out;
 }
 

@@ -102,14 +102,18 @@ ClusterEstimate cluster_estimate(const Elements& el, Clustering mode, uint32_t r
 double cluster_link_factor(const Elements& el, Clustering mode, uint32_t r, uint32_t s,
                            double inverse_square = 0);
 
+// Rays a cluster link traces at most (cluster_link_visibility, cluster_link_samples).
+constexpr int kMaxClusterRays = 64;
+
 // The mean of 1 / d^2 over n pairs of points drawn by area on the patches of r and s: the
 // pairs cluster_link_visibility traces for the same key.
 double cluster_inverse_square(const Scene& scene, const Elements& el, uint32_t r, uint32_t s,
                               int n, uint64_t key);
 
-// The visible fraction of such a link: `rays` segments between points drawn by area on the
-// patches of r and of s, each weighted by max(0, cos) at both ends (the fraction of the
-// transfer that gets through); the plain fraction when no drawn pair faces each other.
+// The visible fraction of such a link: `rays` (at most kMaxClusterRays) segments between
+// points drawn by area on the patches of r and of s, each weighted by max(0, cos) at both
+// ends (the fraction of the transfer that gets through); the plain fraction when no drawn
+// pair faces each other.
 double cluster_link_visibility(const Visibility& visibility, const Scene& scene,
                                const Elements& el, uint32_t r, uint32_t s, int rays,
                                uint64_t key);
