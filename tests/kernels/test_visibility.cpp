@@ -313,6 +313,32 @@ TEST(Visibility, SegmentVisibleIgnoresItsEndsButNotABlocker) {
   EXPECT_TRUE(vis.segment_visible(Vec3(0, 0, 0), Vec3(0, 0, 0.4)));
 }
 
+TEST(Visibility, SegmentsVisibleInPacketsAnswerAsOneAtATime) {
+  // 41 segments (two full packets and a remainder) between the squares, some through the
+  // blocker: the packet query must answer each as the single-segment query does, and count
+  // the same rays.
+  const ParallelSquares squares(0.5);
+  const Visibility vis(squares.scene);
+  Rng rng(7);
+  const int n = 41;
+  std::vector<Vec3> p(n), q(n), np(n, Vec3(0, 0, 1)), nq(n, Vec3(0, 0, -1));
+  for (int i = 0; i < n; ++i) {
+    p[i] = Vec3(rng.uniform() - 0.5, rng.uniform() - 0.5, 0);
+    q[i] = Vec3(rng.uniform() - 0.5, rng.uniform() - 0.5, 1);
+  }
+  std::vector<uint8_t> visible(n, 2);
+  vis.segments_visible(p.data(), q.data(), np.data(), nq.data(), n, visible.data());
+  EXPECT_EQ(vis.rays(), static_cast<uint64_t>(n));
+  int seen = 0;
+  for (int i = 0; i < n; ++i) {
+    EXPECT_EQ(visible[i] == 1, vis.segment_visible(p[i], q[i], np[i], nq[i])) << "segment " << i;
+    EXPECT_TRUE(visible[i] == 0 || visible[i] == 1);
+    seen += visible[i];
+  }
+  EXPECT_GT(seen, 0);
+  EXPECT_LT(seen, n);
+}
+
 TEST(Visibility, IntersectFindsTheNearestPatchAndDistance) {
   const auto corners = cube_corners(Eigen::Matrix3d::Identity(), 1.0, Vec3::Zero());
   const auto faces = enclosure(corners, kCubeFaces, Vec3(0.5, 0.5, 0.5), false);
