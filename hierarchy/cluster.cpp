@@ -432,17 +432,6 @@ ClusterLinkSamples cluster_link_samples(const Scene& scene, const Elements& el, 
   return out;
 }
 
-double cluster_inverse_square(const Scene& scene, const Elements& el, uint32_t r, uint32_t s,
-                              int n, uint64_t key) {
-  return cluster_link_samples(scene, el, r, s, n, nullptr, 0, key).inverse_square;
-}
-
-double cluster_link_visibility(const Visibility& visibility, const Scene& scene,
-                               const Elements& el, uint32_t r, uint32_t s, int rays,
-                               uint64_t key) {
-  return cluster_link_samples(scene, el, r, s, 0, &visibility, rays, key).V;
-}
-
 RGB Gatherer::source_B(size_t i, const NodeRadiosity& B) const {
   const uint32_t s = links_.source[i];
   if (!oriented_cluster(s)) return B.B[s];

@@ -96,31 +96,20 @@ ClusterEstimate cluster_estimate(const Elements& el, Clustering mode, uint32_t r
                                  double separation = kClusterSeparation);
 
 // The unoccluded far-field factor F_rs of a link of which one at least is a cluster, with the
-// mean inverse square distance between its ends (cluster_inverse_square; <= 0: 1 / d^2 at the
+// mean inverse square distance between its ends (cluster_link_samples; <= 0: 1 / d^2 at the
 // centroids, which by Jensen's inequality only bounds it from below: low by tens of percent
 // for nodes a few radii apart, a loss every such link repeats).
 double cluster_link_factor(const Elements& el, Clustering mode, uint32_t r, uint32_t s,
                            double inverse_square = 0);
 
-// Rays a cluster link traces at most (cluster_link_visibility, cluster_link_samples).
+// Rays a cluster link traces at most (cluster_link_samples).
 constexpr int kMaxClusterRays = 64;
 
-// The mean of 1 / d^2 over n pairs of points drawn by area on the patches of r and s: the
-// pairs cluster_link_visibility traces for the same key.
-double cluster_inverse_square(const Scene& scene, const Elements& el, uint32_t r, uint32_t s,
-                              int n, uint64_t key);
-
-// The visible fraction of such a link: `rays` (at most kMaxClusterRays) segments between
-// points drawn by area on the patches of r and of s, each weighted by max(0, cos) at both
-// ends (the fraction of the transfer that gets through); the plain fraction when no drawn
-// pair faces each other.
-double cluster_link_visibility(const Visibility& visibility, const Scene& scene,
-                               const Elements& el, uint32_t r, uint32_t s, int rays,
-                               uint64_t key);
-
-// Both from one draw: the mean inverse square distance over the first n pairs, and the
-// visible fraction over the first `rays` (1 without a visibility or rays), as the two
-// functions above answer them for the same key.
+// What a cluster link's factor needs, from one draw of point pairs by area on the patches of
+// r and of s (the key fixes the draw): the mean of 1 / d^2 over the first n pairs, and the
+// visible fraction over the first `rays` (at most kMaxClusterRays; V = 1 without a visibility
+// or rays), each segment weighted by max(0, cos) at both ends (the fraction of the transfer
+// that gets through), the plain fraction when no drawn pair faces the other end.
 struct ClusterLinkSamples {
   double inverse_square = 0;
   double V = 1;

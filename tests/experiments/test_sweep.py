@@ -49,6 +49,18 @@ def manifests(out):
     return found
 
 
+def stalling_hrad(path):
+    """Writes at path a stand-in for hrad that never finishes the run with seed 7 and is plain
+    hrad otherwise; returns path."""
+    with open(path, "w") as f:
+        f.write(f"#!{PYTHON}\nimport os, sys, time\n"
+                "if '--seed' in sys.argv and sys.argv[sys.argv.index('--seed') + 1] == '7':\n"
+                "    time.sleep(600)\n"
+                f"os.execv({HRAD!r}, [{HRAD!r}] + sys.argv[1:])\n")
+    os.chmod(path, 0o755)
+    return path
+
+
 class SweepTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
@@ -137,13 +149,7 @@ class SweepTest(unittest.TestCase):
         out = os.path.join(self.tmp.name, "interrupted")
         # A stand-in for hrad that never finishes the run with seed 7, and is plain hrad
         # otherwise: the sweep is interrupted while that run is in flight.
-        fake = os.path.join(self.tmp.name, "slow_hrad")
-        with open(fake, "w") as f:
-            f.write(f"#!{PYTHON}\nimport os, sys, time\n"
-                    "if '--seed' in sys.argv and sys.argv[sys.argv.index('--seed') + 1] == '7':\n"
-                    "    time.sleep(600)\n"
-                    f"os.execv({HRAD!r}, [{HRAD!r}] + sys.argv[1:])\n")
-        os.chmod(fake, 0o755)
+        fake = stalling_hrad(os.path.join(self.tmp.name, "slow_hrad"))
         grids = [{"method": "flat", "flat-subdiv": 1, "seed": [1, 7]}]
         command = [PYTHON, SWEEP, "--hrad", fake, "--scene", "cornell", "--out", out,
                    "--reference", self.reference, "--grid", json.dumps(grids[0])]
@@ -172,13 +178,7 @@ class SweepTest(unittest.TestCase):
         # A grid naming clustering gives one curve per mode; a timed-out run (a stand-in for
         # hrad that never finishes the run with seed 7) is recorded and listed by the plot.
         out = os.path.join(self.tmp.name, "clustering")
-        fake = os.path.join(self.tmp.name, "never_hrad")
-        with open(fake, "w") as f:
-            f.write(f"#!{PYTHON}\nimport os, sys, time\n"
-                    "if '--seed' in sys.argv and sys.argv[sys.argv.index('--seed') + 1] == '7':\n"
-                    "    time.sleep(600)\n"
-                    f"os.execv({HRAD!r}, [{HRAD!r}] + sys.argv[1:])\n")
-        os.chmod(fake, 0o755)
+        fake = stalling_hrad(os.path.join(self.tmp.name, "never_hrad"))
         grids = [{"method": "hierarchical", "oracle": "bf", "eps": 0.05, "min-area": 2e-3,
                   "clustering": ["oriented", "isotropic", "none"]},
                  {"method": "flat", "flat-subdiv": 1, "seed": 7}]

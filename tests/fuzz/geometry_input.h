@@ -293,11 +293,13 @@ inline std::string check_geometry(const Scene& scene, bool closed,
       // r's within kPlaneTolerance.
       const double slack = 1e-9 * e.F + 1e-300;
       if (!std::isfinite(e.F) || !std::isfinite(e.F_max) || e.F < 0 || e.F_min > e.F + slack ||
-          e.F > e.F_max + slack)
-        return at_pair(("estimate not finite or not ordered (F_min " + std::to_string(e.F_min) +
-                        ", F_max " + std::to_string(e.F_max) + ", F)")
-                           .c_str(),
-                       i, j, e.F);
+          e.F > e.F_max + slack) {
+        std::ostringstream what;
+        what.precision(17);
+        what << "estimate not finite or not ordered (F_min " << e.F_min << ", F_max " << e.F_max
+             << ", F)";
+        return at_pair(what.str().c_str(), i, j, e.F);
+      }
       const double avg = average_point_ff(r, s, 3);
       if (!unit_interval(avg)) return at_pair("average point factor outside [0, 1]", i, j, avg);
       const AreaFF a = area_form_factor(r, s, kFuzzFFTol, kFuzzFFAbs, kFuzzMaxEvaluations);
