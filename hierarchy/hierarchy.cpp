@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -76,17 +77,20 @@ const size_t kRefineBytesPerElement =
     + 2 * sizeof(RGB)              // B and its renumbered copy
     + 2 * sizeof(RGB)              // the solvers' H and H_total
     + 2 * sizeof(uint32_t);        // receiver_begin, old_to_new
-// A candidate costs its slot, its answer, form factor, evaluation count, child pairs and child
-// count, its slot in the next pass, and the reciprocity pass's partner, pair key, unoccluded
-// factor and traced visible fraction. It holds a link's old and new arrays both, so the budget
-// charges it once a link, at the larger of a round's old and new counts (charging the sum, as
-// it did, counted the arrays twice: the 10^5-face hall stopped at max_memory with an estimate
-// of 8 GiB and a measured peak of 3.2 GB).
-const size_t kRefineBytesPerLink = 2 * Links::kBytesPerLink + 2 * (2 * 2 * sizeof(uint32_t)) +
-                                   sizeof(OracleAnswer) + sizeof(float) + sizeof(long) +
-                                   4 * (4 * sizeof(uint32_t)) + sizeof(uint8_t) +
-                                   sizeof(uint32_t) + sizeof(std::pair<uint64_t, uint32_t>) +
-                                   sizeof(double) + sizeof(float);
+// A candidate costs its slot, the oracle's answer, form factor, geometric measure, evaluation count,
+// its slot in the next pass, and the reciprocity pass's partner, pair key, unoccluded factor
+// and traced visible fraction; a split costs its four child pairs, its index and child count,
+// and adds three links to the projection, so a link carries a third of that. It holds a link's
+// old and new arrays both, so the budget charges it once a link, at the larger of a round's
+// old and new counts (charging the sum, as it did, counted the arrays twice: the 10^5-face
+// hall stopped at max_memory with an estimate of 8 GiB and a measured peak of 3.2 GB; charging
+// every candidate four child pairs stopped it again once candidates grew by a float).
+constexpr size_t kRefineBytesPerCandidate = 2 * sizeof(uint32_t) + 3 * sizeof(float);
+const size_t kRefineBytesPerLink =
+    2 * Links::kBytesPerLink + 2 * kRefineBytesPerCandidate + sizeof(Refinement) +
+    2 * sizeof(float) + sizeof(long) + sizeof(uint32_t) + sizeof(std::pair<uint64_t, uint32_t>) +
+    sizeof(double) + sizeof(float) +
+    (4 * kRefineBytesPerCandidate + sizeof(uint32_t) + sizeof(uint8_t) + 2) / 3;
 
 size_t refinement_memory_bytes(size_t elements, size_t links) {
   return elements * kRefineBytesPerElement + links * kRefineBytesPerLink;
@@ -154,16 +158,38 @@ LinkEstimate Hierarchy::estimate(const Candidate& c) const {
     l.V = 1;
     l.partial = false;
   }
-  const double rho = elements_.is_cluster(c.r)
-                         ? elements_.cluster[c.r].rho_max
-                         : scene_.patches[elements_.patch[c.r]].rho.maxCoeff();
-  l.rho_B = rho * B[c.s].maxCoeff() / B_scale_;
+  l.rho_B = rho_B(c);
   l.receiver_splittable = splittable(c.r);
   l.source_splittable = splittable(c.s);
   return l;
 }
 
-OracleAnswer Hierarchy::decide(const Candidate& c) const {
+double Hierarchy::rho_B(const Candidate& c) const {
+  const double rho = elements_.is_cluster(c.r)
+                         ? elements_.cluster[c.r].rho_max
+                         : scene_.patches[elements_.patch[c.r]].rho.maxCoeff();
+  return rho * B[c.s].maxCoeff() / B_scale_;
+}
+
+OracleAnswer Hierarchy::decide(const Candidate& c, float& G) const {
+  G = -1.f;
+  // A surface pair the rays found fully hidden carries nothing and is dropped, not refined
+  // (every oracle's measure is zero there): half the pairs of a furnished hall, not estimated.
+  if (c.V <= 0) return OracleAnswer{};
+  const bool scales = params_.oracle->scales_with_radiosity();
+  if (scales && c.G >= 0) {
+    // A link an earlier round kept: its geometry's part of the measure is known (rounded up),
+    // and where it keeps the link with room to spare for the rounding of the products, the
+    // full estimate would too. Later rounds re-estimate a link's geometry only where the
+    // radiosity it carries has grown (at 3 x 10^4 faces three quarters of a round's time).
+    const double m = rho_B(c) * static_cast<double>(c.G);
+    if (!(m * (1 + 1e-9) > params_.eps)) {
+      G = c.G;
+      OracleAnswer a;
+      a.measure = m;
+      return a;
+    }
+  }
   if (elements_.is_cluster(c.r) || elements_.is_cluster(c.s)) {
     const ClusterEstimate ce = cluster_estimate(elements_, params_.clustering, c.r, c.s, params_.cluster_separation);
     if (ce.must_split) {
@@ -178,7 +204,21 @@ OracleAnswer Hierarchy::decide(const Candidate& c) const {
       return a;
     }
   }
-  return ask_oracle(*params_.oracle, estimate(c), params_.eps);
+  const LinkEstimate l = estimate(c);
+  const OracleAnswer a = ask_oracle(*params_.oracle, l, params_.eps);
+  if (scales) {
+    if (!l.receiver_splittable && !l.source_splittable) {
+      G = 0.f;  // kept whatever it carries (a surface's splittability never changes)
+    } else {
+      LinkEstimate unit = l;
+      unit.rho_B = 1;
+      const double g = params_.oracle->measure(unit);
+      float gf = static_cast<float>(g);
+      if (static_cast<double>(gf) < g) gf = std::nextafter(gf, std::numeric_limits<float>::infinity());
+      G = std::isfinite(gf) ? gf : -1.f;
+    }
+  }
+  return a;
 }
 
 float Hierarchy::visible_fraction(const Candidate& c) const {
@@ -222,12 +262,11 @@ uint64_t Hierarchy::link_and_refine() {
   counters_.seconds_linking += linking.seconds();
   Stopwatch visibility;
   parallel_over(candidates.size(), [&](size_t i) {
-    enable_ftz_daz();
     candidates[i].V = visible_fraction(candidates[i]);
   });
   counters_.seconds_visibility += visibility.seconds();
   Links out;
-  const uint64_t refined = refine(std::move(candidates), out);
+  const uint64_t refined = refine(candidates, out);
   links_ = std::move(out);
   finish_round();
   return refined;
@@ -236,21 +275,34 @@ uint64_t Hierarchy::link_and_refine() {
 uint64_t Hierarchy::refine_again() {
   std::vector<Candidate> candidates(links_.size());
   for (size_t i = 0; i < links_.size(); ++i) {
-    candidates[i] = {links_.receiver[i], links_.source[i], links_.V[i], links_.F[i]};
+    candidates[i] = {links_.receiver[i], links_.source[i], links_.V[i], links_.F[i], links_.G[i]};
   }
+  // The candidates hold every link now: the old arrays go (a fifth of a round's peak).
+  std::vector<uint32_t> receiver_begin = std::move(links_.receiver_begin);
+  links_ = Links();
   Links out;
-  const uint64_t refined = refine(std::move(candidates), out);
+  out.reserve(candidates.size());  // a round keeps most links (growing by doubling costs more)
+  bool unchanged = false;
+  const uint64_t refined = refine(candidates, out, &unchanged);
+  if (unchanged) {
+    // The oracle kept every link as it was: the links stand, in their order and grouping.
+    links_.reserve(candidates.size());
+    for (const Candidate& c : candidates) links_.add(c.r, c.s, c.F, c.V, c.G);
+    links_.receiver_begin = std::move(receiver_begin);
+    return 0;
+  }
   links_ = std::move(out);
   finish_round();
   return refined;
 }
 
-uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
+uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool* unchanged) {
+  static_assert(sizeof(Candidate) == kRefineBytesPerCandidate, "the budget's candidate size");
   const RefineBudget& budget = params_.budget;
   std::string& stop = counters_.stopped_by;
   uint64_t refined = 0, splits = 0;
-  std::vector<OracleAnswer> answers;
-  std::vector<float> F;
+  std::vector<Refinement> action;  // the oracle's answer per candidate
+  std::vector<float> F, G;
   std::vector<long> evaluations;
   std::vector<uint32_t> split;  // candidates refined this pass, in candidate order
   std::vector<std::array<Candidate, 4>> children;  // their child pairs, one slot per split
@@ -258,9 +310,10 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
   while (!candidates.empty()) {
     Stopwatch refinement;
     const size_t n = candidates.size();
-    answers.assign(n, OracleAnswer{});
+    action.assign(n, Refinement::keep);
+    G.assign(n, -1.f);
     parallel_over(n, [&](size_t i) {
-      answers[i] = decide(candidates[i]);
+      action[i] = decide(candidates[i], G[i]).action;
     });
     counters_.estimates += n;
 
@@ -272,9 +325,9 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
     size_t projected_links = out.size() + n;
     if (stop.empty() && budget.out_of_time()) stop = "time_limit";
     for (size_t i = 0; i < n; ++i) {
-      if (answers[i].action == Refinement::keep) continue;
+      if (action[i] == Refinement::keep) continue;
       if (stop.empty()) {
-        const uint32_t e = answers[i].action == Refinement::split_receiver ? candidates[i].r
+        const uint32_t e = action[i] == Refinement::split_receiver ? candidates[i].r
                                                                            : candidates[i].s;
         const size_t new_elements = elements_.size() + (elements_.is_leaf(e) ? 4 : 0);
         const size_t links_after = projected_links + 3;
@@ -291,13 +344,13 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
         }
       }
       if (!stop.empty()) {
-        answers[i].action = Refinement::keep;
+        action[i] = Refinement::keep;
         continue;
       }
       projected_links += 3;
       ++refined;
       const uint32_t e =
-          answers[i].action == Refinement::split_receiver ? candidates[i].r : candidates[i].s;
+          action[i] == Refinement::split_receiver ? candidates[i].r : candidates[i].s;
       if (!elements_.is_leaf(e)) continue;
       elements_.split(e);
       const RGB parent_B = B[e];  // push_back may move B
@@ -305,11 +358,17 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
       ++splits;
     }
 
+    if (unchanged != nullptr && refined == 0) {
+      // A round over existing links that splits none would copy them all, in order.
+      *unchanged = true;
+      return 0;
+    }
+    unchanged = nullptr;  // only the first pass can leave them so
     F.assign(n, -1.f);
     evaluations.assign(n, 0);
     split.clear();
     for (size_t i = 0; i < n; ++i) {
-      if (answers[i].action != Refinement::keep) split.push_back(static_cast<uint32_t>(i));
+      if (action[i] != Refinement::keep) split.push_back(static_cast<uint32_t>(i));
     }
     children.resize(split.size());
     num_children.assign(split.size(), 0);
@@ -321,7 +380,7 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
       std::vector<std::pair<uint64_t, uint32_t>> pairs;
       for (size_t i = 0; i < n; ++i) {
         const Candidate& c = candidates[i];
-        if (answers[i].action != Refinement::keep || c.V <= 0 || c.F >= 0) continue;
+        if (action[i] != Refinement::keep || c.V <= 0 || c.F >= 0) continue;
         if (elements_.is_cluster(c.r) || elements_.is_cluster(c.s)) continue;
         const uint64_t lo = std::min(c.r, c.s), hi = std::max(c.r, c.s);
         pairs.push_back({(lo << 32) | hi, static_cast<uint32_t>(i)});
@@ -341,7 +400,7 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
     std::atomic<uint64_t> cluster_visibility_ns{0};
     parallel_over(n, [&](size_t i) {
       const Candidate& c = candidates[i];
-      if (answers[i].action != Refinement::keep) return;
+      if (action[i] != Refinement::keep) return;
       if (c.V <= 0) return;  // fully hidden: carries nothing
       if (partner[i] != kNoElement && c.r > c.s) return;  // its partner computes it
       if (c.F >= 0) {
@@ -351,7 +410,6 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
             cluster_estimate(elements_, params_.clustering, c.r, c.s, params_.cluster_separation)
                 .must_split;
         const uint64_t key = pair_key(params_.seed, elements_.key(c.r), elements_.key(c.s));
-        enable_ftz_daz();
         const auto t0 = std::chrono::steady_clock::now();
         double f = 0, V = 1;
         if (unresolved) {
@@ -406,7 +464,7 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
     parallel_over(split.size(), [&](size_t k_split) {
       const size_t i = split[k_split];
       const Candidate& c = candidates[i];
-      const bool split_r = answers[i].action == Refinement::split_receiver;
+      const bool split_r = action[i] == Refinement::split_receiver;
       // The split node's children: a surface's four, a cluster's two. A cluster's link to
       // itself splits at both ends (its children's links to each other and to themselves; a
       // patch's root has no link to itself).
@@ -450,7 +508,7 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
     size_t k_split = 0;
     for (size_t i = 0; i < n; ++i) {
       const Candidate& c = candidates[i];
-      if (answers[i].action == Refinement::keep) {
+      if (action[i] == Refinement::keep) {
 
         if (F[i] == -2.f) {
           ++counters_.unresolved_cluster_links;
@@ -463,7 +521,7 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
         if (c.F < 0 && (elements_.is_cluster(c.r) || elements_.is_cluster(c.s))) {
           ++counters_.cluster_links;
           ++counters_.links_created;
-          out.add(c.r, c.s, F[i], V_traced[i]);
+          out.add(c.r, c.s, F[i], V_traced[i], G[i]);
           continue;
         }
         if (c.F < 0 && evaluations[i] == 0) {
@@ -474,7 +532,7 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
           counters_.ff_point_evaluations += static_cast<uint64_t>(evaluations[i]);
           ++counters_.links_created;
         }
-        out.add(c.r, c.s, F[i], c.V);
+        out.add(c.r, c.s, F[i], c.V, G[i]);
       } else {
         for (int k = 0; k < num_children[k_split]; ++k) next.push_back(children[k_split][k]);
         ++k_split;
@@ -484,7 +542,6 @@ uint64_t Hierarchy::refine(std::vector<Candidate> candidates, Links& out) {
 
     Stopwatch visibility;
     parallel_over(next.size(), [&](size_t i) {
-      enable_ftz_daz();
       next[i].V = visible_fraction(next[i]);
     });
     counters_.seconds_visibility += visibility.seconds();

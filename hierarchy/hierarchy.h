@@ -157,11 +157,17 @@ class Hierarchy {
   struct Candidate {
     uint32_t r, s;
     float V;
-    float F;  // < 0: not computed yet
+    float F;         // < 0: not computed yet
+    float G = -1.f;  // the oracle's geometric part, as Links::G; < 0: not known yet
   };
-  uint64_t refine(std::vector<Candidate> candidates, Links& out);
+  // Refines candidates into out until the oracle keeps every link, consuming candidates. With
+  // unchanged given, a first pass that splits nothing returns at once with *unchanged set,
+  // candidates as they were and out empty.
+  uint64_t refine(std::vector<Candidate>& candidates, Links& out, bool* unchanged = nullptr);
   LinkEstimate estimate(const Candidate& c) const;
-  OracleAnswer decide(const Candidate& c) const;
+  double rho_B(const Candidate& c) const;
+  // The oracle's answer, and in G the link's geometric part for Links::G (-1 if none).
+  OracleAnswer decide(const Candidate& c, float& G) const;
   float visible_fraction(const Candidate& c) const;
   bool splittable(uint32_t e) const;
   void finish_round();

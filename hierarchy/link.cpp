@@ -11,6 +11,7 @@ void Links::clear() {
   source.clear();
   F.clear();
   V.clear();
+  G.clear();
   receiver_begin.clear();
 }
 
@@ -19,6 +20,7 @@ void Links::reserve(size_t n) {
   source.reserve(n);
   F.reserve(n);
   V.reserve(n);
+  G.reserve(n);
 }
 
 void Links::renumber(const std::vector<uint32_t>& old_to_new) {
@@ -59,12 +61,13 @@ void Links::group_by_receiver(size_t num_elements) {
   permute(source);
   permute(F);
   permute(V);
+  permute(G);
   receiver_begin = std::move(start);
 }
 
 size_t Links::bytes() const {
   return receiver.capacity() * sizeof(uint32_t) + source.capacity() * sizeof(uint32_t) +
-         (F.capacity() + V.capacity()) * sizeof(float) +
+         (F.capacity() + V.capacity() + G.capacity()) * sizeof(float) +
          receiver_begin.capacity() * sizeof(uint32_t);
 }
 

@@ -18,24 +18,29 @@ struct Links {
   std::vector<uint32_t> source;
   std::vector<float> F;      // form factor from receiver to source, visibility included
   std::vector<float> V;      // visible fraction of the pair
+  // The oracle's measure of the link per unit of rho_r B_s, rounded up (an oracle whose
+  // measure scales with the radiosity, Oracle::scales_with_radiosity), so a later round keeps
+  // the link without re-estimating its geometry; 0 when neither end can split; < 0 unknown.
+  std::vector<float> G;
   // Per element (size elements + 1), valid after group_by_receiver.
   std::vector<uint32_t> receiver_begin;
 
-  // Bytes of per-link storage (the four arrays above); receiver_begin is per element.
-  static constexpr size_t kBytesPerLink = 2 * sizeof(uint32_t) + 2 * sizeof(float);
+  // Bytes of per-link storage (the five arrays above); receiver_begin is per element.
+  static constexpr size_t kBytesPerLink = 2 * sizeof(uint32_t) + 3 * sizeof(float);
 
   size_t size() const { return receiver.size(); }
   void clear();
   void reserve(size_t n);
-  void add(uint32_t r, uint32_t s, float f, float v) {
+  void add(uint32_t r, uint32_t s, float f, float v, float g = -1.f) {
     receiver.push_back(r);
     source.push_back(s);
     F.push_back(f);
     V.push_back(v);
+    G.push_back(g);
   }
   // Appends link i of other.
   void add_from(const Links& other, size_t i) {
-    add(other.receiver[i], other.source[i], other.F[i], other.V[i]);
+    add(other.receiver[i], other.source[i], other.F[i], other.V[i], other.G[i]);
   }
 
   // Maps element indices through old_to_new (see renumber_by_patch).

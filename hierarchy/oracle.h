@@ -42,6 +42,10 @@ class Oracle {
   virtual bool uses_radiosity() const = 0;
   // The oracle's measure of the link; refine while it exceeds eps.
   virtual double measure(const LinkEstimate& link) const = 0;
+  // Whether measure(l) is l.rho_B times the measure at rho_B = 1 (its geometry's part): then a
+  // link's geometric part is kept between rounds and a round re-estimates only the links whose
+  // radiosity grew past it.
+  virtual bool scales_with_radiosity() const { return false; }
 };
 
 struct OracleAnswer {

@@ -21,6 +21,7 @@ class BFOracle final : public Oracle {
   std::string name() const override { return "bf"; }
   double default_eps() const override { return 0.015; }
   bool uses_radiosity() const override { return true; }
+  bool scales_with_radiosity() const override { return true; }
   double measure(const LinkEstimate& l) const override {
     const double V = l.partial ? 1.0 : l.V;
     return l.rho_B * std::max(l.rs.F, l.sr.F) * V;

@@ -16,6 +16,7 @@ class ErrorOracle final : public Oracle {
   std::string name() const override { return "error"; }
   double default_eps() const override { return 0.01; }
   bool uses_radiosity() const override { return true; }
+  bool scales_with_radiosity() const override { return true; }
   double measure(const LinkEstimate& l) const override {
     const double dF = std::max(l.rs.F_max - l.rs.F_min, 0.0);
     const double dV = l.partial ? 2 * std::min(l.V, 1 - l.V) : 0.0;

@@ -76,7 +76,7 @@ TEST(Elements, RenumberIsBreadthFirstPerPatch) {
 
 TEST(Links, FitIn32BytesAndGroupByReceiver) {
   static_assert(Links::kBytesPerLink <= 32, "");
-  EXPECT_EQ(Links::kBytesPerLink, 16u);
+  EXPECT_EQ(Links::kBytesPerLink, 20u);
   Links links;
   links.add(3, 1, 0.5f, 1.f);
   links.add(0, 2, 0.25f, 1.f);

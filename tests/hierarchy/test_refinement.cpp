@@ -93,6 +93,65 @@ TEST(Refinement, SameHierarchyWithOneAndTwoThreads) {
   EXPECT_TRUE(one == two);
 }
 
+// An oracle as another but without Oracle::scales_with_radiosity: every round estimates every
+// link in full.
+class Uncached final : public Oracle {
+ public:
+  explicit Uncached(const Oracle& o) : o_(o) {}
+  std::string name() const override { return o_.name(); }
+  double default_eps() const override { return o_.default_eps(); }
+  bool uses_radiosity() const override { return o_.uses_radiosity(); }
+  double measure(const LinkEstimate& l) const override { return o_.measure(l); }
+
+ private:
+  const Oracle& o_;
+};
+
+// A later round keeps a link on its geometric part from an earlier one (Links::G) only where
+// the full estimate would keep it too: rounds with the radiosity rising (so each refines
+// further), with clusters and without, end in the same links, factor for factor, as rounds
+// that estimate every link again; a round that refines nothing leaves them as they were.
+TEST(Refinement, KeptLinksGeometryRefinesAsTheFullEstimate) {
+  const Scene scene = load_scene("cornell");
+  for (const std::string name : {"bf", "error"}) {
+    for (const Clustering mode : {Clustering::none, Clustering::oriented}) {
+      const auto oracle = make_oracle(name);
+      ASSERT_TRUE(oracle->scales_with_radiosity());
+      const Uncached uncached(*oracle);
+      std::vector<Hierarchy> h;
+      for (const Oracle* o : {static_cast<const Oracle*>(oracle.get()),
+                              static_cast<const Oracle*>(&uncached)}) {
+        RefineParams p;
+        p.oracle = o;
+        p.eps = oracle->default_eps();
+        p.min_area = 1e-3 * scene.total_area();
+        p.clustering = mode;
+        h.emplace_back(scene, p);
+        h.back().link_and_refine();
+      }
+      size_t links_before = 0;
+      for (const double B : {0.1, 0.1, 0.3, 0.6}) {
+        uint64_t refined[2];
+        for (int k = 0; k < 2; ++k) {
+          for (RGB& b : h[k].B) b = RGB::Constant(B);
+          refined[k] = h[k].refine_again();
+        }
+        EXPECT_EQ(refined[0], refined[1]) << name << " B " << B;
+        const Links &a = h[0].links(), &b = h[1].links();
+        ASSERT_EQ(a.size(), b.size()) << name << " B " << B;
+        EXPECT_TRUE(a.receiver == b.receiver && a.source == b.source && a.F == b.F)
+            << name << " B " << B;
+        EXPECT_EQ(a.receiver_begin, b.receiver_begin) << name << " B " << B;
+        if (refined[0] == 0) {
+          EXPECT_EQ(a.size(), links_before) << name << " B " << B;
+        }
+        links_before = a.size();
+      }
+      EXPECT_GT(links_before, 2000u) << name;  // the rounds refined
+    }
+  }
+}
+
 TEST(Refinement, LinkVisibilityIsExactInsideAConvexEnclosure) {
   const Scene scene = load_scene("furnace");
   Visibility vis(scene);
