@@ -121,6 +121,14 @@ void write_solve_outputs(const SolveSettings& s, const SolveRun& run, bool to_st
                text(st.residual).c_str(), st.seconds.at("total"),
                static_cast<double>(st.peak_memory_bytes) / 1e6, p.emitted.sum(), p.absorbed.sum(),
                p.escaped.sum(), balance.maxCoeff());
+  if (st.energy_balance) {
+    const EnergyBalanceStats& b = *st.energy_balance;
+    std::fprintf(stderr,
+                 "hrad: escaped %.3g%% of the emission; the geometry lets escape %.3g%% "
+                 "(+- %.2g%%)\n",
+                 100 * b.solution_escape_fraction, 100 * b.geometric_escape_fraction,
+                 100 * b.departure_standard_error);
+  }
 }
 
 }  // namespace hrad::app

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "kernels/random.h"
+#include "kernels/sampling.h"
 #include "util/check.h"
 #include "util/timer.h"
 
@@ -51,16 +52,6 @@ struct EmitterTable {
   }
 };
 
-// An orthonormal basis around a unit normal (Duff et al. 2017, "Building an orthonormal basis,
-// revisited"), for cosine-weighted directions.
-void basis(const Vec3& n, Vec3& b1, Vec3& b2) {
-  const double sign = std::copysign(1.0, n.z());
-  const double a = -1.0 / (sign + n.z());
-  const double b = n.x() * n.y() * a;
-  b1 = Vec3(1 + sign * n.x() * n.x() * a, sign * b, -sign * n.x());
-  b2 = Vec3(b, sign + n.y() * n.y() * a, -n.y());
-}
-
 class PathTracer {
  public:
   PathTracer(const Scene& scene, const Visibility& visibility, const MonteCarloOptions& o)
@@ -86,11 +77,8 @@ class PathTracer {
       // Cosine-weighted bounce (Malley's method): pdf cos(theta) / pi, so the estimate of the
       // integral of L_in cos is pi L_in.
       const double u1 = rng.uniform(), u2 = rng.uniform();
-      const double r = std::sqrt(u1), phi = 2 * kPi * u2;
-      Vec3 b1, b2;
-      basis(n, b1, b2);
-      const double cos_x = std::sqrt(std::max(0.0, 1 - u1));
-      const Vec3 dir = (r * std::cos(phi) * b1 + r * std::sin(phi) * b2 + cos_x * n).normalized();
+      const Vec3 dir = cosine_direction(n, u1, u2);
+      const double cos_x = std::sqrt(std::max(0.0, 1 - u1));  // as cosine_direction draws it
       auto hit = visibility_.intersect(x + offset_ * n, dir);
       if (hit && hit->patch == cur) {
         // A planar patch cannot see itself: a float-precision graze; go on past it.

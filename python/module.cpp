@@ -134,6 +134,7 @@ Result solve(const PyScene& s, py::object progress, const py::kwargs& kwargs) {
       solver->run();
       r.solution = solver->solution();
     }
+    hrad::check_energy_balance(*s.scene, r.solution, hrad::energy_balance_options(o));
   }
   const hrad::Scene& scene = *s.scene;
   std::vector<RGB> E, rho;
@@ -265,6 +266,16 @@ PYBIND11_MODULE(hrad, m) {
       .def_readonly("gather", &hrad::LeafFactorSums::gather)
       .def_readonly("shoot", &hrad::LeafFactorSums::shoot)
       .def("to_dict", [](const hrad::LeafFactorSums& s) { return from_json(hrad::to_json(s)); });
+  py::class_<hrad::EnergyBalanceStats>(m, "EnergyBalanceStats")
+      .def_readonly("geometric_escape_fraction",
+                    &hrad::EnergyBalanceStats::geometric_escape_fraction)
+      .def_readonly("solution_escape_fraction", &hrad::EnergyBalanceStats::solution_escape_fraction)
+      .def_readonly("departure", &hrad::EnergyBalanceStats::departure)
+      .def_readonly("departure_standard_error", &hrad::EnergyBalanceStats::departure_standard_error)
+      .def_readonly("rays", &hrad::EnergyBalanceStats::rays)
+      .def_readonly("seconds", &hrad::EnergyBalanceStats::seconds)
+      .def("to_dict",
+           [](const hrad::EnergyBalanceStats& b) { return from_json(hrad::to_json(b)); });
   py::class_<hrad::BudgetStats>(m, "BudgetStats")
       .def_readonly("max_links", &hrad::BudgetStats::max_links)
       .def_readonly("max_elements", &hrad::BudgetStats::max_elements)
@@ -284,7 +295,8 @@ PYBIND11_MODULE(hrad, m) {
       .def_readonly("converged", &hrad::CoreStats::converged)
       .def_readonly("seconds", &hrad::CoreStats::seconds)
       .def_readonly("peak_memory_bytes", &hrad::CoreStats::peak_memory_bytes)
-      .def_readonly("warnings", &hrad::CoreStats::warnings);
+      .def_readonly("warnings", &hrad::CoreStats::warnings)
+      .def_readonly("energy_balance", &hrad::CoreStats::energy_balance);
   py::class_<hrad::FlatStats, hrad::CoreStats>(m, "FlatStats")
       .def_readonly("element_pairs", &hrad::FlatStats::element_pairs)
       .def_readonly("ff_rule", &hrad::FlatStats::ff_rule)

@@ -119,12 +119,15 @@ Solution solve_flat(const Scene& scene, const FlatOptions& o) {
   // Power balance: emitted = absorbed + escaped when B solves the system and F is reciprocal.
   const Channels H = system.irradiance(B);
   const Eigen::VectorXd row_sum = M.F.rowwise().sum();
+  sol.face_escaped.assign(scene.faces.size(), RGB::Zero());
   for (long i = 0; i < n; ++i) {
     const RGB Bi = B.row(i).transpose().array(), Hi = H.row(i).transpose().array();
     const RGB rhoi = rho.row(i).transpose().array(), Ei = E.row(i).transpose().array();
     sol.power.emitted += Ei * area[i];
     sol.power.absorbed += (1 - rhoi) * Hi * area[i];
-    sol.power.escaped += Bi * area[i] * (1 - row_sum[i]);
+    const RGB escaped = Bi * area[i] * (1 - row_sum[i]);
+    sol.power.escaped += escaped;
+    sol.face_escaped[static_cast<size_t>(scene.patches[elements[i].patch].face)] += escaped;
   }
 
   for (long i = 0; i < n; ++i) {

@@ -64,7 +64,10 @@ void write_links_obj(const std::string& path, const Hierarchy& h) {
 // second order in the spread since the mean is right but growing fast with rho (the furnace
 // at rho = 0.9: sums 0.85 .. 1.20 give B 6.5% high), and into energy gained or lost; in an
 // open scene both are the fraction of the view that reaches surfaces.
-LeafFactorSums leaf_factor_sums(const Scene& scene, const Hierarchy& h) {
+// shoot, if given, gets every element's shooting sum (size elements; the leaves' are what
+// their power's share the links carry: 1 - it escapes).
+LeafFactorSums leaf_factor_sums(const Scene& scene, const Hierarchy& h,
+                                std::vector<double>* shoot = nullptr) {
   const Elements& el = h.elements();
   const Links& links = h.links();
   const uint32_t C = static_cast<uint32_t>(el.num_clusters());
@@ -76,7 +79,7 @@ LeafFactorSums leaf_factor_sums(const Scene& scene, const Hierarchy& h) {
   std::vector<LobeRGB> ones_lobe(C);
   for (LobeRGB& l : ones_lobe) l.fill(RGB::Ones());
   const NodeRadiosity R{ones, ones_lobe};
-  std::vector<RGB> gather(el.size(), RGB::Zero()), shoot(el.size(), RGB::Zero());
+  std::vector<RGB> gather(el.size(), RGB::Zero()), shoot_direct(el.size(), RGB::Zero());
   std::vector<LobeRGB> gather_lobe(C), shoot_lobe(C);
   for (uint32_t e = 0; e < el.size(); ++e) {
     if (g.oriented_cluster(e)) {
@@ -101,18 +104,18 @@ LeafFactorSums leaf_factor_sums(const Scene& scene, const Hierarchy& h) {
         for (int k = 0; k < 6; ++k) shoot_lobe[s][k] += RGB::Constant(power * lw[k] / P);
       }
     } else {
-      shoot[s] += RGB::Constant(power / el.area(s));
+      shoot_direct[s] += RGB::Constant(power / el.area(s));
     }
   }
   std::vector<RGB> gather_total(el.size()), shoot_total(el.size());
   std::vector<LobeRGB> gather_lobe_total, shoot_lobe_total;
   push_clusters(el, mode, gather, gather_total, gather_lobe, gather_lobe_total);
-  push_clusters(el, mode, shoot, shoot_total, shoot_lobe, shoot_lobe_total);
+  push_clusters(el, mode, shoot_direct, shoot_total, shoot_lobe, shoot_lobe_total);
   for (uint32_t p = 0; p < scene.patches.size(); ++p) {
     const uint32_t root = h.ranges().root(p);
     push(el, h.ranges(), p, gather, gather_total,
          handed_down(el, mode, root, gather_total, gather_lobe_total));
-    push(el, h.ranges(), p, shoot, shoot_total,
+    push(el, h.ranges(), p, shoot_direct, shoot_total,
          handed_down(el, mode, root, shoot_total, shoot_lobe_total));
   }
   const auto summary = [&](const std::vector<RGB>& total) {
@@ -129,6 +132,10 @@ LeafFactorSums leaf_factor_sums(const Scene& scene, const Hierarchy& h) {
     }
     return FactorSumSummary{lo, hi, area > 0 ? sum / area : 0};
   };
+  if (shoot != nullptr) {
+    shoot->resize(el.size());
+    for (uint32_t e = 0; e < el.size(); ++e) (*shoot)[e] = shoot_total[e][0];
+  }
   return {summary(gather_total), summary(shoot_total)};
 }
 
@@ -344,7 +351,16 @@ Solution HierarchicalSolver::solution() const {
                              ? std::string("time_limit")
                              : c.stopped_by;
   st.power_imbalance = emitted > 0 ? imbalance / emitted : imbalance;
-  st.leaf_factor_sums = leaf_factor_sums(scene, h);
+  // Each face's part of the escaped power: what its leaves send that the links do not carry
+  // (the shooting sums hand a source's carried power to its leaves as the gathers take it).
+  std::vector<double> shoot_sum;
+  st.leaf_factor_sums = leaf_factor_sums(scene, h, &shoot_sum);
+  sol.face_escaped.assign(scene.faces.size(), RGB::Zero());
+  for (uint32_t e = 0; e < el.size(); ++e) {
+    if (!el.is_leaf(e)) continue;
+    sol.face_escaped[static_cast<size_t>(scene.patches[el.patch[e]].face)] +=
+        h.B[e] * el.area(e) * (1 - shoot_sum[e]);
+  }
   st.seconds = {{"clusters", c.seconds_clusters},
                 {"linking", c.seconds_linking},
                 {"refinement", c.seconds_refinement},

@@ -71,6 +71,11 @@ std::vector<OptionSpec> make_table() {
       integer("max-iterations", 1, 1e9, "1000 (hierarchical), 100000 (flat)", kAllMethods,
               "iterations per solve at most",
               [](SolveOptions& o, const OptionValue& v) { o.max_iterations = int(as_int(v)); }),
+      integer("balance-rays", 0, 1 << 30, "65536", kAllMethods,
+              "rays measuring the power the geometry lets escape at the solution's radiosity, "
+              "against the power the solution lets escape (stats.energy_balance; a warning "
+              "naming faces past 1% of the emission); 0: no check",
+              [](SolveOptions& o, const OptionValue& v) { o.balance_rays = long(as_int(v)); }),
       integer("flat-subdiv", 1, 256, "4", kFlat, "n x n elements per patch",
               [](SolveOptions& o, const OptionValue& v) { o.flat.subdiv = int(as_int(v)); }),
       real("ff-tol", 1e-14, 1, "1e-4", kFlat, "relative tolerance of each element form factor",
@@ -308,12 +313,23 @@ HierarchicalOptions hierarchical_options(const SolveOptions& s) {
 
 Solution solve(const Scene& scene, const SolveOptions& s, ProgressCallback progress) {
   check_solve_options(s);
+  Solution solution;
   if (s.method == "flat") {
     FlatOptions o = flat_options(s);
     o.progress = std::move(progress);
-    return solve_flat(scene, o);
+    solution = solve_flat(scene, o);
+  } else {
+    solution = solve_hierarchical(scene, hierarchical_options(s), std::move(progress));
   }
-  return solve_hierarchical(scene, hierarchical_options(s), std::move(progress));
+  check_energy_balance(scene, solution, energy_balance_options(s));
+  return solution;
+}
+
+EnergyBalanceOptions energy_balance_options(const SolveOptions& s) {
+  EnergyBalanceOptions o;
+  o.rays = s.balance_rays;
+  o.seed = s.seed;
+  return o;
 }
 
 std::string options_markdown() {

@@ -17,6 +17,7 @@
 #include "scene/scene.h"
 #include "solvers/flat.h"
 #include "solvers/hierarchical.h"
+#include "solvers/energy_balance.h"
 #include "solvers/solution.h"
 
 namespace hrad {
@@ -39,6 +40,7 @@ struct SolveOptions {
   bool no_visibility = false;
   double tol = -1;             // < 0: the method's default
   int max_iterations = -1;     // < 0: the method's default
+  long balance_rays = 1 << 16; // the energy-balance check's rays (0: no check)
   FlatOptions flat;
   HierarchicalOptions hier;
   // The options set through set_option, canonical name and the caller's spelling, in order.
@@ -75,6 +77,8 @@ void check_solve_options(const SolveOptions& options);
 // The options of each method's solver, the shared ones (solver, rays, seed, tol, ...) filled in.
 FlatOptions flat_options(const SolveOptions& options);
 HierarchicalOptions hierarchical_options(const SolveOptions& options);
+// The energy-balance check's (solvers/energy_balance.h), which solve() runs after the method.
+EnergyBalanceOptions energy_balance_options(const SolveOptions& options);
 
 // Solves by the chosen method (check_solve_options first). progress gets the long phases'
 // state, in words; the library itself never prints.

@@ -38,6 +38,9 @@ struct Solution {
   std::string method;
   std::vector<RGB> face_B;  // area average of B per OBJ face
   Power power;
+  // Per OBJ face, its part of power.escaped: the power leaving it that no link or matrix row
+  // carries (empty where a method does not give it).
+  std::vector<RGB> face_escaped;
   LeafMesh leaves;
   MethodStats stats;  // FlatStats or HierarchicalStats, as method says
   nlohmann::json extra = nlohmann::json::object();  // method-specific results (per_emitter, ...)

@@ -5,7 +5,7 @@ namespace {
 
 // The keys both methods write under the same name.
 nlohmann::json core_json(const CoreStats& s) {
-  return {{"elements", s.elements},
+  nlohmann::json j = {{"elements", s.elements},
           {"leaves", s.leaves},
           {"form_factors", s.form_factors},
           {"rays", s.rays},
@@ -14,6 +14,8 @@ nlohmann::json core_json(const CoreStats& s) {
           {"converged", s.converged},
           {"seconds", s.seconds},
           {"peak_memory_bytes", s.peak_memory_bytes}};
+  if (s.energy_balance) j["energy_balance"] = to_json(*s.energy_balance);
+  return j;
 }
 
 nlohmann::json to_json(const FactorSumSummary& s) {
@@ -21,6 +23,15 @@ nlohmann::json to_json(const FactorSumSummary& s) {
 }
 
 }  // namespace
+
+nlohmann::json to_json(const EnergyBalanceStats& b) {
+  return {{"geometric_escape_fraction", b.geometric_escape_fraction},
+          {"solution_escape_fraction", b.solution_escape_fraction},
+          {"departure", b.departure},
+          {"departure_standard_error", b.departure_standard_error},
+          {"rays", b.rays},
+          {"seconds", b.seconds}};
+}
 
 const CoreStats& core_stats(const MethodStats& stats) {
   return std::visit([](const auto& s) -> const CoreStats& { return s; }, stats);

@@ -13,6 +13,17 @@
 
 namespace hrad {
 
+// The energy-balance check (solvers/energy_balance.h), as fractions of the emission summed
+// over the channels.
+struct EnergyBalanceStats {
+  double geometric_escape_fraction = 0;  // what the geometry lets escape at the solution's B
+  double solution_escape_fraction = 0;   // power.escaped
+  double departure = 0;                  // solution - geometric: > 0 lost, < 0 created
+  double departure_standard_error = 0;   // of the Monte Carlo estimate
+  uint64_t rays = 0;
+  double seconds = 0;
+};
+
 // What both methods report, under one name each.
 struct CoreStats {
   uint64_t elements = 0;
@@ -31,6 +42,7 @@ struct CoreStats {
   // JSON: "warnings" (hierarchical), "warning" (flat, where it is at most the one message of a
   // solve that did not converge, and the key is absent without it).
   std::vector<std::string> warnings;
+  std::optional<EnergyBalanceStats> energy_balance;  // absent when the check did not run
 };
 
 struct FlatStats : CoreStats {
@@ -95,5 +107,6 @@ nlohmann::json to_json(const HierarchicalStats& stats);
 nlohmann::json to_json(const MethodStats& stats);
 nlohmann::json to_json(const BudgetStats& budget);
 nlohmann::json to_json(const LeafFactorSums& sums);
+nlohmann::json to_json(const EnergyBalanceStats& balance);
 
 }  // namespace hrad

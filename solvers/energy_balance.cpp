@@ -1,0 +1,178 @@
+#include "solvers/energy_balance.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <numeric>
+#include <sstream>
+
+#include "kernels/random.h"
+#include "kernels/sampling.h"
+#include "kernels/visibility.h"
+#include "util/timer.h"
+
+namespace hrad {
+
+namespace {
+
+// As the reference path tracer: Embree's single-precision hit points lie about one float ulp
+// of the scene's extent off their plane; a few dozen ulps keep a ray off the leaf it leaves.
+constexpr double kOffsetUlps = 64 * 0x1.0p-23;
+
+// A leaf's identity for its random stream: its patch and its vertices (DESIGN.md: geometric
+// identity, never array positions).
+uint64_t leaf_key(uint64_t seed, int patch, const Polygon& p) {
+  uint64_t h = hash_combine(mix64(seed ^ 0x656e65726779ull), static_cast<uint64_t>(patch));
+  for (int i = 0; i < p.n; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      uint64_t bits;
+      const double x = p.v[i][k];
+      std::memcpy(&bits, &x, sizeof bits);
+      h = hash_combine(h, bits);
+    }
+  }
+  return h;
+}
+
+struct LeafTally {
+  int rays = 0;
+  int escaped = 0;
+};
+
+}  // namespace
+
+EnergyBalance energy_balance(const Scene& scene, const Solution& solution,
+                             const EnergyBalanceOptions& o) {
+  EnergyBalance b;
+  const LeafMesh& leaves = solution.leaves;
+  b.emitted = solution.power.emitted;
+  b.solution = solution.power.escaped;
+  b.face_geometric.assign(scene.faces.size(), RGB::Zero());
+  b.face_solution = solution.face_escaped;
+  if (leaves.size() == 0 || o.rays <= 0) return b;
+
+  // Rays in proportion to the power a leaf sends out (the variance of sum B A e is then
+  // least), at least min_rays a leaf.
+  double power = 0, extent = 0;
+  for (size_t k = 0; k < leaves.size(); ++k) power += leaves.B[k].sum() * leaves.poly[k].area;
+  for (const Patch& p : scene.patches) {
+    for (int k = 0; k < p.poly.n; ++k) extent = std::max(extent, p.poly.v[k].cwiseAbs().maxCoeff());
+  }
+  const double offset = kOffsetUlps * std::max(extent, 1e-30);
+  const Visibility visibility(scene);
+
+  std::vector<LeafTally> tally(leaves.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, leaves.size()), [&](const auto& range) {
+    enable_ftz_daz();
+    for (size_t k = range.begin(); k != range.end(); ++k) {
+      const Polygon& p = leaves.poly[k];
+      if (!(p.area > 0)) continue;
+      const double share = power > 0 ? leaves.B[k].sum() * p.area / power : 0.0;
+      const long wanted = std::lround(double(o.rays) * share);
+      const int side = std::max(1, static_cast<int>(std::ceil(
+                                       std::sqrt(double(std::max<long>(wanted, o.min_rays))))));
+      Rng rng(leaf_key(o.seed, leaves.patch[k], p));
+      LeafTally t;
+      for (int i = 0; i < side; ++i) {
+        for (int j = 0; j < side; ++j) {
+          const double u = (i + rng.uniform()) / side, v = (j + rng.uniform()) / side;
+          const Vec3 x = uniform_point(p, u, v) + offset * p.normal;
+          const double u1 = rng.uniform(), u2 = rng.uniform();
+          const Vec3 dir = cosine_direction(p.normal, u1, u2);
+          auto hit = visibility.intersect(x, dir);
+          if (hit && hit->patch == leaves.patch[k]) {
+            // A planar patch cannot see itself: a float-precision graze; go on past it.
+            hit = visibility.intersect(hit->point + offset * dir, dir);
+          }
+          ++t.rays;
+          if (!hit) ++t.escaped;
+        }
+      }
+      tally[k] = t;
+    }
+  });
+
+  // Summed in leaf order, so the total does not depend on the threads.
+  RGB variance = RGB::Zero();
+  for (size_t k = 0; k < leaves.size(); ++k) {
+    const LeafTally& t = tally[k];
+    if (t.rays == 0) continue;
+    const double e = double(t.escaped) / t.rays;
+    const RGB leaving = leaves.B[k] * leaves.poly[k].area;
+    b.geometric += leaving * e;
+    // Stratified sampling has at most the variance of independent sampling: a bound.
+    variance += leaving.square() * e * (1 - e) / std::max(1, t.rays - 1);
+    b.face_geometric[static_cast<size_t>(scene.patches[static_cast<size_t>(leaves.patch[k])].face)] +=
+        leaving * e;
+    b.rays += t.rays;
+  }
+  b.standard_error = variance.sqrt();
+  const double emitted = b.emitted.sum();
+  b.departure = emitted > 0 ? (b.solution - b.geometric).sum() / emitted : 0;
+  return b;
+}
+
+EnergyBalanceStats energy_balance_stats(const EnergyBalance& b) {
+  const double emitted = b.emitted.sum();
+  const auto share = [&](const RGB& x) { return emitted > 0 ? x.sum() / emitted : 0.0; };
+  EnergyBalanceStats st;
+  st.geometric_escape_fraction = share(b.geometric);
+  st.solution_escape_fraction = share(b.solution);
+  st.departure = b.departure;
+  st.departure_standard_error = share(b.standard_error);
+  st.rays = static_cast<uint64_t>(b.rays);
+  return st;
+}
+
+std::string energy_balance_warning(const Scene& scene, const EnergyBalance& b,
+                                   const EnergyBalanceOptions& o) {
+  const double emitted = b.emitted.sum();
+  if (!(emitted > 0)) return {};
+  const double se = b.standard_error.sum() / emitted;
+  if (std::abs(b.departure) <= o.warn_fraction + 3 * se) return {};
+  std::ostringstream w;
+  w.precision(3);
+  w << "energy balance: the solution lets " << 100 * b.solution.sum() / emitted
+    << "% of the emitted power escape, the geometry " << 100 * b.geometric.sum() / emitted
+    << "% (+- " << 100 * se << "%): the solution "
+    << (b.departure > 0 ? "loses " : "creates ") << 100 * std::abs(b.departure)
+    << "% of the emission";
+  if (b.face_solution.size() == b.face_geometric.size()) {
+    std::vector<size_t> order(b.face_geometric.size());
+    std::iota(order.begin(), order.end(), size_t{0});
+    const auto gap = [&](size_t f) { return (b.face_solution[f] - b.face_geometric[f]).sum(); };
+    std::stable_sort(order.begin(), order.end(),
+                     [&](size_t x, size_t y) { return std::abs(gap(x)) > std::abs(gap(y)); });
+    w << "; most in faces";
+    for (size_t i = 0; i < std::min<size_t>(3, order.size()); ++i) {
+      const size_t f = order[i];
+      w << (i ? ", " : " ") << f;
+      if (scene.faces[f].line > 0) w << " (line " << scene.faces[f].line << ")";
+      w << (gap(f) > 0 ? " loses " : " gains ") << 100 * std::abs(gap(f)) / emitted << "%";
+    }
+  }
+  w << " (the faces touching or crossing others, or coarse links: see stats.energy_balance)";
+  return w.str();
+}
+
+void check_energy_balance(const Scene& scene, Solution& solution,
+                          const EnergyBalanceOptions& options) {
+  if (options.rays <= 0) return;
+  const Stopwatch watch;
+  const EnergyBalance b = energy_balance(scene, solution, options);
+  EnergyBalanceStats st = energy_balance_stats(b);
+  st.seconds = watch.seconds();
+  const std::string w = energy_balance_warning(scene, b, options);
+  std::visit(
+      [&](auto& method_stats) {
+        method_stats.energy_balance = st;
+        if (!w.empty()) method_stats.warnings.push_back(w);
+      },
+      solution.stats);
+}
+
+}  // namespace hrad

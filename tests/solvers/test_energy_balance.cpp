@@ -1,0 +1,147 @@
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <cmath>
+
+#include "kernels/closed_forms.h"
+#include "scene/scene.h"
+#include "solvers/energy_balance.h"
+#include "solvers/flat.h"
+#include "solvers/hierarchical.h"
+
+namespace hrad {
+namespace {
+
+// Two unit squares facing each other at distance c, each its own face, both emitting E = 1
+// with rho = 0: B = 1 on both, and each sends 1 - F_12 (Howell C-11) of its power out of the
+// scene.
+Scene facing_squares(double c) {
+  Scene scene;
+  scene.name = "facing squares";
+  scene.materials.push_back({"light", RGB::Zero(), RGB::Constant(1 / kPi)});
+  const Polygon polys[2] = {make_quad({0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}),
+                            make_quad({0, 0, c}, {0, 1, c}, {1, 1, c}, {1, 0, c})};
+  for (int f = 0; f < 2; ++f) {
+    scene.faces.push_back({f, 1, 0, 0, 0});
+    scene.patches.push_back({polys[f], f, 0, RGB::Zero(), RGB::Ones()});
+  }
+  finish_scene(scene);
+  return scene;
+}
+
+// A solution of B = 1 on every patch, split n x n into leaves, escaping `escaped` a face.
+Solution uniform_solution(const Scene& scene, int n, double escaped) {
+  Solution s;
+  s.face_escaped.assign(scene.faces.size(), RGB::Constant(escaped));
+  for (size_t p = 0; p < scene.patches.size(); ++p) {
+    const Polygon& poly = scene.patches[p].poly;
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < n; ++j) {
+        const double s0 = double(i) / n, s1 = double(i + 1) / n, t0 = double(j) / n, t1 = double(j + 1) / n;
+        s.leaves.add(make_quad(poly.point(s0, t0), poly.point(s1, t0), poly.point(s1, t1), poly.point(s0, t1)),
+                     RGB::Ones(), static_cast<int32_t>(p), 1, i * n + j);
+      }
+    }
+    s.power.emitted += RGB::Ones() * poly.area;
+    s.power.escaped += RGB::Constant(escaped);
+  }
+  return s;
+}
+
+// The Monte Carlo estimate of what the geometry lets escape against the closed form, at a
+// significance of 1e-3 (|z| < 3.29) for each of four separations (Bonferroni: 2.5e-4 each,
+// |z| < 3.66) with the reported standard error.
+TEST(EnergyBalance, GeometricEscapeOfFacingSquaresMatchesC11) {
+  for (const double c : {0.1, 0.5, 1.0, 3.0}) {
+    const Scene scene = facing_squares(c);
+    const double exact = 2 * (1 - c11_parallel(1, 1, c));  // times 3 channels below
+    EnergyBalanceOptions o;
+    o.rays = 1 << 15;
+    const EnergyBalance b = energy_balance(scene, uniform_solution(scene, 4, 0), o);
+    const double se = b.standard_error[0];
+    ASSERT_GT(se, 0);
+    EXPECT_LT(se, 0.005 * 2);  // well below the 1% of the emission the check warns at
+    EXPECT_LT(std::abs(b.geometric[0] - exact), 3.66 * se) << c << " " << b.geometric[0] << " " << exact;
+    EXPECT_EQ(b.geometric[0], b.geometric[2]);  // the same rays for every channel
+    EXPECT_NEAR((b.face_geometric[0] + b.face_geometric[1])[0], b.geometric[0], 1e-12);
+  }
+}
+
+// A closed cube lets nothing escape: every ray hits a face, exactly 0 with error 0.
+TEST(EnergyBalance, ClosedCubeLetsNothingEscape) {
+  const Scene scene = load_scene("furnace");
+  const EnergyBalance b = energy_balance(scene, uniform_solution(scene, 3, 0));
+  EXPECT_GT(b.rays, 60000);
+  EXPECT_EQ(b.geometric.sum(), 0.0);
+  EXPECT_EQ(b.standard_error.sum(), 0.0);
+  EXPECT_TRUE(energy_balance_warning(scene, b).empty());
+}
+
+// A solution that creates or loses power is named, with the face that does it; one within the
+// 1% of the emission is not.
+TEST(EnergyBalance, WarnsBeyondOnePercentNamingTheFace) {
+  const Scene scene = load_scene("furnace");
+  Solution s = uniform_solution(scene, 2, 0);
+  const double emitted = s.power.emitted.sum();
+  s.face_escaped[4] = RGB::Constant(-0.02 * emitted / 3);  // face 4 creates 2% of the emission
+  s.power.escaped = s.face_escaped[4];
+  const EnergyBalance created = energy_balance(scene, s);
+  EXPECT_NEAR(created.departure, -0.02, 1e-12);
+  const std::string w = energy_balance_warning(scene, created);
+  EXPECT_NE(w.find("creates 2%"), std::string::npos) << w;
+  EXPECT_NE(w.find("faces 4 gains 2%"), std::string::npos) << w;
+  s.face_escaped[4] = RGB::Constant(0.009 * emitted / 3);
+  s.power.escaped = s.face_escaped[4];
+  EXPECT_TRUE(energy_balance_warning(scene, energy_balance(scene, s)).empty());
+}
+
+// The flat solution of the Cornell Box: the same balance, bit for bit, with one thread or two.
+TEST(EnergyBalance, SameAnswerWithAnyNumberOfThreads) {
+  const Scene scene = load_scene("cornell");
+  FlatOptions fo;
+  fo.subdiv = 2;
+  const Solution s = solve_flat(scene, fo);
+  EnergyBalance one, two;
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+    one = energy_balance(scene, s);
+  }
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+    two = energy_balance(scene, s);
+  }
+  EXPECT_EQ(one.rays, two.rays);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_EQ(one.geometric[c], two.geometric[c]);
+    EXPECT_EQ(one.standard_error[c], two.standard_error[c]);
+  }
+  EXPECT_GT(one.geometric.sum(), 0.2 * one.emitted.sum());  // the open front
+}
+
+
+// The faces' parts of the escaped power add up to it: flat (row sums) and hierarchical with
+// and without clusters (the leaves' shooting sums), on the open Cornell Box, to the rounding
+// of sums over some 10^4 links (1e-9 of the emission).
+TEST(EnergyBalance, FacesEscapedAddUpToTheSolutionsEscaped) {
+  const Scene scene = load_scene("cornell");
+  std::vector<Solution> solutions;
+  FlatOptions fo;
+  fo.subdiv = 2;
+  solutions.push_back(solve_flat(scene, fo));
+  for (const char* mode : {"none", "oriented", "isotropic"}) {
+    HierarchicalOptions ho;
+    ho.clustering = mode;
+    ho.eps = 0.05;
+    solutions.push_back(solve_hierarchical(scene, ho));
+  }
+  for (const Solution& s : solutions) {
+    ASSERT_EQ(s.face_escaped.size(), scene.faces.size());
+    RGB sum = RGB::Zero();
+    for (const RGB& f : s.face_escaped) sum += f;
+    EXPECT_NEAR(sum.sum(), s.power.escaped.sum(), 1e-9 * s.power.emitted.sum()) << s.method;
+    EXPECT_GT(s.power.escaped.sum(), 0.2 * s.power.emitted.sum()) << s.method;  // the open front
+  }
+}
+
+}  // namespace
+}  // namespace hrad
