@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "kernels/sampling.h"  // sample_polygon, the map the points are drawn by
 #include "scene/scene.h"
 
 namespace hrad {
@@ -31,13 +32,6 @@ struct EvaluationPoints {
 // Points on a patch of area `area` in a scene of total area `total_area`:
 // max(min_per_patch, round(total * area / total_area)).
 int points_on_patch(double area, double total_area, const EvaluationPointOptions& options);
-
-// The area-preserving map of the unit square onto a polygon: uniform (u1, u2) gives a point
-// uniform in area, and a cell of the square of area a maps to a region of area a * poly.area,
-// so strata of the square are strata of the polygon. A triangle takes the square-root warp
-// (Shirley 1990); a planar convex quad inverts the bilinear map's area density, which is
-// bilinear in (s, t) with positive corner values, one conditional at a time.
-Vec3 sample_polygon(const Polygon& poly, double u1, double u2);
 
 // Patches in scene order; on each, k points in k cells of equal area (rows of nearly equal
 // counts, the row count chosen for cells of nearly square shape), jittered from a stream

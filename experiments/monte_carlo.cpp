@@ -15,10 +15,6 @@
 namespace hrad {
 namespace {
 
-// Keeps a ray off the surface it leaves: Embree intersects in single precision, so a hit
-// point lies about one float ulp of the scene's extent off its plane; a few dozen ulps clear it.
-constexpr double kOffsetUlps = 64 * 0x1.0p-23;
-
 // Emitting patches chosen in proportion to their power (E summed over channels, times area).
 struct EmitterTable {
   std::vector<int> patch;
@@ -55,14 +51,8 @@ struct EmitterTable {
 class PathTracer {
  public:
   PathTracer(const Scene& scene, const Visibility& visibility, const MonteCarloOptions& o)
-      : scene_(scene), visibility_(visibility), lights_(scene), o_(o) {
-    double extent = 0;
-    for (const Patch& p : scene.patches) {
-      for (int k = 0; k < p.poly.n; ++k)
-        extent = std::max(extent, p.poly.v[k].cwiseAbs().maxCoeff());
-    }
-    offset_ = kOffsetUlps * std::max(extent, 1e-30);
-  }
+      : scene_(scene), visibility_(visibility), lights_(scene), o_(o),
+        offset_(ray_offset(scene)) {}
 
   // One estimate of H at x on patch `patch` (x on its front).
   RGB irradiance(const Vec3& x0, int patch0, Rng& rng, uint64_t& escaped) const {
@@ -79,11 +69,7 @@ class PathTracer {
       const double u1 = rng.uniform(), u2 = rng.uniform();
       const Vec3 dir = cosine_direction(n, u1, u2);
       const double cos_x = std::sqrt(std::max(0.0, 1 - u1));  // as cosine_direction draws it
-      auto hit = visibility_.intersect(x + offset_ * n, dir);
-      if (hit && hit->patch == cur) {
-        // A planar patch cannot see itself: a float-precision graze; go on past it.
-        hit = visibility_.intersect(hit->point + offset_ * dir, dir);
-      }
+      const auto hit = first_hit_leaving(visibility_, x, n, dir, cur, offset_);
       if (!hit) {
         ++escaped;
         break;

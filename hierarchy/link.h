@@ -38,10 +38,6 @@ struct Links {
     V.push_back(v);
     G.push_back(g);
   }
-  // Appends link i of other.
-  void add_from(const Links& other, size_t i) {
-    add(other.receiver[i], other.source[i], other.F[i], other.V[i], other.G[i]);
-  }
 
   // Maps element indices through old_to_new (see renumber_by_patch).
   void renumber(const std::vector<uint32_t>& old_to_new);

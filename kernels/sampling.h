@@ -1,10 +1,13 @@
-// Sampling directions and points for the Monte Carlo estimators (the reference path tracer,
-// the energy-balance check).
+// Sampling directions and points, and rays leaving surfaces, for the Monte Carlo estimators
+// (the evaluation points, the reference path tracer, the energy-balance check).
 #pragma once
 
 #include <cmath>
+#include <optional>
 
+#include "kernels/visibility.h"
 #include "scene/geometry.h"
+#include "scene/scene.h"
 
 namespace hrad {
 
@@ -27,25 +30,24 @@ inline Vec3 cosine_direction(const Vec3& n, double u1, double u2) {
   return (r * std::cos(phi) * b1 + r * std::sin(phi) * b2 + cos_n * n).normalized();
 }
 
-// A point uniform in area on a triangle or convex quad from two uniforms in [0, 1): the first
-// picks the triangle of the quad's fan by area and is reused within it.
-inline Vec3 uniform_point(const Polygon& p, double u, double v) {
-  Vec3 a = p.v[0], b = p.v[1], c = p.v[2];
-  if (p.n == 4) {
-    const double a1 = 0.5 * (p.v[1] - p.v[0]).cross(p.v[2] - p.v[0]).norm();
-    const double a2 = 0.5 * (p.v[2] - p.v[0]).cross(p.v[3] - p.v[0]).norm();
-    const double f = a1 / std::max(a1 + a2, 1e-300);
-    if (u < f) {
-      u = u / f;
-    } else {
-      u = (u - f) / std::max(1 - f, 1e-300);
-      b = p.v[2];
-      c = p.v[3];
-    }
-    u = std::min(u, 1.0);
-  }
-  const double s = std::sqrt(u);
-  return (1 - s) * a + s * (1 - v) * b + s * v * c;
-}
+// The area-preserving map of the unit square onto a polygon: uniform (u1, u2) gives a point
+// uniform in area, and a cell of the square of area a maps to a region of area a * poly.area,
+// so strata of the square are strata of the polygon. A triangle takes the square-root warp
+// (Shirley 1990); a planar convex quad inverts the bilinear map's area density, which is
+// bilinear in (s, t) with positive corner values, one conditional at a time.
+Vec3 sample_polygon(const Polygon& poly, double u1, double u2);
+
+// How far a ray starts off the surface it leaves: Embree intersects in single precision, so a
+// hit point lies about one float ulp of the scene's extent off its plane; kRayOffsetUlps of
+// the largest coordinate of the scene's patches clear it.
+constexpr double kRayOffsetUlps = 64 * 0x1.0p-23;
+double ray_offset(const Scene& scene);
+
+// The first surface a ray from x on patch `patch` (normal n) meets in direction dir, started
+// `offset` off the surface; a hit on the patch itself (a float-precision graze: a planar patch
+// cannot see itself) is passed.
+std::optional<RayHit> first_hit_leaving(const Visibility& visibility, const Vec3& x,
+                                        const Vec3& n, const Vec3& dir, int patch,
+                                        double offset);
 
 }  // namespace hrad

@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <numeric>
 #include <sstream>
@@ -18,10 +17,6 @@
 namespace hrad {
 
 namespace {
-
-// As the reference path tracer: Embree's single-precision hit points lie about one float ulp
-// of the scene's extent off their plane; a few dozen ulps keep a ray off the leaf it leaves.
-constexpr double kOffsetUlps = 64 * 0x1.0p-23;
 
 // A leaf's identity for its random stream: its patch and its vertices (DESIGN.md: geometric
 // identity, never array positions).
@@ -57,12 +52,9 @@ EnergyBalance energy_balance(const Scene& scene, const Solution& solution,
 
   // Rays in proportion to the power a leaf sends out (the variance of sum B A e is then
   // least), at least min_rays a leaf.
-  double power = 0, extent = 0;
+  double power = 0;
   for (size_t k = 0; k < leaves.size(); ++k) power += leaves.B[k].sum() * leaves.poly[k].area;
-  for (const Patch& p : scene.patches) {
-    for (int k = 0; k < p.poly.n; ++k) extent = std::max(extent, p.poly.v[k].cwiseAbs().maxCoeff());
-  }
-  const double offset = kOffsetUlps * std::max(extent, 1e-30);
+  const double offset = ray_offset(scene);
   const Visibility visibility(scene);
 
   std::vector<LeafTally> tally(leaves.size());
@@ -80,14 +72,10 @@ EnergyBalance energy_balance(const Scene& scene, const Solution& solution,
       for (int i = 0; i < side; ++i) {
         for (int j = 0; j < side; ++j) {
           const double u = (i + rng.uniform()) / side, v = (j + rng.uniform()) / side;
-          const Vec3 x = uniform_point(p, u, v) + offset * p.normal;
+          const Vec3 x = sample_polygon(p, u, v);
           const double u1 = rng.uniform(), u2 = rng.uniform();
           const Vec3 dir = cosine_direction(p.normal, u1, u2);
-          auto hit = visibility.intersect(x, dir);
-          if (hit && hit->patch == leaves.patch[k]) {
-            // A planar patch cannot see itself: a float-precision graze; go on past it.
-            hit = visibility.intersect(hit->point + offset * dir, dir);
-          }
+          const auto hit = first_hit_leaving(visibility, x, p.normal, dir, leaves.patch[k], offset);
           ++t.rays;
           if (!hit) ++t.escaped;
         }
