@@ -55,6 +55,10 @@ foreach(stage ${HRAD_STAGES})
 endforeach()
 target_link_libraries(hrad_scene PUBLIC Eigen3::Eigen
                       PRIVATE tinyobjloader::tinyobjloader_double CGAL::CGAL)
+# CGAL runs only in scene/, on one thread: without this its lazy exact numbers take a
+# std::call_once on every exact evaluation (a third of office3's conditioning time).
+set(HRAD_CGAL_DEFINITIONS CGAL_HAS_NO_THREADS)
+target_compile_definitions(hrad_scene PRIVATE ${HRAD_CGAL_DEFINITIONS})
 target_link_libraries(hrad_kernels PUBLIC TBB::tbb PRIVATE embree)
 target_link_libraries(hrad_solvers PUBLIC nlohmann_json::nlohmann_json)
 target_link_libraries(hrad_render PRIVATE embree OpenEXR::OpenEXR)
@@ -165,6 +169,7 @@ if(HRAD_FUZZ)
                          -fsanitize=fuzzer-no-link)
   target_link_libraries(hrad_scene_fuzz PUBLIC Eigen3::Eigen
                         PRIVATE tinyobjloader::tinyobjloader_double CGAL::CGAL)
+  target_compile_definitions(hrad_scene_fuzz PRIVATE ${HRAD_CGAL_DEFINITIONS})
   add_executable(fuzz_import ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz_import.cpp)
   target_compile_options(fuzz_import PRIVATE ${HRAD_WARNINGS} ${HRAD_FUZZ_FLAGS} -fsanitize=fuzzer)
   target_link_options(fuzz_import PRIVATE -fsanitize=fuzzer,address,undefined)
@@ -191,6 +196,7 @@ if(HRAD_FUZZ)
                              PRIVATE ${CMAKE_BINARY_DIR}/generated /usr/include/stb)
   # Without comparison tracing: the decoder reads numbers, not tokens to match, and tracing
   # every comparison of the Eigen-heavy kernels took 42% of the run.
+  target_compile_definitions(hrad_all_fuzz PRIVATE ${HRAD_CGAL_DEFINITIONS})
   target_compile_options(hrad_all_fuzz PRIVATE ${HRAD_WARNINGS} ${HRAD_FUZZ_FLAGS}
                          -fsanitize=fuzzer-no-link -fno-sanitize-coverage=trace-cmp)
   target_link_libraries(hrad_all_fuzz

@@ -44,6 +44,7 @@ nlohmann::json scene_info(const Scene& scene, double seconds) {
           {"emitted_power", rgb(power)},
           {"reflectance_area", rgb(reflectance)},
           {"seconds", seconds},
+          {"conform", scene.conform ? to_json(*scene.conform) : nlohmann::json(nullptr)},
           {"warnings", scene.warnings}};
 }
 
@@ -66,8 +67,17 @@ void print_table(const nlohmann::json& j) {
   std::printf("emitting area     %.6g\n", j["emitting_area"].get<double>());
   std::printf("emitted power     %s (sum of A E, R G B)\n", triple(j["emitted_power"]).c_str());
   std::printf("reflectance area  %s (sum of A rho)\n", triple(j["reflectance_area"]).c_str());
+  if (!j["conform"].is_null()) {
+    const nlohmann::json& c = j["conform"];
+    std::printf("conditioning      %ld segments cut %ld patches of %ld faces into %ld patches; "
+                "%ld hidden pieces left out (%ld whole faces), area %.6g of %.6g\n",
+                c["segments"].get<long>(), c["patches_cut"].get<long>(), c["faces_cut"].get<long>(),
+                c["patches_after"].get<long>(), c["pieces_dropped"].get<long>(),
+                c["faces_dropped"].get<long>(), c["area_dropped"].get<double>(),
+                c["area_before"].get<double>());
+  }
   std::printf("warnings          %zu\n", j["warnings"].size());
-  std::printf("import time       %.3f s\n", j["seconds"].get<double>());
+  std::printf("import time       %.3f s (with conditioning)\n", j["seconds"].get<double>());
 }
 
 }  // namespace
@@ -77,14 +87,15 @@ void add_info(CLI::App& app, Action& action) {
   struct Settings {
     std::string scene, json;
     ImportOptions import;
+    bool no_conform = false;
   };
   auto s = std::make_shared<Settings>();
-  add_scene_argument(cmd, s->scene, s->import);
+  add_scene_argument(cmd, s->scene, s->import, &s->no_conform);
   cmd->add_option("--json", s->json, "write the summary as JSON here (default: a table on stdout)");
   cmd->callback([&action, s] {
     action = [s] {
       Stopwatch watch;
-      const Scene scene = load_scene(s->scene, s->import);
+      const Scene scene = load_input_scene(s->scene, s->import, s->no_conform);
       const nlohmann::json j = scene_info(scene, watch.seconds());
       print_warnings(scene);
       if (s->json.empty()) {

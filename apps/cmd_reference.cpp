@@ -17,11 +17,12 @@ void add_reference(CLI::App& app, Action& action) {
   struct Settings {
     std::string scene, kind, out;
     ImportOptions import;
+    bool no_conform = false;
     int threads = 0;
     ReferenceOptions o;
   };
   auto s = std::make_shared<Settings>();
-  add_scene_argument(cmd, s->scene, s->import);
+  add_scene_argument(cmd, s->scene, s->import, &s->no_conform);
   cmd->add_option("--kind", s->kind, "flat (a fine flat solution) or montecarlo (path traced)")
       ->required()
       ->check(CLI::IsMember({"flat", "montecarlo"}));
@@ -49,7 +50,7 @@ void add_reference(CLI::App& app, Action& action) {
   cmd->callback([&action, s] {
     action = [s] {
       limit_threads(s->threads);
-      const Scene scene = load_scene(s->scene, s->import);
+      const Scene scene = load_input_scene(s->scene, s->import, s->no_conform);
       print_warnings(scene);
       if (!scene.has_emitter()) {
         throw input_error(s->scene, 0,

@@ -14,7 +14,7 @@
 namespace hrad::app {
 
 void add_solve_options(CLI::App* cmd, SolveSettings& s) {
-  add_scene_argument(cmd, s.scene, s.import);
+  add_scene_argument(cmd, s.scene, s.import, &s.no_conform);
   // Types, ranges and the method each applies to are checked by the library, not by CLI11, so
   // the command line and the Python module refuse the same values with the same message.
   for (const OptionSpec& o : solve_option_table()) {
@@ -73,7 +73,7 @@ void apply_solve_options(SolveSettings& s) {
 SolveRun run_solve(SolveSettings& s) {
   apply_solve_options(s);
   limit_threads(s.options.threads);
-  SolveRun run{load_scene(s.scene, s.import), {}, {}};
+  SolveRun run{load_input_scene(s.scene, s.import, s.no_conform), {}, {}};
   print_warnings(run.scene);
   if (!run.scene.has_emitter()) {
     throw input_error(s.scene, 0,
@@ -84,6 +84,15 @@ SolveRun run_solve(SolveSettings& s) {
   Reference reference;
   if (!s.reference.empty()) {
     reference = read_reference_file(s.reference);
+    if (s.no_conform && reference.scene_hash != run.scene.content_hash) {
+      // A reference of the conditioned scene (as `hrad reference` makes by default) also
+      // measures the uncut solve, at the same points.
+      Scene conditioned = run.scene;
+      conform_scene(conditioned);
+      if (reference.scene_hash == conditioned.content_hash) {
+        reference = reference_for_uncut_scene(reference, conditioned, run.scene);
+      }
+    }
     check_reference_scene(reference, run.scene, s.reference);
   }
   {
@@ -121,6 +130,9 @@ void write_solve_outputs(const SolveSettings& s, const SolveRun& run, bool to_st
                text(st.residual).c_str(), st.seconds.at("total"),
                static_cast<double>(st.peak_memory_bytes) / 1e6, p.emitted.sum(), p.absorbed.sum(),
                p.escaped.sum(), balance.maxCoeff());
+  if (run.scene.conform) {
+    std::fprintf(stderr, "hrad: %s\n", conform_summary(*run.scene.conform).c_str());
+  }
   if (st.energy_balance) {
     const EnergyBalanceStats& b = *st.energy_balance;
     std::fprintf(stderr,

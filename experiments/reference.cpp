@@ -1,7 +1,9 @@
 #include "experiments/reference.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "experiments/error_metrics.h"
@@ -233,6 +235,34 @@ Reference read_reference_file(const std::string& path) {
     malformed(path, std::string("not JSON (") + e.what() + ")");
   }
   return reference_from_json(j, path);
+}
+
+Reference reference_for_uncut_scene(const Reference& ref, const Scene& conditioned,
+                                    const Scene& uncut) {
+  HRAD_CHECK_EQ(conditioned.faces.size(), uncut.faces.size());
+  Reference out = ref;
+  out.scene_hash = uncut.content_hash;
+  for (size_t i = 0; i < ref.points.size(); ++i) {
+    const int f = conditioned.patches[static_cast<size_t>(ref.points.patch[i])].face;
+    const Face& face = uncut.faces[static_cast<size_t>(f)];
+    int best = face.first_patch;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (int p = face.first_patch; p < face.first_patch + face.num_patches; ++p) {
+      const Polygon& poly = uncut.patches[static_cast<size_t>(p)].poly;
+      double d = 0;  // how far outside the polygon's edges, in its plane
+      for (int k = 0; k < poly.n; ++k) {
+        const Vec3 e = poly.v[(k + 1) % poly.n] - poly.v[k];
+        const Vec3 inward = poly.normal.cross(e).normalized();
+        d = std::max(d, -(ref.points.position[i] - poly.v[k]).dot(inward));
+      }
+      if (d < best_d) {
+        best_d = d;
+        best = p;
+      }
+    }
+    out.points.patch[i] = best;
+  }
+  return out;
 }
 
 void check_reference_scene(const Reference& r, const Scene& scene, const std::string& file) {

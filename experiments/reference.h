@@ -61,4 +61,10 @@ Reference read_reference_file(const std::string& path);
 // checks its points lie on patches that exist.
 void check_reference_scene(const Reference& reference, const Scene& scene, const std::string& file);
 
+// A reference made on the conditioned scene (kernels/conform.h), for a solve of the same file
+// uncut (`--no-conform`): each point goes to the input patch of its face that holds it (the
+// nearest, measured in its plane), so both solves are measured at the same points.
+Reference reference_for_uncut_scene(const Reference& reference, const Scene& conditioned,
+                                    const Scene& uncut);
+
 }  // namespace hrad

@@ -15,6 +15,7 @@
 #include <variant>
 
 #include "experiments/error_metrics.h"
+#include "kernels/conform.h"
 #include "experiments/reference.h"
 #include "render/camera.h"
 #include "render/reconstruction.h"
@@ -135,13 +136,16 @@ Result solve(const PyScene& s, py::object progress, const py::kwargs& kwargs) {
       r.solution = solver->solution();
     }
     hrad::check_energy_balance(*s.scene, r.solution, hrad::energy_balance_options(o));
+    hrad::record_conform(*s.scene, r.solution);
   }
   const hrad::Scene& scene = *s.scene;
   std::vector<RGB> E, rho;
   std::vector<double> area;
   for (const auto& f : scene.faces) {
-    E.push_back(scene.patches[f.first_patch].E);
-    rho.push_back(scene.patches[f.first_patch].rho);
+    // From the material: a face conditioning left out whole has no patch.
+    const hrad::Material& m = scene.materials[static_cast<size_t>(f.material)];
+    E.push_back(hrad::kPi * m.Ke);
+    rho.push_back(m.rho);
     area.push_back(f.area);
   }
   py::dict patches;
@@ -153,6 +157,9 @@ Result solve(const PyScene& s, py::object progress, const py::kwargs& kwargs) {
   const hrad::LeafMesh& l = r.solution.leaves;
   py::dict leaves = polygons(l.poly);
   leaves["patch"] = array_of<int32_t>(l.patch);
+  std::vector<int32_t> leaf_face;
+  for (const int32_t p : l.patch) leaf_face.push_back(scene.patches[static_cast<size_t>(p)].face);
+  leaves["face"] = array_of<int32_t>(leaf_face);
   leaves["level"] = array_of<int32_t>(l.level);
   leaves["B"] = rgb_array(l.B);
   leaves["id"] = array_of<int64_t>(l.id);
@@ -249,6 +256,13 @@ PYBIND11_MODULE(hrad, m) {
       .def_property_readonly("faces", [](const PyScene& s) { return s.scene->faces.size(); })
       .def_property_readonly("patches", [](const PyScene& s) { return s.scene->patches.size(); })
       .def_property_readonly("warnings", [](const PyScene& s) { return s.scene->warnings; })
+      .def_property_readonly(
+          "conform",
+          [](const PyScene& s) -> py::object {
+            if (!s.scene->conform) return py::none();
+            return from_json(hrad::to_json(*s.scene->conform));
+          },
+          "what conditioning cut and left out (as stats.conform of `hrad solve`), or None")
       .def("__repr__", [](const PyScene& s) {
         return "<hrad.Scene " + s.scene->name + ": " + std::to_string(s.scene->faces.size()) +
                " faces>";
@@ -296,7 +310,11 @@ PYBIND11_MODULE(hrad, m) {
       .def_readonly("seconds", &hrad::CoreStats::seconds)
       .def_readonly("peak_memory_bytes", &hrad::CoreStats::peak_memory_bytes)
       .def_readonly("warnings", &hrad::CoreStats::warnings)
-      .def_readonly("energy_balance", &hrad::CoreStats::energy_balance);
+      .def_readonly("energy_balance", &hrad::CoreStats::energy_balance)
+      .def_property_readonly("conform", [](const hrad::CoreStats& s) -> py::object {
+        if (!s.conform) return py::none();
+        return from_json(hrad::to_json(*s.conform));
+      });
   py::class_<hrad::FlatStats, hrad::CoreStats>(m, "FlatStats")
       .def_readonly("element_pairs", &hrad::FlatStats::element_pairs)
       .def_readonly("ff_rule", &hrad::FlatStats::ff_rule)
@@ -364,12 +382,16 @@ PYBIND11_MODULE(hrad, m) {
 
   m.def(
       "load",
-      [](const std::string& scene) {
+      [](const std::string& scene, bool conform) {
         py::gil_scoped_release release;
-        return PyScene{std::make_shared<const hrad::Scene>(hrad::load_scene(scene))};
+        hrad::Scene loaded = hrad::load_scene(scene);
+        if (conform) hrad::conform_scene(loaded);
+        return PyScene{std::make_shared<const hrad::Scene>(std::move(loaded))};
       },
-      py::arg("scene"),
-      "an OBJ file, or a built-in scene: cornell, cube, furnace[:RHO]");
+      py::arg("scene"), py::kw_only(), py::arg("conform") = true,
+      "an OBJ or MGF file, or a built-in scene: cornell, cube, furnace[:RHO]; conditioned (cut "
+      "along contacts, hidden pieces left out) unless conform=False, as `hrad solve` unless "
+      "--no-conform");
   m.def("solve", &solve, py::arg("scene"), py::kw_only(), py::arg("progress") = py::none(),
         "solve; keyword arguments are the options of hrad.options() (min_area for --min-area)");
   m.def("options", [] { return from_json(hrad::options_json()); },

@@ -10,6 +10,7 @@
 #include <optional>
 #include <utility>
 
+#include "scene/cgal_lock.h"
 #include "scene/intersections.h"
 
 namespace hrad {
@@ -87,7 +88,13 @@ bool near_outline(const Vec3& p, const Vec3& q, const FaceTriangle& ft) {
 
 }  // namespace
 
+std::mutex& cgal_mutex() {
+  static std::mutex m;
+  return m;
+}
+
 std::vector<FaceIntersection> find_face_intersections(const std::vector<FaceTriangle>& triangles) {
+  const std::lock_guard<std::mutex> lock(cgal_mutex());  // first: CGAL's objects die before it
   std::vector<K::Triangle_3> exact;
   std::vector<Box> boxes;
   exact.reserve(triangles.size());

@@ -79,7 +79,7 @@ void finish_scene(Scene& scene) {
   hash.integer(static_cast<std::int64_t>(scene.patches.size()));
   for (std::size_t f = 0; f < scene.faces.size(); ++f) {
     Face& face = scene.faces[f];
-    HRAD_CHECK_GE(face.num_patches, 1);
+    HRAD_CHECK_GE(face.num_patches, 0);  // 0: every piece hidden (ConformReport)
     HRAD_CHECK_LE(static_cast<std::size_t>(face.first_patch + face.num_patches),
                   scene.patches.size());
     face.area = 0;

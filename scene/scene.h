@@ -5,6 +5,8 @@
 // so the emitted radiosity is E = pi * Ke.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -68,6 +70,23 @@ struct Camera {
   int width = 512, height = 512;
 };
 
+// What scene conditioning (kernels/conform.h) did to a scene: the faces it cut along their
+// contacts and crossings, and the pieces no point of the scene can see that it left out.
+struct ConformReport {
+  size_t patches_before = 0, patches_after = 0;
+  size_t contact_pairs = 0;   // ordered pairs (patch cut, patch cutting) with a segment
+  size_t segments = 0;        // cut segments inside patches
+  size_t patches_cut = 0;     // patches split into more than one piece
+  size_t faces_cut = 0;       // faces with a patch cut
+  size_t pieces_tested = 0;   // pieces the hidden test looked at
+  size_t pieces_dropped = 0;  // pieces (or whole patches) left out as hidden
+  size_t faces_dropped = 0;   // faces with no visible piece left (Face::num_patches 0)
+  uint64_t rays = 0;          // rays of the hidden test
+  double area_before = 0, area_dropped = 0;
+  double seconds_cut = 0, seconds_hidden = 0;
+  std::vector<double> face_area_dropped;  // per face, in scene units
+};
+
 struct Scene {
   std::string name;         // built-in name or OBJ path
   std::string content_hash; // hash of the patches and materials (hex), for reference files
@@ -78,6 +97,7 @@ struct Scene {
   std::vector<std::string> files;  // the scene file, then the files it includes (Face::file)
   std::vector<std::string> warnings;  // reported repairs and risks, in the order found
   std::optional<Camera> camera;
+  std::optional<ConformReport> conform;  // set once the scene is conditioned
 
   double total_area() const;
   bool has_emitter() const;

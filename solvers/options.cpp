@@ -311,6 +311,10 @@ HierarchicalOptions hierarchical_options(const SolveOptions& s) {
   return o;
 }
 
+void record_conform(const Scene& scene, Solution& solution) {
+  std::visit([&](auto& method_stats) { method_stats.conform = scene.conform; }, solution.stats);
+}
+
 Solution solve(const Scene& scene, const SolveOptions& s, ProgressCallback progress) {
   check_solve_options(s);
   Solution solution;
@@ -322,6 +326,7 @@ Solution solve(const Scene& scene, const SolveOptions& s, ProgressCallback progr
     solution = solve_hierarchical(scene, hierarchical_options(s), std::move(progress));
   }
   check_energy_balance(scene, solution, energy_balance_options(s));
+  record_conform(scene, solution);
   return solution;
 }
 

@@ -80,6 +80,9 @@ HierarchicalOptions hierarchical_options(const SolveOptions& options);
 // The energy-balance check's (solvers/energy_balance.h), which solve() runs after the method.
 EnergyBalanceOptions energy_balance_options(const SolveOptions& options);
 
+// Copies what conditioning did to the scene (Scene::conform) into the solution's stats.
+void record_conform(const Scene& scene, Solution& solution);
+
 // Solves by the chosen method (check_solve_options first). progress gets the long phases'
 // state, in words; the library itself never prints.
 Solution solve(const Scene& scene, const SolveOptions& options, ProgressCallback progress = {});

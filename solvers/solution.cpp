@@ -51,6 +51,8 @@ nlohmann::json solution_json(const Scene& scene, const Solution& s) {
                        {"reflectance", to_json(m.rho)},
                        {"emission", to_json(kPi * m.Ke)},
                        {"radiosity", to_json(s.face_B[f])}});
+    // Conditioned: area is the visible pieces'; what was left out of the face, beside it.
+    if (scene.conform) patches.back()["area_left_out"] = scene.conform->face_area_dropped[f];
   }
   nlohmann::json j = {
       {"scene", scene.name},

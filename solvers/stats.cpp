@@ -15,6 +15,7 @@ nlohmann::json core_json(const CoreStats& s) {
           {"seconds", s.seconds},
           {"peak_memory_bytes", s.peak_memory_bytes}};
   if (s.energy_balance) j["energy_balance"] = to_json(*s.energy_balance);
+  j["conform"] = s.conform ? to_json(*s.conform) : nlohmann::json(nullptr);
   return j;
 }
 
@@ -31,6 +32,22 @@ nlohmann::json to_json(const EnergyBalanceStats& b) {
           {"departure_standard_error", b.departure_standard_error},
           {"rays", b.rays},
           {"seconds", b.seconds}};
+}
+
+nlohmann::json to_json(const ConformReport& r) {
+  return {{"segments", r.segments},
+          {"contact_pairs", r.contact_pairs},
+          {"patches_cut", r.patches_cut},
+          {"faces_cut", r.faces_cut},
+          {"patches_before", r.patches_before},
+          {"patches_after", r.patches_after},
+          {"pieces_tested", r.pieces_tested},
+          {"pieces_dropped", r.pieces_dropped},
+          {"faces_dropped", r.faces_dropped},
+          {"rays", r.rays},
+          {"area_before", r.area_before},
+          {"area_dropped", r.area_dropped},
+          {"seconds", {{"cut", r.seconds_cut}, {"hidden", r.seconds_hidden}}}};
 }
 
 const CoreStats& core_stats(const MethodStats& stats) {

@@ -11,6 +11,8 @@
 #include <variant>
 #include <vector>
 
+#include "scene/scene.h"
+
 namespace hrad {
 
 // The energy-balance check (solvers/energy_balance.h), as fractions of the emission summed
@@ -43,6 +45,9 @@ struct CoreStats {
   // solve that did not converge, and the key is absent without it).
   std::vector<std::string> warnings;
   std::optional<EnergyBalanceStats> energy_balance;  // absent when the check did not run
+  // What conditioning did to the scene solved (Scene::conform; absent for an uncut scene).
+  // JSON: "conform", null when absent.
+  std::optional<ConformReport> conform;
 };
 
 struct FlatStats : CoreStats {
@@ -108,5 +113,8 @@ nlohmann::json to_json(const MethodStats& stats);
 nlohmann::json to_json(const BudgetStats& budget);
 nlohmann::json to_json(const LeafFactorSums& sums);
 nlohmann::json to_json(const EnergyBalanceStats& balance);
+// Scene conditioning's report (scene.h), without the per-face list (solution_json puts each
+// face's left-out area beside the face).
+nlohmann::json to_json(const ConformReport& report);
 
 }  // namespace hrad

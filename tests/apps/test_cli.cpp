@@ -296,9 +296,11 @@ TEST(Cli, InfoCountsWhatTheImporterMade) {
   const std::string scene = temp("info.mgf");
   write_file(scene, kInfoScene);
   const std::string out = temp("info.json");
-  const CmdResult r = hrad("info " + scene + " --tessellation 8 --json " + out);
+  // What the importer made: without conditioning (which finds no contact here anyway).
+  const CmdResult r = hrad("info " + scene + " --tessellation 8 --no-conform --json " + out);
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = read_json(out);
+  EXPECT_TRUE(j["conform"].is_null());
   // The sphere: 8 x 4 facets, two-sided.
   EXPECT_EQ(j["input_faces"], 2 + 32);
   EXPECT_EQ(j["faces"], 2 + 64);
@@ -324,6 +326,14 @@ TEST(Cli, InfoCountsWhatTheImporterMade) {
   const CmdResult t = hrad("info " + scene + " --tessellation 8");
   EXPECT_EQ(t.status, 0);
   EXPECT_NE(t.out.find("66 (34 input faces, 32 of them two-sided)"), std::string::npos) << t.out;
+  // Conditioned (the default): the floating two-sided sphere keeps both sides, though its
+  // outside sees the rest of the scene only through a small solid angle.
+  ASSERT_EQ(hrad("info " + scene + " --tessellation 8 --json " + out).status, 0);
+  const auto c = read_json(out);
+  ASSERT_FALSE(c["conform"].is_null());
+  EXPECT_EQ(c["conform"]["pieces_dropped"], 0);
+  EXPECT_EQ(c["faces"], j["faces"]);
+  EXPECT_EQ(c["patches"], j["patches"]);
 }
 
 TEST(Cli, MgfErrorsExitWithStatusTwo) {

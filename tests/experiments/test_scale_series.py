@@ -10,6 +10,7 @@ instead of dropping them, and refuses bad arguments. Needs study_write_scale_sce
 import argparse
 import csv
 import json
+import math
 import os
 import subprocess
 import sys
@@ -82,7 +83,11 @@ class ScaleSeriesTest(unittest.TestCase):
             fit = result["slopes"]["default"][key]
             self.assertEqual(fit["faces"], sorted(int(row["faces"]) for row in rows), key)
             self.assertEqual(fit["over"], "all")
-            self.assertTrue(0 < fit["slope"] < 3, (key, fit))
+            self.assertTrue(math.isfinite(fit["slope"]), (key, fit))
+            # Sub-second runs on a shared machine: the time's slope over two sizes is noise
+            # (-0.5 was seen beside another job), so only the counts' slopes are bounded.
+            if key != "wall_seconds":
+                self.assertTrue(0 < fit["slope"] < 3, (key, fit))
         found = runs(out)
         self.assertEqual(len(found), 2)
         for rid, run in found.items():

@@ -50,6 +50,22 @@ def test_load_builtin_and_obj(cornell):
     assert hrad.load("furnace:0.9").faces == 6
 
 
+def test_load_conditions_unless_told_not_to(tmp_path, cornell):
+    # As `hrad solve`: the Cornell Box's floor is cut along the blocks and the parts under them
+    # left out; conform=False is `--no-conform`.
+    uncut = hrad.load("cornell", conform=False)
+    assert uncut.conform is None and uncut.patches == 20
+    c = cornell.conform
+    assert c["patches_before"] == 20 and c["patches_after"] == cornell.patches > 20
+    assert c["pieces_dropped"] == 2 and c["faces_dropped"] == 0 and c["area_dropped"] > 0
+    assert cornell.hash != uncut.hash
+    r = hrad.solve(cornell, max_links=30000)
+    assert r.stats.conform == c
+    cli = cli_json(tmp_path, "cornell", "--max-links", "30000")
+    assert cli["scene_hash"] == cornell.hash and cli["stats"]["conform"]["segments"] == c["segments"]
+    assert hrad.solve(uncut, max_links=30000).stats.conform is None
+
+
 def test_bad_scene_is_a_value_error_with_the_cli_text(tmp_path):
     bad = tmp_path / "bad.obj"
     bad.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n")
@@ -151,7 +167,7 @@ def test_arrays_describe_the_hierarchy(solved):
     # The leaves tile every face: their area-weighted B is the face's B.
     area = np.array([_area(p, n) for p, n in zip(r.leaves.polygon, r.leaves.vertices)])
     for f in range(len(r.patches.B)):
-        on = r.leaves.patch == f
+        on = r.leaves.face == f
         avg = (area[on, None] * r.leaves.B[on]).sum(0) / area[on].sum()
         np.testing.assert_allclose(avg, r.patches.B[f], rtol=1e-9)
     np.testing.assert_allclose(area.sum(), r.patches.area.sum(), rtol=1e-9)
@@ -216,7 +232,7 @@ def test_typed_stats_to_dict_is_the_cli_stats(tmp_path, cornell, kwargs):
 def test_flat_result_has_no_links(cornell):
     r = hrad.solve(cornell, method="flat", flat_subdiv=2)
     assert r.method == "flat" and r.links is None and r.tree is None
-    assert r.leaves.B.shape == (20 * 4, 3)
+    assert r.leaves.B.shape == (cornell.patches * 4, 3)
 
 
 def test_progress_goes_to_the_callback_or_the_logger(cornell, caplog):

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "kernels/conform.h"
 #include "kernels/visibility.h"
 #include "scene/scene.h"
 #include "solvers/flat.h"
@@ -305,23 +306,30 @@ namespace {
 // Issue 3's accuracy-for-cost claim at the defaults: per-face radiosity within 2% (area-weighted
 // L1 over faces and channels) of the flat solution at 12 x 12 elements a patch, with at least
 // ten times fewer form factors. Flat 12 and flat 24 differ by 0.23%, so flat 12 is a fair
-// reference at this level.
+// reference at this level. The same for the scene as `hrad solve` takes it by default,
+// conditioned (kernels/conform.h: the floor cut along the blocks, the parts under them left
+// out), against flat 12 of that scene.
 TEST(HierarchicalCornell, DefaultsWithinTwoPercentOfFlat12AtATenthOfTheFormFactors) {
-  const Scene scene = load_scene("cornell");
-  FlatOptions fo;
-  fo.subdiv = 12;
-  const Solution flat = solve_flat(scene, fo);
-  const Solution hier = solve_hierarchical(scene, HierarchicalOptions{});
-  double diff = 0, norm = 0;
-  for (size_t f = 0; f < scene.faces.size(); ++f) {
-    const double A = scene.faces[f].area;
-    diff += A * (hier.face_B[f] - flat.face_B[f]).abs().sum();
-    norm += A * flat.face_B[f].abs().sum();
+  for (const bool conform : {false, true}) {
+    Scene scene = load_scene("cornell");
+    if (conform) conform_scene(scene);
+    FlatOptions fo;
+    fo.subdiv = 12;
+    const Solution flat = solve_flat(scene, fo);
+    const Solution hier = solve_hierarchical(scene, HierarchicalOptions{});
+    double diff = 0, norm = 0;
+    for (size_t f = 0; f < scene.faces.size(); ++f) {
+      const double A = scene.faces[f].area;
+      diff += A * (hier.face_B[f] - flat.face_B[f]).abs().sum();
+      norm += A * flat.face_B[f].abs().sum();
+    }
+    EXPECT_LT(diff / norm, 0.02) << "conform " << conform;
+    const double ff_flat = static_cast<double>(flat.core_stats().form_factors);
+    const double ff_hier = static_cast<double>(hier.core_stats().form_factors);
+    EXPECT_GE(ff_flat / ff_hier, 10.0) << ff_flat << " vs " << ff_hier << ", conform " << conform;
+    std::printf("cornell%s: L1 against flat 12 %.3f%%, %.1f times fewer form factors\n",
+                conform ? " (conditioned)" : "", 100 * diff / norm, ff_flat / ff_hier);
   }
-  EXPECT_LT(diff / norm, 0.02);
-  const double ff_flat = static_cast<double>(flat.core_stats().form_factors);
-  const double ff_hier = static_cast<double>(hier.core_stats().form_factors);
-  EXPECT_GE(ff_flat / ff_hier, 10.0) << ff_flat << " vs " << ff_hier;
 }
 
 // Refinement converges to the flat answer face by face, not only in the area-weighted mean

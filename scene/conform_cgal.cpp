@@ -1,0 +1,476 @@
+// Cutting along contacts with CGAL (see conform.h): box intersection finds the pairs of patches
+// near each other (a spatial index, near-linear in the patches), and exact 2D predicates and
+// constructions (Epeck) in each patch's plane decide which contact and crossing segments cross it and
+// cut it into convex pieces.
+//
+// Cutting: a binary space partition of the patch by the segments' lines, each line cutting
+// only the pieces its segment passes through (an autopartition, as SPLASH-2 cuts every polygon
+// with a BSP tree; Paterson and Yao 1990 bound its size); every cut segment then lies along
+// piece boundaries, so no piece straddles a contact.
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
+#include <CGAL/box_intersection_d.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <utility>
+#include <vector>
+
+#include "scene/cgal_lock.h"
+#include "scene/conform.h"
+#include "util/check.h"
+#include "util/timer.h"
+
+namespace hrad {
+namespace {
+
+using EK = CGAL::Exact_predicates_exact_constructions_kernel;
+using P2 = EK::Point_2;
+using FT = EK::FT;
+using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::size_t>;
+
+// A patch's plane, with 2D coordinates that drop the axis of the normal's largest component:
+// the patch's own vertices map exactly, and a point of the plane comes back from its two.
+struct Frame {
+  int drop = 2, a = 0, b = 1;
+  Vec3 c = Vec3::Zero(), n = Vec3::UnitZ();
+  explicit Frame(const Polygon& p) : c(p.centroid), n(p.normal) {
+    n.cwiseAbs().maxCoeff(&drop);
+    a = (drop + 1) % 3;
+    b = (drop + 2) % 3;
+  }
+  P2 to2(const Vec3& x) const { return P2(x[a], x[b]); }
+  Vec3 to3(double u, double v) const {
+    Vec3 x;
+    x[a] = u;
+    x[b] = v;
+    x[drop] = c[drop] - (n[a] * (u - c[a]) + n[b] * (v - c[b])) / n[drop];
+    return x;
+  }
+};
+
+struct Segment2 {
+  P2 p, q;
+};
+
+using D2 = std::array<double, 2>;
+
+D2 approx(const P2& x) { return {CGAL::to_double(x.x()), CGAL::to_double(x.y())}; }
+
+std::vector<D2> approx(const std::vector<P2>& poly) {
+  std::vector<D2> out;
+  out.reserve(poly.size());
+  for (const P2& x : poly) out.push_back(approx(x));
+  return out;
+}
+
+// True if cutting the convex counter-clockwise polygon (rounded coordinates) along s would
+// leave a sliver thinner than tol: the part of s inside it is shorter than tol, or runs within
+// tol of one edge's line (a neighbour's edge that misses this one by a rounding of its
+// coordinates, a contact a hair inside the outline). Also true if s misses the polygon. Such
+// a segment is not cut along: the contact tolerance of the planes, in the plane.
+bool sliver_cut(const std::vector<D2>& poly, const D2& p, const D2& q, double tol) {
+  const size_t n = poly.size();
+  const auto f = [&](size_t i, const D2& x) {  // distance inside edge i's line (> 0: inside)
+    const D2& e0 = poly[i];
+    const D2& e1 = poly[(i + 1) % n];
+    const double ex = e1[0] - e0[0], ey = e1[1] - e0[1];
+    return (ex * (x[1] - e0[1]) - ey * (x[0] - e0[0])) / std::max(std::hypot(ex, ey), 1e-300);
+  };
+  double t0 = 0, t1 = 1;
+  for (size_t i = 0; i < n; ++i) {
+    const double fp = f(i, p), fq = f(i, q);
+    if (fp < 0 && fq < 0) return true;
+    if (fp >= 0 && fq >= 0) continue;
+    const double t = fp / (fp - fq);
+    if (fp < 0) {
+      t0 = std::max(t0, t);
+    } else {
+      t1 = std::min(t1, t);
+    }
+    if (!(t0 < t1)) return true;
+  }
+  const D2 a = {p[0] + t0 * (q[0] - p[0]), p[1] + t0 * (q[1] - p[1])};
+  const D2 b = {p[0] + t1 * (q[0] - p[0]), p[1] + t1 * (q[1] - p[1])};
+  if (std::hypot(b[0] - a[0], b[1] - a[1]) <= tol) return true;
+  for (size_t i = 0; i < n; ++i) {
+    if (std::abs(f(i, a)) <= tol && std::abs(f(i, b)) <= tol) return true;
+  }
+  return false;
+}
+
+// (e1 - e0) x (x - e0): positive left of e0 -> e1.
+FT side(const P2& e0, const P2& e1, const P2& x) {
+  return (e1.x() - e0.x()) * (x.y() - e0.y()) - (e1.y() - e0.y()) * (x.x() - e0.x());
+}
+
+bool strictly_inside(const std::vector<P2>& poly, const P2& x) {
+  for (size_t i = 0; i < poly.size(); ++i) {
+    if (CGAL::orientation(poly[i], poly[(i + 1) % poly.size()], x) != CGAL::LEFT_TURN) return false;
+  }
+  return true;
+}
+
+// True if the relative interior of s meets the interior of the convex counter-clockwise
+// polygon: a chord, not a segment along its boundary or outside it. By separating axes, with
+// orientation predicates only (filtered, no constructions): the two are apart if s lies on the
+// closed outer side of an edge's line, or the polygon on one closed side of s's line.
+bool cuts(const std::vector<P2>& poly, const Segment2& s) {
+  const size_t n = poly.size();
+  for (size_t i = 0; i < n; ++i) {
+    const P2& e0 = poly[i];
+    const P2& e1 = poly[(i + 1) % n];
+    if (CGAL::orientation(e0, e1, s.p) != CGAL::LEFT_TURN &&
+        CGAL::orientation(e0, e1, s.q) != CGAL::LEFT_TURN) {
+      return false;
+    }
+  }
+  bool left = false, right = false;
+  for (const P2& v : poly) {
+    const CGAL::Orientation o = CGAL::orientation(s.p, s.q, v);
+    left = left || o == CGAL::LEFT_TURN;
+    right = right || o == CGAL::RIGHT_TURN;
+  }
+  return left && right;
+}
+
+// The convex polygon split by the line through s: left and right parts, both convex.
+std::pair<std::vector<P2>, std::vector<P2>> split(const std::vector<P2>& poly, const Segment2& s) {
+  std::vector<P2> left, right;
+  const size_t n = poly.size();
+  for (size_t i = 0; i < n; ++i) {
+    const P2& u = poly[i];
+    const P2& v = poly[(i + 1) % n];
+    const CGAL::Orientation ou = CGAL::orientation(s.p, s.q, u), ov = CGAL::orientation(s.p, s.q, v);
+    if (ou != CGAL::RIGHT_TURN) left.push_back(u);
+    if (ou != CGAL::LEFT_TURN) right.push_back(u);
+    if ((ou == CGAL::LEFT_TURN && ov == CGAL::RIGHT_TURN) ||
+        (ou == CGAL::RIGHT_TURN && ov == CGAL::LEFT_TURN)) {
+      const FT fu = side(s.p, s.q, u), fv = side(s.p, s.q, v);
+      const FT t = fu / (fu - fv);
+      const P2 x(u.x() + t * (v.x() - u.x()), u.y() + t * (v.y() - u.y()));
+      left.push_back(x);
+      right.push_back(x);
+    }
+  }
+  return {left, right};
+}
+
+// Without the vertices where the boundary goes straight on (cuts of neighbouring pieces).
+std::vector<P2> without_collinear(std::vector<P2> poly) {
+  bool changed = true;
+  while (changed && poly.size() > 3) {
+    changed = false;
+    for (size_t i = 0; i < poly.size() && poly.size() > 3; ++i) {
+      const size_t n = poly.size();
+      if (CGAL::orientation(poly[(i + n - 1) % n], poly[i], poly[(i + 1) % n]) == CGAL::COLLINEAR) {
+        poly.erase(poly.begin() + static_cast<std::ptrdiff_t>(i));
+        changed = true;
+        break;
+      }
+    }
+  }
+  return poly;
+}
+
+// Shape quality of a triangle or quad: area over the square of its longest edge (0 for a
+// sliver).
+double quality(const std::vector<Vec3>& v) {
+  double longest = 0;
+  for (size_t i = 0; i < v.size(); ++i) longest = std::max(longest, (v[(i + 1) % v.size()] - v[i]).squaredNorm());
+  const Polygon p = make_polygon(v.data(), static_cast<int>(v.size()));
+  return longest > 0 ? p.area / longest : 0;
+}
+
+// A convex polygon as a fan of convex quads (and one triangle if the count is odd) from the
+// apex that gives the best worst piece: no slivers where a better fan exists.
+std::vector<std::vector<Vec3>> fan(const std::vector<Vec3>& w) {
+  const size_t k = w.size();
+  if (k <= 4) return {w};
+  std::vector<std::vector<Vec3>> best;
+  double best_quality = -1;
+  for (size_t apex = 0; apex < k; ++apex) {
+    std::vector<std::vector<Vec3>> pieces;
+    size_t i = 1;
+    while (i + 1 < k) {
+      std::vector<Vec3> piece = {w[apex], w[(apex + i) % k], w[(apex + i + 1) % k]};
+      if (i + 2 < k) piece.push_back(w[(apex + i + 2) % k]);
+      i += piece.size() - 2;
+      pieces.push_back(std::move(piece));
+    }
+    double worst = 1e300;
+    for (const auto& p : pieces) worst = std::min(worst, quality(p));
+    if (worst > best_quality) {
+      best_quality = worst;
+      best = std::move(pieces);
+    }
+  }
+  return best;
+}
+
+// Where patch b meets patch a's plane, as a segment in a's frame (an edge of b lying on the
+// plane, or b's crossing of it); for b in the plane, its edges. True if b lies in the plane.
+bool segments_on(const Polygon& a, const Frame& frame, const Polygon& b, std::vector<Segment2>& out) {
+  const double tol = kContactTolerance * std::max(polygon_size(a), polygon_size(b));
+  int s[4];
+  bool all_on = true;
+  for (int i = 0; i < b.n; ++i) {
+    const double d = (b.v[i] - a.centroid).dot(a.normal);
+    s[i] = std::abs(d) <= tol ? 0 : (d > 0 ? 1 : -1);
+    all_on = all_on && s[i] == 0;
+  }
+  if (all_on) {
+    for (int i = 0; i < b.n; ++i) out.push_back({frame.to2(b.v[i]), frame.to2(b.v[(i + 1) % b.n])});
+    return true;
+  }
+  std::vector<Vec3> pts;
+  for (int i = 0; i < b.n; ++i) {
+    const int j = (i + 1) % b.n;
+    if (s[i] == 0) pts.push_back(b.v[i]);
+    if (s[i] * s[j] < 0) {
+      const double di = (b.v[i] - a.centroid).dot(a.normal), dj = (b.v[j] - a.centroid).dot(a.normal);
+      pts.push_back(b.v[i] + di / (di - dj) * (b.v[j] - b.v[i]));
+    }
+  }
+  if (pts.size() < 2) return false;
+  // b is convex: its section is the segment between the two points farthest apart.
+  size_t bi = 0, bj = 1;
+  double far = -1;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    for (size_t j = i + 1; j < pts.size(); ++j) {
+      const double d = (pts[i] - pts[j]).squaredNorm();
+      if (d > far) {
+        far = d;
+        bi = i;
+        bj = j;
+      }
+    }
+  }
+  if (!(far > 0)) return false;
+  out.push_back({frame.to2(pts[bi]), frame.to2(pts[bj])});
+  return false;
+}
+
+// True if the piece (of the patch whose frame this is) lies on patch b, coplanar with it: its
+// centroid strictly inside b, in the frame.
+bool lies_on(const Frame& frame, const Polygon& piece, const Polygon& b) {
+  std::vector<P2> outline;
+  for (int k = 0; k < b.n; ++k) outline.push_back(frame.to2(b.v[k]));
+  if (CGAL::orientation(outline[0], outline[1], outline[2]) == CGAL::RIGHT_TURN) {
+    std::reverse(outline.begin(), outline.end());
+  }
+  return strictly_inside(outline, frame.to2(piece.centroid));
+}
+
+// The pieces of patch a cut by the segments (exact), as triangles and convex quads in 3D.
+std::vector<Polygon> cut_patch(const Polygon& a, const std::vector<Segment2>& segments, bool& was_cut) {
+  const Frame frame(a);
+  const double tol = kContactTolerance * polygon_size(a);
+  std::vector<P2> outline;
+  for (int i = 0; i < a.n; ++i) outline.push_back(frame.to2(a.v[i]));
+  // Counter-clockwise in the frame (dropping an axis may mirror it).
+  const bool mirrored = frame.n[frame.drop] < 0;
+  if (mirrored) std::reverse(outline.begin(), outline.end());
+  // Each piece with its bounding box (rounded outwards by a relative 1e-9), so that a
+  // segment is tested exactly only against the pieces it may pass through.
+  struct Piece {
+    std::vector<P2> v;
+    std::vector<D2> rounded;
+    double lo[2], hi[2];
+  };
+  const auto boxed = [](std::vector<P2> v) {
+    Piece p{std::move(v), {}, {1e300, 1e300}, {-1e300, -1e300}};
+    p.rounded = approx(p.v);
+    for (const D2& c : p.rounded) {
+      for (int d = 0; d < 2; ++d) {
+        p.lo[d] = std::min(p.lo[d], c[d] - 1e-9 * std::abs(c[d]) - 1e-300);
+        p.hi[d] = std::max(p.hi[d], c[d] + 1e-9 * std::abs(c[d]) + 1e-300);
+      }
+    }
+    return p;
+  };
+  std::vector<Piece> pieces = {boxed(outline)};
+  for (const Segment2& s : segments) {
+    const D2 sp = approx(s.p), sq = approx(s.q);
+    std::vector<Piece> next;
+    next.reserve(pieces.size() + 2);
+    for (auto& piece : pieces) {
+      bool apart = false;
+      for (int d = 0; d < 2; ++d) {
+        apart = apart || std::max(sp[d], sq[d]) < piece.lo[d] || std::min(sp[d], sq[d]) > piece.hi[d];
+      }
+      if (!apart && !sliver_cut(piece.rounded, sp, sq, tol) && cuts(piece.v, s)) {
+        auto [left, right] = split(piece.v, s);
+        next.push_back(boxed(std::move(left)));
+        next.push_back(boxed(std::move(right)));
+      } else {
+        next.push_back(std::move(piece));
+      }
+    }
+    pieces = std::move(next);
+  }
+  was_cut = pieces.size() > 1;
+  if (!was_cut) return {a};
+  std::vector<Polygon> out;
+  for (const auto& piece : pieces) {
+    std::vector<P2> w = without_collinear(piece.v);
+    if (mirrored) std::reverse(w.begin(), w.end());
+    std::vector<Vec3> v;
+    for (const P2& x : w) {
+      // The patch's own vertices as they were; new ones on its plane.
+      // From the exact value, so that the same point made by different cuts (another piece's
+      // corner) rounds to the same double.
+      const double u = CGAL::to_double(CGAL::exact(x.x())), t = CGAL::to_double(CGAL::exact(x.y()));
+      Vec3 p = frame.to3(u, t);
+      for (int i = 0; i < a.n; ++i) {
+        if (a.v[i][frame.a] == u && a.v[i][frame.b] == t) p = a.v[i];
+      }
+      v.push_back(p);
+    }
+    for (const auto& f : fan(v)) {
+      const Polygon poly = make_polygon(f.data(), static_cast<int>(f.size()));
+      if (poly.area > 0) out.push_back(poly);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<HiddenTest> cut_along_contacts(Scene& scene, ConformReport& report) {
+  const std::lock_guard<std::mutex> lock(cgal_mutex());  // first: CGAL's objects die before it
+  const Stopwatch watch;
+  const size_t n = scene.patches.size();
+  report.patches_before = n;
+  report.area_before = scene.total_area();
+  report.face_area_dropped.assign(scene.faces.size(), 0.0);
+
+  // Pairs of patches whose boxes (grown by the contact tolerance) meet.
+  std::vector<Box> boxes;
+  boxes.reserve(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Polygon& p = scene.patches[i].poly;
+    double lo[3], hi[3];
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = hi[d] = p.v[0][d];
+      for (int k = 1; k < p.n; ++k) {
+        lo[d] = std::min(lo[d], p.v[k][d]);
+        hi[d] = std::max(hi[d], p.v[k][d]);
+      }
+      const double grow = kContactTolerance * polygon_size(p) + 1e-300;
+      lo[d] -= grow;
+      hi[d] += grow;
+    }
+    boxes.emplace_back(lo, hi, i);
+  }
+  std::vector<std::vector<std::pair<size_t, Segment2>>> on(n);
+  // Coplanar patches of different surfaces facing the other way, back to back (a box's bottom
+  // on a floor). The two sides of one two-sided surface are not: each side's front looks into
+  // its own half-space, which may see the scene only through a small solid angle (an object
+  // floating in an open scene), and a test by a few dozen rays would take it for hidden.
+  std::vector<std::vector<size_t>> back_to_back(n);
+  const auto twins = [&](size_t i, size_t j) {
+    const Face& a = scene.faces[static_cast<size_t>(scene.patches[i].face)];
+    const Face& b = scene.faces[static_cast<size_t>(scene.patches[j].face)];
+    return a.input_face >= 0 && a.input_face == b.input_face;
+  };
+
+  auto pair = [&](const Box& ba, const Box& bb) {
+    const size_t i = ba.info(), j = bb.info();
+    if (scene.patches[i].face == scene.patches[j].face || twins(i, j)) return;
+    for (const auto& [a, b] : {std::pair{i, j}, std::pair{j, i}}) {
+      const Polygon& pa = scene.patches[a].poly;
+      const Frame frame(pa);
+      std::vector<Segment2> found;
+      const Polygon& pb = scene.patches[b].poly;
+      if (segments_on(pa, frame, pb, found) && pa.normal.dot(pb.normal) < 0) {
+        back_to_back[a].push_back(b);
+      }
+      if (found.empty()) continue;
+      std::vector<P2> outline;
+      for (int k = 0; k < pa.n; ++k) outline.push_back(frame.to2(pa.v[k]));
+      if (frame.n[frame.drop] < 0) std::reverse(outline.begin(), outline.end());
+      const std::vector<D2> rounded = approx(outline);
+      const double tol = kContactTolerance * polygon_size(pa);
+      bool any = false;
+      for (const Segment2& s : found) {
+        if (!sliver_cut(rounded, approx(s.p), approx(s.q), tol) && cuts(outline, s)) {
+          on[a].push_back({b, s});
+          ++report.segments;
+          any = true;
+        }
+      }
+      if (any) ++report.contact_pairs;
+    }
+  };
+  CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), pair);
+
+  std::vector<Patch> patches;
+  std::vector<HiddenTest> tests;
+  patches.reserve(n);
+  tests.reserve(n);
+  std::vector<Face> faces = scene.faces;
+  for (size_t f = 0; f < scene.faces.size(); ++f) {
+    const Face& face = scene.faces[f];
+    faces[f].first_patch = static_cast<int>(patches.size());
+    bool face_cut = false;
+    for (int i = face.first_patch; i < face.first_patch + face.num_patches; ++i) {
+      const Patch& patch = scene.patches[static_cast<size_t>(i)];
+      auto& mine = on[static_cast<size_t>(i)];
+      // The order of the cuts is the order of the cutting patches, whatever order the box
+      // intersection reported them in.
+      std::stable_sort(mine.begin(), mine.end(),
+                       [](const auto& x, const auto& y) { return x.first < y.first; });
+      std::vector<Segment2> segments;
+      for (const auto& entry : mine) segments.push_back(entry.second);
+      bool was_cut = false;
+      const std::vector<Polygon> pieces = segments.empty()
+                                              ? std::vector<Polygon>{patch.poly}
+                                              : cut_patch(patch.poly, segments, was_cut);
+      if (was_cut) {
+        ++report.patches_cut;
+        face_cut = true;
+      }
+      // An emitter stays, whatever it faces: its power is the user's, and the energy balance
+      // accounts for where it goes.
+      const bool emits = patch.E.maxCoeff() > 0;
+      const Frame frame(patch.poly);
+      const auto test = [&](const Polygon& piece) {
+        if (emits) return HiddenTest::kNone;
+        for (size_t b : back_to_back[static_cast<size_t>(i)]) {
+          if (lies_on(frame, piece, scene.patches[b].poly)) return HiddenTest::kNoFrontOrEscape;
+        }
+        return segments.empty() ? HiddenTest::kNone : HiddenTest::kOnlyBacks;
+      };
+      for (const Polygon& piece : pieces) {
+        Patch p = patch;
+        p.poly = piece;
+        patches.push_back(p);
+        tests.push_back(test(piece));
+      }
+    }
+    faces[f].num_patches = static_cast<int>(patches.size()) - faces[f].first_patch;
+    if (face_cut) ++report.faces_cut;
+  }
+  scene.patches = std::move(patches);
+  scene.faces = std::move(faces);
+  finish_scene(scene);
+  report.patches_after = scene.patches.size();
+  report.seconds_cut = watch.seconds();
+  return tests;
+}
+
+std::string conform_summary(const ConformReport& r) {
+  char line[512];
+  std::snprintf(line, sizeof line,
+                "conform: %zu contact segments cut %zu patches of %zu faces: %zu patches became "
+                "%zu; %zu hidden pieces left out (%zu whole faces), %.4g%% of the area; %.3f s",
+                r.segments, r.patches_cut, r.faces_cut, r.patches_before, r.patches_after,
+                r.pieces_dropped, r.faces_dropped,
+                r.area_before > 0 ? 100 * r.area_dropped / r.area_before : 0.0,
+                r.seconds_cut + r.seconds_hidden);
+  return line;
+}
+
+}  // namespace hrad
