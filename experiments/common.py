@@ -154,6 +154,19 @@ def make_reference(hrad, scene, kind, out, options=(), threads=2, log=print):
     return sidecar
 
 
+def obj_face_names(obj):
+    """The comment line before each `f` line of an OBJ file, in face order: the faces' names
+    in the project's generated scenes."""
+    names, last = [], None
+    with open(obj) as f:
+        for line in f:
+            if line.startswith("#"):
+                last = line[1:].strip()
+            elif line.startswith("f "):
+                names.append(last)
+    return names
+
+
 def lookup(obj, dotted):
     """obj["a"]["b"]... for "a.b...", None where a key is missing or the value is null."""
     for key in dotted.split("."):

@@ -15,10 +15,12 @@ thick, the light in room A, so room B should be exactly black):
                    pass through those four faces;
   leak_split       the repaired model: those four faces split where the partition stands.
 Each is solved flat (2, 4, 8 elements a side) and hierarchical (min-area 3.2e-3, 8e-4 and the
-default 2e-4); the leak is the radiosity of room B's end wall (x = 0) over that of room A's
-(x = 2), and the same for the partition's two sides; the scene checks' warnings are kept. hrad
-render views room B from inside for each scene. Figure light_leak.png / .pdf; numbers
-light_leak.csv, light_leak.json (with the warning texts).
+default 2e-4), with hrad's scene conditioning (cuts along the contacts, the default) and
+without (--no-conform); the leak is the radiosity of room B's end wall (x = 0) over that of
+room A's (x = 2), and the same for the partition's two sides; the scene checks' warnings
+(without conditioning) are kept. hrad render views room B from inside for each scene, with
+and without conditioning. Figure light_leak.png / .pdf; numbers light_leak.csv,
+light_leak.json (with the warning texts).
 
 Usage: experiments/stability/light_leak.py --hrad PATH --out DIR
 """
@@ -37,6 +39,9 @@ matplotlib.use("Agg")
 import matplotlib.image as mpimg  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+import common  # noqa: E402  (experiments/common.py)
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 SOURCE = os.path.dirname(os.path.dirname(HERE))
 SCENES = os.path.join(SOURCE, "scenes", "studies")
@@ -47,19 +52,10 @@ CONFIGS = [("flat", ["--method", "flat", "--flat-subdiv", n], "flat %s x %s" % (
            for n in ("2", "4", "8")] + \
           [("hierarchical", ["--method", "hierarchical", "--min-area", a], "hierarchical min-area " + a)
            for a in ("3.2e-3", "8e-4", "2e-4")]
+# Each configuration with hrad's scene conditioning (the default since issue 11) and without.
+CONDITIONING = [("no-conform", ["--no-conform"]), ("conform", [])]
 # Values below this are drawn on the axis floor: the log scale cannot show 0.
 FLOOR = 1e-8
-
-
-def face_lines(obj):
-    """Comment before each `f` line -> the face's name, in face order."""
-    names, last = [], None
-    for line in open(obj):
-        if line.startswith("#"):
-            last = line[1:].strip()
-        elif line.startswith("f "):
-            names.append(last)
-    return names
 
 
 def leak_of(result, names):
@@ -85,10 +81,11 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         for variant, _, _ in VARIANTS:
             obj = os.path.join(SCENES, "leak_%s.obj" % variant)
-            names = face_lines(obj)
-            for method, opts, label in CONFIGS:
+            names = common.obj_face_names(obj)
+            for (method, opts, label), (cond, copts) in [(c, k) for k in CONDITIONING
+                                                         for c in CONFIGS]:
                 out = os.path.join(tmp, "solve.json")
-                cmd = [args.hrad, "solve", obj] + opts + ["--json", out]
+                cmd = [args.hrad, "solve", obj] + opts + copts + ["--json", out]
                 proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                       universal_newlines=True)
                 if proc.returncode != 0:
@@ -96,27 +93,35 @@ def main():
                 result = json.load(open(out))
                 warnings = [w[len("hrad: warning: "):] for w in proc.stderr.splitlines()
                             if w.startswith("hrad: warning: ")]
-                checks[variant] = [w.replace(SOURCE + "/", "") for w in warnings]
+                if cond == "no-conform":  # the scene checks, without conditioning's warnings
+                    checks[variant] = [w.replace(SOURCE + "/", "") for w in warnings]
                 st = result["stats"]
                 row = {"variant": variant, "method": method, "config": label,
+                       "conditioning": cond,
+                       "escaped": st["energy_balance"]["solution_escape_fraction"],
+                       "geometric_escape": st["energy_balance"]["geometric_escape_fraction"],
                        "elements": st["elements"], "links": st.get("links", ""),
                        "seconds": st["seconds"]["total"], "warnings": len(warnings),
                        "command": " ".join(cmd[:-2]).replace(SOURCE + "/", "")}
                 row.update(leak_of(result, names))
                 rows.append(row)
-            png = os.path.join(args.out, "light_leak_room_b_%s.png" % variant)
-            cmd = [args.hrad, "render", obj, "--camera-from", "0.08,0.55,0.5",
-                   "--camera-at", "0.89,0.25,0.5", "--camera-up", "0,1,0", "--fov", "80",
-                   "--size", "320x240", "--spp", "4", "--exposure", "2",
-                   "--exr", os.path.join(tmp, "room_b.exr"), "--png", png]
-            subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-            renders[variant] = {"png": os.path.basename(png),
-                                "command": " ".join(cmd).replace(SOURCE + "/", "")}
+            for cond, copts in CONDITIONING:
+                png = os.path.join(args.out, "light_leak_room_b_%s%s.png" % (
+                    variant, "_conform" if cond == "conform" else ""))
+                cmd = [args.hrad, "render", obj, "--camera-from", "0.08,0.55,0.5",
+                       "--camera-at", "0.89,0.25,0.5", "--camera-up", "0,1,0", "--fov", "80",
+                       "--size", "320x240", "--spp", "4", "--exposure", "2"] + copts + [
+                       "--exr", os.path.join(tmp, "room_b.exr"), "--png", png]
+                subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL,
+                               stderr=subprocess.DEVNULL)
+                renders.setdefault(variant, {})[cond] = {
+                    "png": os.path.basename(png),
+                    "command": " ".join(cmd).replace(SOURCE + "/", "")}
             print("%s done" % variant, file=sys.stderr)
 
-    keys = ["variant", "method", "config", "elements", "links", "seconds", "warnings",
-            "leak_end_wall", "leak_partition", "end_wall_B", "end_wall_A", "partition_B",
-            "partition_A", "command"]
+    keys = ["variant", "method", "config", "conditioning", "escaped", "geometric_escape",
+            "elements", "links", "seconds", "warnings", "leak_end_wall", "leak_partition",
+            "end_wall_B", "end_wall_A", "partition_B", "partition_A", "command"]
     with open(os.path.join(args.out, "light_leak.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=keys)
         w.writeheader()
@@ -128,17 +133,21 @@ def main():
 
 
 def plot(rows, checks, renders, out):
-    fig = plt.figure(figsize=(16, 10))
-    gs = fig.add_gridspec(2, 3, height_ratios=[1.2, 1])
+    fig = plt.figure(figsize=(16, 14))
+    gs = fig.add_gridspec(3, 3, height_ratios=[1.2, 1, 1])
     for col, key, title in ((0, "leak_end_wall", "room B's end wall / room A's end wall"),
                             (1, "leak_partition", "partition, room B side / room A side")):
         ax = fig.add_subplot(gs[0, col])
         for variant, color, label in VARIANTS:
             for method, marker, ls in (("flat", "s", "--"), ("hierarchical", "o", "-")):
-                pts = sorted((r for r in rows if r["variant"] == variant and r["method"] == method),
-                             key=lambda r: r["elements"])
-                ax.plot([r["elements"] for r in pts], [max(r[key], FLOOR) for r in pts],
-                        color=color, marker=marker, ls=ls, label="%s, %s" % (label, method))
+                for cond, fill in (("no-conform", "full"), ("conform", "none")):
+                    pts = sorted((r for r in rows if r["variant"] == variant and
+                                  r["method"] == method and r["conditioning"] == cond),
+                                 key=lambda r: r["elements"])
+                    ax.plot([r["elements"] for r in pts], [max(r[key], FLOOR) for r in pts],
+                            color=color, marker=marker, ls=ls if cond == "no-conform" else ":",
+                            fillstyle=fill, label="%s, %s%s" % (
+                                label, method, ", conditioned" if cond == "conform" else ""))
         ax.axhline(FLOOR, color="grey", lw=0.6)
         ax.text(30, FLOOR * 1.6, "0 (exact answer) and below "
                 "%g drawn here" % FLOOR, fontsize=7, color="grey")
@@ -150,35 +159,41 @@ def plot(rows, checks, renders, out):
         ax.set_title(title, fontsize=10)
         ax.grid(True, which="both", alpha=0.3)
         if col == 0:
-            ax.legend(fontsize=7, loc="center right")
+            handles, labels = ax.get_legend_handles_labels()
     ax = fig.add_subplot(gs[0, 2])
+    ax.legend(handles, labels, fontsize=7, loc="lower left")
     ax.axis("off")
-    text = "What the scene checks say (hrad: warning: ...)\n\n"
+    text = "What hrad warns without conditioning (hrad: warning: ...)\n\n"
     for variant, color, label in VARIANTS:
         w = checks[variant]
         text += "leak_%s.obj: %d warning%s\n" % (variant, len(w), "" if len(w) == 1 else "s")
         if w:
-            text += textwrap.fill(w[0], 62, initial_indent="  ", subsequent_indent="  ") + "\n"
+            text += textwrap.fill(w[0], 62, initial_indent="  ", subsequent_indent="  ",
+                                  max_lines=3, placeholder=" ...") + "\n"
             if len(w) > 1:
                 text += "  (and %d more of the same kind)\n" % (len(w) - 1)
         text += "\n"
     ax.text(0, 1, text, va="top", ha="left", fontsize=8, family="monospace")
-    for k, (variant, color, label) in enumerate(VARIANTS):
-        ax = fig.add_subplot(gs[1, k])
-        ax.imshow(mpimg.imread(os.path.join(out, renders[variant]["png"])))
-        ax.set_title("room B from inside, leak_%s (hierarchical, exposure +2)" % variant,
-                     fontsize=9, color=color)
-        ax.axis("off")
-    def span(variant, method):
-        v = [r["leak_end_wall"] for r in rows if r["variant"] == variant and r["method"] == method]
+    for row, (cond, _) in enumerate(CONDITIONING):
+        for k, (variant, color, label) in enumerate(VARIANTS):
+            ax = fig.add_subplot(gs[1 + row, k])
+            ax.imshow(mpimg.imread(os.path.join(out, renders[variant][cond]["png"])))
+            ax.set_title("room B from inside, leak_%s (hierarchical, exposure +2)%s" % (
+                variant, ", conditioned" if cond == "conform" else ", --no-conform"),
+                fontsize=9, color=color)
+            ax.axis("off")
+    def span(variant, method, cond="no-conform"):
+        v = [r["leak_end_wall"] for r in rows if r["variant"] == variant and r["method"] == method
+             and r["conditioning"] == cond]
         return "%.2g-%.2g" % (min(v), max(v))
     fig.suptitle("Light leak: faces that run under a partition carry room A's light into room B "
                  "(exact: black): room B's end wall at %s (flat) and %s (hierarchical) of room A's,"
-                 "\nnot reduced by a finer mesh; splitting the faces at the partition removes it. "
-                 "The crossing check warns only when the partition passes through the faces, "
-                 "not at T-junctions." % (span("t_junction", "flat"),
-                                         span("t_junction", "hierarchical")), fontsize=11)
-    fig.tight_layout()
+                 "\nnot reduced by a finer mesh; splitting the faces at the partition removes it, "
+                 "and so does hrad's conditioning (open markers, dotted: %s flat, %s hierarchical)."
+                 % (span("t_junction", "flat"), span("t_junction", "hierarchical"),
+                    span("t_junction", "flat", "conform"),
+                    span("t_junction", "hierarchical", "conform")), fontsize=11)
+    fig.tight_layout(rect=(0, 0, 1, 0.96))
     for ext in ("png", "pdf"):
         fig.savefig(os.path.join(out, "light_leak." + ext), dpi=110)
     plt.close(fig)
