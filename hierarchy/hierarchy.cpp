@@ -46,7 +46,8 @@ double link_visibility(const Visibility& visibility, const Polygon& r, const Pol
   for (int i = 0; i < pr.count; ++i) {
     for (int j = 0; j < ps.count; ++j) {
       const double w = pr.p[i].area * ps.p[j].area;
-      visible += w * visibility.fraction(pr.p[i], ps.p[j], rays, hash_combine(key, 3 * i + j));
+      visible += w * visibility.weighted_fraction(pr.p[i], ps.p[j], rays,
+                                                 hash_combine(key, 3 * i + j));
       weight += w;
     }
   }

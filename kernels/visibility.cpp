@@ -76,6 +76,21 @@ void ensure_ftz_daz() {
 // would also lie on the neighbour's plane.
 inline double jitter(Rng& rng) { return (static_cast<double>(rng.next()) + 0.5) * 0x1.0p-32; }
 
+// The weight of a point pair in weighted_fraction: the form factor of a disc of area disc at q
+// seen from p, cos_p cos_q disc / (pi r^2 + disc) (Wallace, Elmquist and Haines 1989), without
+// the constant disc: the point kernel cos_p cos_q / (pi r^2) far away, bounded where the pair
+// nearly touches (a shared edge, where the kernel itself is not integrable by samples).
+inline double kernel_weight(const Vec3& p, const Vec3& n_p, const Vec3& q, const Vec3& n_q,
+                            double disc) {
+  const Vec3 d = q - p;
+  const double r2 = d.squaredNorm();
+  const double r = std::sqrt(r2);
+  if (!(r > 0)) return 0;
+  const double cp = n_p.dot(d) / r, cq = -n_q.dot(d) / r;
+  if (!(cp > 0 && cq > 0)) return 0;
+  return cp * cq / (kPi * r2 + disc);
+}
+
 inline void set_ray(RTCRay& ray, const Vec3& org, const Vec3& dir, float tnear, float tfar) {
   ray.org_x = static_cast<float>(org.x());
   ray.org_y = static_cast<float>(org.y());
@@ -168,10 +183,13 @@ struct Visibility::Impl {
     return ray.tfar < 0.0f;  // Embree sets tfar to -inf on a hit
   }
 
-  // Calls f(p', q') for every shortened segment of the stratified pairs of a and b, in a
-  // fixed order drawn from the pair's key; returns the number of pairs (m * m).
+  // Calls f(p', q', w) for every shortened segment of the stratified pairs of a and b, in a
+  // fixed order drawn from the pair's key, w the pair's kernel weight (kernel_weight); returns
+  // the number of pairs (m * m) and adds the weights of the pairs too short to trace (seen, as
+  // fraction counts them) to *untraced_weight if given.
   template <class F>
-  int for_each_segment(const Polygon& a, const Polygon& b, int n, uint64_t key, F&& f) const {
+  int for_each_segment(const Polygon& a, const Polygon& b, int n, uint64_t key, F&& f,
+                       double* untraced_weight = nullptr) const {
     HRAD_CHECK_GT(n, 0);
     const int m = std::max(1, static_cast<int>(std::lround(std::sqrt(static_cast<double>(n)))));
     const int N = m * m;
@@ -187,13 +205,19 @@ struct Visibility::Impl {
       std::swap(partner[static_cast<size_t>(k)], partner[j]);
     }
     const double inv_m = 1.0 / m;
+    const double disc = std::max(a.area, b.area) / N;
     for (int k = 0; k < N; ++k) {
       const int ka = k, kb = static_cast<int>(partner[static_cast<size_t>(k)]);
       const double sa = ((ka % m) + jitter(rng)) * inv_m, ta = ((ka / m) + jitter(rng)) * inv_m;
       const double sb = ((kb % m) + jitter(rng)) * inv_m, tb = ((kb / m) + jitter(rng)) * inv_m;
+      const Vec3 p = a.point(sa, ta), q = b.point(sb, tb);
+      const double w = kernel_weight(p, a.normal, q, b.normal, disc);
       Vec3 p_short, q_short;
-      if (shorten(a.point(sa, ta), b.point(sb, tb), a.normal, b.normal, p_short, q_short))
-        f(p_short, q_short);
+      if (shorten(p, q, a.normal, b.normal, p_short, q_short)) {
+        f(p_short, q_short, w);
+      } else if (untraced_weight != nullptr) {
+        *untraced_weight += w;
+      }
     }
     return N;
   }
@@ -317,13 +341,50 @@ double Visibility::fraction(const Polygon& a, const Polygon& b, int n, uint64_t 
     for (int l = 0; l < packet.traced(); ++l) blocked += packet.blocked(l) ? 1 : 0;
     cast += packet.traced();
   };
-  const int N = impl_->for_each_segment(a, b, n, key, [&](const Vec3& p, const Vec3& q) {
+  const int N = impl_->for_each_segment(a, b, n, key, [&](const Vec3& p, const Vec3& q, double) {
     packet.add(p - impl_->center, q - p);
     if (packet.size() == 16) trace();
   });
   if (packet.size() > 0) trace();
   rays_.fetch_add(static_cast<uint64_t>(cast), std::memory_order_relaxed);
   return static_cast<double>(N - blocked) / N;
+}
+
+double Visibility::weighted_fraction(const Polygon& a, const Polygon& b, int n,
+                                     uint64_t key) const {
+  ensure_ftz_daz();
+  Packet16 packet(impl_->scene);
+  double lane_weight[16];
+  double seen = 0, total = 0;
+  int cast = 0, blocked = 0;
+  const auto trace = [&] {
+    packet.trace();
+    for (int l = 0; l < packet.traced(); ++l) {
+      if (packet.blocked(l)) {
+        ++blocked;
+      } else {
+        seen += lane_weight[l];
+      }
+      total += lane_weight[l];
+    }
+    cast += packet.traced();
+  };
+  double untraced = 0;
+  const int N = impl_->for_each_segment(
+      a, b, n, key,
+      [&](const Vec3& p, const Vec3& q, double w) {
+        lane_weight[packet.size()] = w;
+        packet.add(p - impl_->center, q - p);
+        if (packet.size() == 16) trace();
+      },
+      &untraced);
+  if (packet.size() > 0) trace();
+  rays_.fetch_add(static_cast<uint64_t>(cast), std::memory_order_relaxed);
+  seen += untraced;
+  total += untraced;
+  // No pair in front of both ends (a grazing pair): the plain fraction.
+  if (!(total > 0)) return static_cast<double>(N - blocked) / N;
+  return std::min(1.0, seen / total);
 }
 
 void Visibility::segments_visible(const Vec3* p, const Vec3* q, const Vec3* n_p, const Vec3* n_q,
@@ -353,7 +414,7 @@ std::vector<std::array<Vec3, 2>> Visibility::segments(const Polygon& a, const Po
                                                       uint64_t key) const {
   std::vector<std::array<Vec3, 2>> out;
   impl_->for_each_segment(a, b, n, key,
-                          [&](const Vec3& p, const Vec3& q) { out.push_back({p, q}); });
+                          [&](const Vec3& p, const Vec3& q, double) { out.push_back({p, q}); });
   return out;
 }
 

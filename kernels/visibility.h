@@ -33,6 +33,16 @@ class Visibility {
   // for stratification). key names the pair (pair_key). Thread-safe.
   double fraction(const Polygon& a, const Polygon& b, int n, uint64_t key) const;
 
+  // The visible fraction weighted by the point form-factor kernel: the sum over the same n point
+  // pairs as fraction() of w_k v_k over the sum of w_k, w_k = cos_a cos_b / (pi r^2 + A / n)
+  // (the disc form of Wallace, Elmquist and Haines 1989, A the larger element's area), a ratio
+  // estimator of the visibility a form factor needs, int G V / int G. fraction() estimates the
+  // area average int V / (A_a A_b) instead, which counts a far pair as much as a near one: in
+  // a furnished room the far pairs are the hidden ones, so it underestimates every partially
+  // hidden link's transfer and a closed scene loses power. In [0, 1]; fraction() where no pair
+  // lies in front of both ends.
+  double weighted_fraction(const Polygon& a, const Polygon& b, int n, uint64_t key) const;
+
   // True if no patch blocks the open segment p..q (shortened by the relative epsilon).
   bool segment_visible(const Vec3& p, const Vec3& q) const;
   // The same between points on surfaces of unit normals n_p and n_q, whose planes the ends

@@ -209,6 +209,35 @@ std::vector<std::vector<Vec3>> fan(const std::vector<Vec3>& w) {
   return best;
 }
 
+// A convex quad cut into m strips across its longer midline, m the ratio of the midlines'
+// lengths rounded (at most kMaxShapeStrips), so that each strip is about as long as wide.
+// Cutting a floor along the lines of the boxes on it leaves strips running the length of the
+// room between them (100 x 8 in scenes/hall.obj); a quadtree keeps a patch's aspect at every
+// level, and a strip's elements then reach from the open floor to a wall's foot, where the
+// oracle's estimate from the centroid misses the near transfer that a square element would
+// show (the strips' factor sums were 5% short). Strips along the quad's own edge
+// parametrization: each is convex, and together they cover the quad exactly.
+constexpr int kMaxShapeStrips = 64;
+std::vector<std::vector<Vec3>> square_up(const std::vector<Vec3>& q) {
+  if (q.size() != 4) return {q};
+  const Vec3 along = 0.5 * (q[1] + q[2]) - 0.5 * (q[0] + q[3]);  // s: v0 -> v1, v3 -> v2
+  const Vec3 across = 0.5 * (q[2] + q[3]) - 0.5 * (q[0] + q[1]);
+  const bool s_long = along.squaredNorm() >= across.squaredNorm();
+  const double ratio = s_long ? along.norm() / across.norm() : across.norm() / along.norm();
+  const int m = std::isfinite(ratio) ? std::min(kMaxShapeStrips, static_cast<int>(std::lround(ratio))) : 1;
+  if (m < 2) return {q};
+  // Rotate so that the long direction runs v0 -> v1 (and v3 -> v2).
+  const std::vector<Vec3> w = s_long ? q : std::vector<Vec3>{q[1], q[2], q[3], q[0]};
+  const auto at = [&](const Vec3& a, const Vec3& b, int i) {
+    return i == 0 ? a : i == m ? b : Vec3(a + (b - a) * (static_cast<double>(i) / m));
+  };
+  std::vector<std::vector<Vec3>> out;
+  for (int i = 0; i < m; ++i) {
+    out.push_back({at(w[0], w[1], i), at(w[0], w[1], i + 1), at(w[3], w[2], i + 1), at(w[3], w[2], i)});
+  }
+  return out;
+}
+
 // Where patch b meets patch a's plane, as a segment in a's frame (an edge of b lying on the
 // plane, or b's crossing of it); for b in the plane, its edges. True if b lies in the plane.
 bool segments_on(const Polygon& a, const Frame& frame, const Polygon& b, std::vector<Segment2>& out) {
@@ -329,8 +358,10 @@ std::vector<Polygon> cut_patch(const Polygon& a, const std::vector<Segment2>& se
       v.push_back(p);
     }
     for (const auto& f : fan(v)) {
-      const Polygon poly = make_polygon(f.data(), static_cast<int>(f.size()));
-      if (poly.area > 0) out.push_back(poly);
+      for (const auto& g : square_up(f)) {
+        const Polygon poly = make_polygon(g.data(), static_cast<int>(g.size()));
+        if (poly.area > 0) out.push_back(poly);
+      }
     }
   }
   return out;

@@ -5,18 +5,32 @@
 
 #include <algorithm>
 #include <mutex>
+#include <sstream>
 
 #include "hierarchy/hierarchy.h"
 #include "kernels/form_factor.h"
 #include "kernels/random.h"
 #include "kernels/visibility.h"
+#include "util/check.h"
 #include "util/progress.h"
+#include "util/timer.h"
 
 namespace hrad {
 
 FFMatrix assemble_form_factors(const std::vector<FFElement>& elements, const Visibility* vis,
                                const FFMatrixOptions& options) {
   const int n = static_cast<int>(elements.size());
+  // The dense matrix alone, before the solver's copies: past the machine's memory it would end
+  // in an allocation failure (or the kernel's out-of-memory kill) after minutes of swapping.
+  const double bytes = 8.0 * static_cast<double>(n) * static_cast<double>(n);
+  const uint64_t physical = physical_memory_bytes();
+  if (physical > 0 && bytes > static_cast<double>(physical)) {
+    std::ostringstream m;
+    m << "flat: " << n << " elements need a " << n << " x " << n << " form-factor matrix of "
+      << bytes / 1e9 << " GB, more than this machine's " << static_cast<double>(physical) / 1e9
+      << " GB: lower --flat-subdiv";
+    throw InputError(m.str());
+  }
   FFMatrix out;
   out.F = RowMatrix::Zero(n, n);
   struct Tally {

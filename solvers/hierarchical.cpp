@@ -143,9 +143,8 @@ LeafFactorSums leaf_factor_sums(const Scene& scene, const Hierarchy& h,
 
 uint64_t default_memory_budget() {
   constexpr uint64_t kCap = uint64_t(8) << 30;
-  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
-  if (pages <= 0 || page <= 0) return kCap;
-  return std::min(kCap, static_cast<uint64_t>(pages) * static_cast<uint64_t>(page) / 2);
+  const uint64_t physical = physical_memory_bytes();
+  return physical == 0 ? kCap : std::min(kCap, physical / 2);
 }
 
 HierarchicalSolver::HierarchicalSolver(const Scene& scene, const HierarchicalOptions& options,

@@ -75,7 +75,7 @@ TEST(Interrupt, SigintDuringSolveStopsPromptly) {
   ::mkdir(dir.c_str(), 0755);
   const std::string out = dir + "/result.json";
   const pid_t pid = spawn({HRAD_BINARY, "solve", "cornell", "--method", "flat", "--flat-subdiv",
-                           "40", "--json", out});
+                           "20", "--json", out});
   ASSERT_GT(pid, 0);
   std::this_thread::sleep_for(std::chrono::milliseconds(1000));
   ASSERT_EQ(::kill(pid, SIGINT), 0);

@@ -84,6 +84,24 @@ struct Conditioned {
   Scene before, after;
   ConformReport report;
 };
+// Every quad cut out of a patch is about as long as wide (square_up in scene/conform_cgal.cpp):
+// a quad of midlines L >= W is cut into m = round(L / W) strips, which leaves each strip's
+// ratio under 1.5 whichever way (L / W < 1.5 uncut; (m + 1/2) / m <= 1.25 or its inverse,
+// m / (m - 1/2) <= 1.34, when cut).
+void expect_square_pieces(const Scene& s) {
+  for (const Face& face : s.faces) {
+    if (face.num_patches < 2) continue;
+    for (int p = face.first_patch; p < face.first_patch + face.num_patches; ++p) {
+      const Polygon& q = s.patches[static_cast<size_t>(p)].poly;
+      if (q.n != 4) continue;
+      const double along = (0.5 * (q.v[1] + q.v[2]) - 0.5 * (q.v[0] + q.v[3])).norm();
+      const double across = (0.5 * (q.v[2] + q.v[3]) - 0.5 * (q.v[0] + q.v[1])).norm();
+      EXPECT_LT(std::max(along, across) / std::min(along, across), 1.5 + 1e-12)
+          << "patch " << p << " at " << q.centroid.transpose();
+    }
+  }
+}
+
 Conditioned condition_checked(const std::vector<std::array<Vec3, 4>>& faces) {
   Conditioned c{quads(faces), {}, {}};
   c.after = c.before;
@@ -91,6 +109,7 @@ Conditioned condition_checked(const std::vector<std::array<Vec3, 4>>& faces) {
   EXPECT_TRUE(c.after.conform.has_value());
   expect_valid_pieces(c.before, c.after);
   expect_areas_add_up(c.before, c.after, c.report);
+  expect_square_pieces(c.after);
   return c;
 }
 
@@ -166,7 +185,9 @@ TEST(Conform, CrossingFacesCutEachOther) {
   EXPECT_EQ(r.faces_cut, 2u);
   EXPECT_EQ(r.segments, 2u);
   EXPECT_EQ(r.pieces_dropped, 0u);
-  EXPECT_EQ(s.faces[1].num_patches, 2);  // the upright quad, above and below z = 0
+  // The upright quad, above and below z = 0: two pieces of 2 sqrt(2) x 1, each squared up
+  // into three strips (square_up in scene/conform_cgal.cpp).
+  EXPECT_EQ(s.faces[1].num_patches, 6);
 }
 
 // A rug on a floor, coplanar and facing the same way: the floor is cut along the rug's

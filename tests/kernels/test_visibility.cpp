@@ -222,6 +222,49 @@ TEST(Visibility, StratifiesBothEnds) {
   }
 }
 
+TEST(Visibility, WeightedFractionWeighsPairsByTheKernel) {
+  // StratifiesBothEnds' scene: the segment from the tiny square (z = 1, at the centre) to a
+  // point r of the unit square (z = 0) is blocked iff r_x < 0.1, so the area-average fraction
+  // is 0.4, and the kernel-weighted one int_{r_x >= 0.1} G / int G, with G = 1 / (pi d^4) the
+  // point kernel at height 1, is the ratio of two point-to-parallel-rectangle factors (corner
+  // rectangles a x b: (a atan(b / sqrt(1 + a^2)) / sqrt(1 + a^2) + (a <-> b)) / (2 pi)):
+  // 0.38590. The near pairs are the blocked ones, so weighting must come out lower.
+  const auto corner = [](double a, double b) {
+    const double ra = std::sqrt(1 + a * a), rb = std::sqrt(1 + b * b);
+    return (a / ra * std::atan(b / ra) + b / rb * std::atan(a / rb)) / (2 * kPi);
+  };
+  const double V_area = 0.4;
+  const double V_kernel = 2 * (corner(0.5, 0.5) - corner(0.1, 0.5)) / (4 * corner(0.5, 0.5));
+  const Polygon full =
+      make_quad(Vec3(-0.5, -0.5, 0), Vec3(0.5, -0.5, 0), Vec3(0.5, 0.5, 0), Vec3(-0.5, 0.5, 0));
+  const double h = 0.5e-3;
+  const Polygon tiny = make_quad(Vec3(-h, -h, 1), Vec3(-h, h, 1), Vec3(h, h, 1), Vec3(h, -h, 1));
+  const Polygon blocker =
+      make_quad(Vec3(-1, -1, 0.5), Vec3(0.05, -1, 0.5), Vec3(0.05, 1, 0.5), Vec3(-1, 1, 0.5));
+  const Visibility vis(scene_of({full, tiny, blocker}));
+  const int K = 1024, N = 64;
+  for (int direction = 0; direction < 2; ++direction) {
+    double sum = 0, sum2 = 0;
+    for (int k = 0; k < K; ++k) {
+      const uint64_t key = pair_key(9, k, direction);
+      const double f = direction == 0 ? vis.weighted_fraction(full, tiny, N, key)
+                                      : vis.weighted_fraction(tiny, full, N, key);
+      ASSERT_GE(f, 0.0);
+      ASSERT_LE(f, 1.0);
+      sum += f;
+      sum2 += f * f;
+    }
+    const double mean = sum / K, sd = std::sqrt((sum2 - K * mean * mean) / (K - 1));
+    // A ratio estimator: biased by O(1/N) (the weights vary by a factor 2.3 over the square,
+    // well under 1e-3 at N = 64), plus the disc term A / N of the weights, which changes them
+    // by 0.3 .. 0.5% and V by under 1e-3; the mean of K independent estimates is normal to
+    // 5 standard errors (two-sided 6e-7).
+    const double tolerance = 5 * sd / std::sqrt(K) + 2e-3;
+    EXPECT_NEAR(mean, V_kernel, tolerance) << "direction " << direction;
+    EXPECT_GT(std::abs(V_area - V_kernel), 2 * tolerance) << "the test cannot tell the two apart";
+  }
+}
+
 TEST(Visibility, FullBlockerGivesZero) {
   // The blocker (3 x 3) covers every segment between the squares: each segment crosses
   // z = 1/2 within [-1/2, 1/2]^2, far from the blocker's edges.

@@ -112,10 +112,19 @@ TEST_F(CornellFlat, FourSolversAgree) {
 TEST_F(CornellFlat, ReciprocityAndRowSums) {
   const RowMatrix& F = matrix_->F;
   const long n = F.rows();
+  std::vector<bool> shadowed(static_cast<size_t>(n), false);
+  for (const auto& [i, j] : matrix_->partial) shadowed[static_cast<size_t>(i)] = shadowed[static_cast<size_t>(j)] = true;
+  long unshadowed = 0;
+  for (long i = 0; i < n; ++i) unshadowed += shadowed[static_cast<size_t>(i)] ? 0 : 1;
+  EXPECT_GT(unshadowed, 0) << "the tight bound must test some rows";
   for (long i = 0; i < n; ++i) {
     EXPECT_EQ(F(i, i), 0.0);
-    // The box is open at the front, so light escapes: row sums are at most 1.
-    EXPECT_LE(F.row(i).sum(), 1 + 1e-4) << i;
+    // The box is open at the front, so light escapes: row sums are at most 1, to the factors'
+    // tolerance where no pair of the row is partly hidden. A partly hidden pair's visible
+    // fraction is a 16-ray estimate (Visibility::weighted_fraction, a ratio estimator whose
+    // error can be either sign): those rows may exceed 1 by what their shadowed pairs' noise
+    // adds up to, a few thousandths.
+    EXPECT_LE(F.row(i).sum(), (shadowed[i] ? 1 + 5e-3 : 1 + 1e-4)) << i;
     for (long j = i + 1; j < n; ++j) {
       EXPECT_NEAR((*area_)[i] * F(i, j), (*area_)[j] * F(j, i),
                   1e-12 * (*area_)[i] * std::abs(F(i, j)) + 1e-300);

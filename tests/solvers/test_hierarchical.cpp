@@ -173,8 +173,9 @@ TEST(Hierarchical, CornellDefaultsBalancePowerAndConverge) {
   const Power& p = s.power;
   for (int c = 0; c < 3; ++c) {
     // The imbalance is the power the links carry from the last sweep's change of B, at most
-    // about tol / (1 - rho) of the power in circulation: under 1e-6 of the emission.
-    EXPECT_NEAR((p.absorbed[c] + p.escaped[c]) / p.emitted[c], 1, 1e-6) << c;
+    // about tol of the power in circulation, which is the emission over 1 - rho: with the
+    // box's mean reflectance about 0.6, 2.5 tol of the emission.
+    EXPECT_NEAR((p.absorbed[c] + p.escaped[c]) / p.emitted[c], 1, 2.5e-6) << c;
     EXPECT_GT(p.escaped[c], 0.1 * p.emitted[c]);  // the box is open at the front
     EXPECT_GT(p.absorbed[c], 0.1 * p.emitted[c]);
   }
