@@ -36,6 +36,8 @@ void parallel_over(size_t n, const Body& body) {
 }
 }  // namespace
 
+double hidden_visible_bound(int rays) { return 1 - std::pow(0.05, 1.0 / std::max(1, rays)); }
+
 double link_visibility(const Visibility& visibility, const Polygon& r, const Polygon& s,
                        int rays, uint64_t key) {
   // Only point pairs in front of each other exchange light (the point factor is zero for the
@@ -151,6 +153,17 @@ LinkEstimate Hierarchy::estimate(const Candidate& c) const {
   }
   l.V = c.V;
   l.partial = c.V > 0 && c.V < 1;
+  if (c.V <= 0) {
+    // Every ray blocked: the visible fraction is 0 only as far as n rays can tell. A true
+    // fraction v leaves all n blocked with probability (1 - v)^n, so at 95% confidence it is
+    // below 1 - 0.05^(1/n) (0.17 at n = 16; the "rule of three", 3 / n, for large n: Hanley
+    // and Lippman-Hand 1983). The oracle sees that bound instead of 0: a pair whose bounded
+    // transfer still exceeds eps is split and its parts traced anew, instead of dropped with
+    // the few percent of light a penumbra lets through (dropping can only lose energy).
+    l.V = hidden_visible_bound(params_.rays);
+    l.partial = false;
+    l.hidden = true;
+  }
   if (clustered) {
     // A cluster link's visible fraction comes from a few rays between points anywhere in two
     // volumes: 16 rays all blocked leaves a true fraction of a fifth likely enough (0.8^16 =
@@ -174,9 +187,11 @@ double Hierarchy::rho_B(const Candidate& c) const {
 
 OracleAnswer Hierarchy::decide(const Candidate& c, float& G) const {
   G = -1.f;
-  // A surface pair the rays found fully hidden carries nothing and is dropped, not refined
-  // (every oracle's measure is zero there): half the pairs of a furnished hall, not estimated.
-  if (c.V <= 0) return OracleAnswer{};
+  // A surface pair the rays found fully hidden carries nothing: where neither end can split it
+  // is dropped unestimated (half the pairs of a furnished hall); else the oracle judges it by
+  // the bound on what its rays could have missed (estimate), and drops it only if that is
+  // below eps.
+  if (c.V <= 0 && !splittable(c.r) && !splittable(c.s)) return OracleAnswer{};
   const bool scales = params_.oracle->scales_with_radiosity();
   if (scales && c.G >= 0) {
     // A link an earlier round kept: its geometry's part of the measure is known (rounded up),

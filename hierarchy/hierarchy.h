@@ -52,8 +52,12 @@ struct LinkFF {
 LinkFF link_form_factor(const Polygon& r, const Polygon& s, int quadrature,
                         const NearTolerance& near = {});
 
-// The visible fraction of a link: Visibility::fraction between the parts of r and s in front
-// of each other (each of r and s clipped by the other's plane).
+// The 95% upper confidence bound on a pair's visible fraction when all of its rays were
+// blocked: 1 - 0.05^(1 / rays).
+double hidden_visible_bound(int rays);
+
+// The visible fraction of a link: Visibility::weighted_fraction between the parts of r and s
+// in front of each other (each of r and s clipped by the other's plane).
 double link_visibility(const Visibility& visibility, const Polygon& r, const Polygon& s,
                        int rays, uint64_t key);
 

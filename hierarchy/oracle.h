@@ -26,6 +26,9 @@ struct LinkEstimate {
   FFEstimate sr;  // estimate_ff(s, r)
   double V = 1;   // visible fraction (from rays)
   bool partial = false;  // 0 < V < 1: a shadow boundary may cross the pair
+  // Every ray was blocked; V is then not 0 but the 95% upper bound on the visible fraction
+  // those rays leave (hidden_visible_bound), and partial is false.
+  bool hidden = false;
   // max over channels of rho_r * B_s, B_s relative to the scene's mean emitted radiosity
   // (sum E A / sum A), so that eps is dimensionless and one default fits every scene.
   double rho_B = 0;

@@ -3,7 +3,8 @@
 //   error = rho_r B_s (V dF + dV F + dV dF),
 // with dF the spread of the point factor over the receiver's vertices and centroid (what a
 // constant element cannot represent) and dV the uncertainty of a partial visible fraction:
-// 2 min(V, 1 - V), which is 1 at V = 1/2 and 0 for a pair fully visible or fully hidden.
+// 2 min(V, 1 - V), which is 1 at V = 1/2 and 0 for a pair fully visible; for a pair whose
+// rays were all blocked, V = 0 with the bound on what they missed as dV.
 #include <algorithm>
 
 #include "hierarchy/oracle.h"
@@ -19,9 +20,10 @@ class ErrorOracle final : public Oracle {
   bool scales_with_radiosity() const override { return true; }
   double measure(const LinkEstimate& l) const override {
     const double dF = std::max(l.rs.F_max - l.rs.F_min, 0.0);
-    const double dV = l.partial ? 2 * std::min(l.V, 1 - l.V) : 0.0;
+    const double dV = l.hidden ? l.V : l.partial ? 2 * std::min(l.V, 1 - l.V) : 0.0;
+    const double V = l.hidden ? 0.0 : l.V;
     const double F = l.rs.F;
-    return l.rho_B * (l.V * dF + dV * F + dV * dF);
+    return l.rho_B * (V * dF + dV * F + dV * dF);
   }
 };
 }  // namespace

@@ -26,6 +26,11 @@ namespace hrad {
 // other stage, are kPlaneTolerance's.)
 inline constexpr double kContactTolerance = 1e-7;
 
+// The least area of a strip when a long piece is cut into strips about as long as wide, as a
+// fraction of the scene's area: the hierarchy's default minimum element area (--min-area), so
+// that squaring up never makes pieces the default refinement could not have made.
+inline constexpr double kShapeMinArea = 2e-4;
+
 // How a piece of the cut scene may be hidden (kernels/conform.cpp decides by rays).
 enum class HiddenTest : uint8_t {
   kNone,             // kept: an uncut patch out of every contact, or an emitter

@@ -210,21 +210,29 @@ std::vector<std::vector<Vec3>> fan(const std::vector<Vec3>& w) {
 }
 
 // A convex quad cut into m strips across its longer midline, m the ratio of the midlines'
-// lengths rounded (at most kMaxShapeStrips), so that each strip is about as long as wide.
-// Cutting a floor along the lines of the boxes on it leaves strips running the length of the
-// room between them (100 x 8 in scenes/hall.obj); a quadtree keeps a patch's aspect at every
-// level, and a strip's elements then reach from the open floor to a wall's foot, where the
-// oracle's estimate from the centroid misses the near transfer that a square element would
-// show (the strips' factor sums were 5% short). Strips along the quad's own edge
-// parametrization: each is convex, and together they cover the quad exactly.
+// lengths rounded, so that each strip is about as long as wide, but no strip smaller than
+// min_area (and at most kMaxShapeStrips). Cutting a floor along the lines of the boxes on it
+// leaves strips running the length of the room between them (100 x 8 in scenes/hall.obj); a
+// quadtree keeps a patch's aspect at every level, and a strip's elements then reach from the
+// open floor to a wall's foot, where the oracle's estimate from the centroid misses the near
+// transfer that a square element would show (the strips' factor sums were 5% short). The
+// floor of the least area keeps slivers (a cut a millimetre from an edge) from becoming
+// thousands of patches: squared up to any size, RenderPark's classroom went from 16,239
+// pieces to 150,373. Strips along the quad's own edge parametrization: each is convex, and
+// together they cover the quad exactly.
 constexpr int kMaxShapeStrips = 64;
-std::vector<std::vector<Vec3>> square_up(const std::vector<Vec3>& q) {
+std::vector<std::vector<Vec3>> square_up(const std::vector<Vec3>& q, double min_area) {
   if (q.size() != 4) return {q};
   const Vec3 along = 0.5 * (q[1] + q[2]) - 0.5 * (q[0] + q[3]);  // s: v0 -> v1, v3 -> v2
   const Vec3 across = 0.5 * (q[2] + q[3]) - 0.5 * (q[0] + q[1]);
   const bool s_long = along.squaredNorm() >= across.squaredNorm();
   const double ratio = s_long ? along.norm() / across.norm() : across.norm() / along.norm();
-  const int m = std::isfinite(ratio) ? std::min(kMaxShapeStrips, static_cast<int>(std::lround(ratio))) : 1;
+  const double area = make_polygon(q.data(), 4).area;
+  const double most = min_area > 0 ? std::floor(area / min_area) : kMaxShapeStrips;
+  const int m = std::isfinite(ratio) ? static_cast<int>(std::min<double>(
+                                           {static_cast<double>(kMaxShapeStrips), most,
+                                            static_cast<double>(std::lround(ratio))}))
+                                     : 1;
   if (m < 2) return {q};
   // Rotate so that the long direction runs v0 -> v1 (and v3 -> v2).
   const std::vector<Vec3> w = s_long ? q : std::vector<Vec3>{q[1], q[2], q[3], q[0]};
@@ -293,7 +301,8 @@ bool lies_on(const Frame& frame, const Polygon& piece, const Polygon& b) {
 }
 
 // The pieces of patch a cut by the segments (exact), as triangles and convex quads in 3D.
-std::vector<Polygon> cut_patch(const Polygon& a, const std::vector<Segment2>& segments, bool& was_cut) {
+std::vector<Polygon> cut_patch(const Polygon& a, const std::vector<Segment2>& segments,
+                               double min_piece_area, bool& was_cut) {
   const Frame frame(a);
   const double tol = kContactTolerance * polygon_size(a);
   std::vector<P2> outline;
@@ -358,7 +367,7 @@ std::vector<Polygon> cut_patch(const Polygon& a, const std::vector<Segment2>& se
       v.push_back(p);
     }
     for (const auto& f : fan(v)) {
-      for (const auto& g : square_up(f)) {
+      for (const auto& g : square_up(f, min_piece_area)) {
         const Polygon poly = make_polygon(g.data(), static_cast<int>(g.size()));
         if (poly.area > 0) out.push_back(poly);
       }
@@ -375,6 +384,7 @@ std::vector<HiddenTest> cut_along_contacts(Scene& scene, ConformReport& report) 
   const size_t n = scene.patches.size();
   report.patches_before = n;
   report.area_before = scene.total_area();
+  const double min_piece_area = kShapeMinArea * report.area_before;
   report.face_area_dropped.assign(scene.faces.size(), 0.0);
 
   // Pairs of patches whose boxes (grown by the contact tolerance) meet.
@@ -458,7 +468,7 @@ std::vector<HiddenTest> cut_along_contacts(Scene& scene, ConformReport& report) 
       bool was_cut = false;
       const std::vector<Polygon> pieces = segments.empty()
                                               ? std::vector<Polygon>{patch.poly}
-                                              : cut_patch(patch.poly, segments, was_cut);
+                                              : cut_patch(patch.poly, segments, min_piece_area, was_cut);
       if (was_cut) {
         ++report.patches_cut;
         face_cut = true;

@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
+#include "hierarchy/hierarchy.h"
 #include "hierarchy/oracle.h"
 #include "util/check.h"
 
@@ -49,7 +52,27 @@ TEST(Oracles, MeasuresFollowTheirDefinitions) {
   EXPECT_DOUBLE_EQ(bf->measure(l), 0.5 * 0.2);  // partial visibility counts as seen
   l.partial = false;
   l.V = 0;
-  EXPECT_DOUBLE_EQ(bf->measure(l), 0);  // hidden: nothing to refine
+  EXPECT_DOUBLE_EQ(bf->measure(l), 0);  // no light through: nothing to refine
+  // Both directions' estimates are the largest point factor over the receiver.
+  LinkEstimate m = estimate(0.2, 0.05);
+  m.rs.F_max = 0.6;
+  m.sr.F_max = 0.1;
+  EXPECT_DOUBLE_EQ(f->measure(m), 0.6);
+  EXPECT_DOUBLE_EQ(bf->measure(m), 0.6);
+  m.sr.F_max = 0.7;
+  EXPECT_DOUBLE_EQ(bf->measure(m), 0.7);
+  // Every ray blocked: V is the bound on what the rays could miss, and the oracles refine by it.
+  const double bound = hidden_visible_bound(16);
+  EXPECT_NEAR(bound, 1 - std::pow(0.05, 1.0 / 16), 1e-15);
+  EXPECT_NEAR(std::pow(1 - bound, 16), 0.05, 1e-12);  // all 16 blocked at V = bound: 5%
+  LinkEstimate h = estimate(0.2, 0.05);
+  h.V = bound;
+  h.hidden = true;
+  EXPECT_DOUBLE_EQ(f->measure(h), 0.2 * bound);
+  EXPECT_DOUBLE_EQ(bf->measure(h), 0.2 * bound);
+  h.rs.F_min = 0.1;
+  h.rs.F_max = 0.4;
+  EXPECT_DOUBLE_EQ(err->measure(h), bound * 0.2 + bound * 0.3);  // dV F + dV dF, V itself 0
   // error: no spread and full visibility carry no error; the spread and a partial V do.
   LinkEstimate e = estimate(0.2, 0.05);
   EXPECT_DOUBLE_EQ(err->measure(e), 0);

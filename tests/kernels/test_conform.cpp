@@ -87,8 +87,9 @@ struct Conditioned {
 // Every quad cut out of a patch is about as long as wide (square_up in scene/conform_cgal.cpp):
 // a quad of midlines L >= W is cut into m = round(L / W) strips, which leaves each strip's
 // ratio under 1.5 whichever way (L / W < 1.5 uncut; (m + 1/2) / m <= 1.25 or its inverse,
-// m / (m - 1/2) <= 1.34, when cut).
-void expect_square_pieces(const Scene& s) {
+// m / (m - 1/2) <= 1.34, when cut), unless the strips would be smaller than kShapeMinArea of
+// the scene's area.
+void expect_square_pieces(const Scene& s, double area_before) {
   for (const Face& face : s.faces) {
     if (face.num_patches < 2) continue;
     for (int p = face.first_patch; p < face.first_patch + face.num_patches; ++p) {
@@ -96,7 +97,9 @@ void expect_square_pieces(const Scene& s) {
       if (q.n != 4) continue;
       const double along = (0.5 * (q.v[1] + q.v[2]) - 0.5 * (q.v[0] + q.v[3])).norm();
       const double across = (0.5 * (q.v[2] + q.v[3]) - 0.5 * (q.v[0] + q.v[1])).norm();
-      EXPECT_LT(std::max(along, across) / std::min(along, across), 1.5 + 1e-12)
+      const double ratio = std::max(along, across) / std::min(along, across);
+      if (q.area < 1.5 * ratio * kShapeMinArea * area_before) continue;  // kept whole
+      EXPECT_LT(ratio, 1.5 + 1e-12)
           << "patch " << p << " at " << q.centroid.transpose();
     }
   }
@@ -109,7 +112,7 @@ Conditioned condition_checked(const std::vector<std::array<Vec3, 4>>& faces) {
   EXPECT_TRUE(c.after.conform.has_value());
   expect_valid_pieces(c.before, c.after);
   expect_areas_add_up(c.before, c.after, c.report);
-  expect_square_pieces(c.after);
+  expect_square_pieces(c.after, c.report.area_before);
   return c;
 }
 

@@ -75,7 +75,11 @@ TEST(Hierarchical, FurnaceAtPracticalEpsIsExactOnAverageAndConvergesWithEps) {
       EXPECT_NEAR(sums.shoot.area_mean, 1, 1e-5) << oracle << " shoot";
       for (const RGB& B : s.face_B) error[k] = std::max(error[k], (B / exact - 1).abs().maxCoeff());
     }
-    EXPECT_LT(error[1], 0.1 * error[0]) << oracle << ": " << error[0] << " then " << error[1];
+    // Or both at the floor the factors leave (they are right to 1e-5 relative; bf, refining by
+    // the largest point factor over each receiver, is there already at its default eps:
+    // 9.5e-9, then 4.1e-8).
+    EXPECT_LT(error[1], std::max(0.1 * error[0], 1e-6))
+        << oracle << ": " << error[0] << " then " << error[1];
     EXPECT_LT(error[1], 1e-4) << oracle;
   }
 }
@@ -226,7 +230,7 @@ double distance_to_segment(const Vec3& x, const Vec3& a, const Vec3& b) {
 // and wall leaves in the upper half, nearer the light, smaller than in the lower half. Leaves
 // within 30 mm (floor) or 60 mm (walls) of where two surfaces meet are left out: every oracle
 // refines there for the near field alone. A uniform mesh gives ratios of 1; measured: 0.61,
-// 2.4 and 0.64.
+// 1.78 and 0.64.
 // (bf at its defaults refines every directly lit surface to the minimum area: umbra leaves
 // are larger, 1.6 times the lit ones' area, but the penumbra band is not singled out.)
 TEST(Hierarchical, RefinementFollowsShadowsAndTheLight) {
@@ -271,7 +275,10 @@ TEST(Hierarchical, RefinementFollowsShadowsAndTheLight) {
   const double lit = area[0] / count[0], penumbra = area[1] / count[1],
                umbra = area[2] / count[2];
   EXPECT_LT(penumbra, 0.75 * lit) << count[1] << " penumbra leaves, " << count[0] << " lit";
-  EXPECT_GT(umbra, 2 * penumbra) << count[2] << " umbra leaves";
+  // The umbra's pairs with the light are refined too, until the bound on what their 16 rays
+  // could have missed carries less than eps (LinkEstimate::hidden), but not as far as the
+  // penumbra's (measured 1.78 times the area).
+  EXPECT_GT(umbra, 1.5 * penumbra) << count[2] << " umbra leaves";
 
   // Back, green and red walls (patches 6..9), away from their edges: upper half against lower.
   double upper_area = 0, lower_area = 0;
