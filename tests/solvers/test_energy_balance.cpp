@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "kernels/closed_forms.h"
+#include "kernels/conform.h"
 #include "scene/scene.h"
 #include "solvers/energy_balance.h"
 #include "solvers/flat.h"
@@ -140,6 +141,30 @@ TEST(EnergyBalance, FacesEscapedAddUpToTheSolutionsEscaped) {
     for (const RGB& f : s.face_escaped) sum += f;
     EXPECT_NEAR(sum.sum(), s.power.escaped.sum(), 1e-9 * s.power.emitted.sum()) << s.method;
     EXPECT_GT(s.power.escaped.sum(), 0.2 * s.power.emitted.sum()) << s.method;  // the open front
+  }
+}
+
+// Issue 11's target on the two furnished scenes of study f, closed boxes the geometry lets
+// nothing escape from: at the defaults, conditioned, the hierarchical solution loses less than
+// 1% of the emission (measured 0.88% on the hall, 0.96% on the partition at 538fdb0);
+// without conditioning it loses several times that (8.4%, 3.5%), which shows the check can
+// tell. Deterministic (same seed), so the margin is not a matter of noise.
+TEST(EnergyBalance, FurnishedScenesKeepTheirPowerWhenConditioned) {
+  for (const char* name : {"scenes/hall.obj", "scenes/studies/leak_t_junction.obj"}) {
+    const Scene uncut = load_scene(std::string(HRAD_SOURCE_DIR) + "/" + name);
+    Scene cut = uncut;
+    conform_scene(cut);
+    double departure[2] = {0, 0};
+    for (int k = 0; k < 2; ++k) {
+      const Scene& scene = k == 0 ? cut : uncut;
+      const Solution s = solve_hierarchical(scene, HierarchicalOptions{});
+      const EnergyBalance b = energy_balance(scene, s);
+      // Closed: a ray or two may slip through a seam of the unconditioned hall (5.6e-11).
+      EXPECT_LT(b.geometric.sum(), 1e-9 * b.emitted.sum()) << name << " " << k;
+      departure[k] = b.departure;
+    }
+    EXPECT_LT(std::abs(departure[0]), 0.01) << name << " conditioned";
+    EXPECT_GT(departure[1], 0.03) << name << " as given";
   }
 }
 
