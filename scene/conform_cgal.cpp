@@ -487,6 +487,7 @@ std::vector<HiddenTest> cut_along_contacts(Scene& scene, ConformReport& report) 
       for (const Polygon& piece : pieces) {
         Patch p = patch;
         p.poly = piece;
+        if (was_cut) p.cut_from_area = patch.cut_from_area > 0 ? patch.cut_from_area : patch.poly.area;
         patches.push_back(p);
         tests.push_back(test(piece));
       }

@@ -29,6 +29,9 @@ struct Patch {
   int material = -1;  // index into Scene::materials
   RGB rho = RGB::Zero();
   RGB E = RGB::Zero();  // emitted radiosity, pi * Ke
+  // A piece cut by scene conditioning: the area of the input patch it was cut from, so that a
+  // uniform flat mesh can give it elements of that patch's size (0: as given, not cut).
+  double cut_from_area = 0;
 };
 
 // One side of one input face (an OBJ `f`, an MGF `f`/`fh`, or one facet of a tessellated MGF

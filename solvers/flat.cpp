@@ -1,5 +1,8 @@
 #include "solvers/flat.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "kernels/random.h"
 #include "kernels/visibility.h"
 #include "solvers/flat_system.h"
@@ -11,22 +14,36 @@ namespace hrad {
 namespace {
 
 // Uniform n x n subdivision of a patch: a quad into n^2 quads at its parametric grid, a
-// triangle into n^2 triangles on its barycentric grid, orientation kept.
+// triangle into n^2 triangles on its barycentric grid, orientation kept. A piece that scene
+// conditioning cut out of an input patch gets elements of about that patch's n x n size
+// instead (Patch::cut_from_area): a quad ns x nt of them, each count its midline over the
+// element side sqrt(A / n^2) rounded, a triangle n sqrt(a / A) per side, at least 1; n x n
+// every piece would give the Cornell Box's floor, cut along the two blocks into 20 pieces,
+// 20 times the elements of the floor.
 void subdivide(const Patch& patch, int patch_id, int n, std::vector<FFElement>& out) {
   const Polygon& p = patch.poly;
   const uint64_t base = hash_combine(hash_combine(0x666c6174ull, patch_id), n);
   uint64_t index = 0;
   auto add = [&](const Polygon& e) { out.push_back({e, patch_id, hash_combine(base, index++)}); };
+  const bool piece = patch.cut_from_area > 0;
+  const auto count = [](double x) { return std::max(1, static_cast<int>(std::lround(x))); };
   if (p.n == 4) {
-    for (int j = 0; j < n; ++j) {
-      for (int i = 0; i < n; ++i) {
-        const double s0 = double(i) / n, s1 = double(i + 1) / n;
-        const double t0 = double(j) / n, t1 = double(j + 1) / n;
+    int ns = n, nt = n;
+    if (piece) {
+      const double side = std::sqrt(patch.cut_from_area) / n;
+      ns = count(0.5 * ((p.v[1] - p.v[0]).norm() + (p.v[2] - p.v[3]).norm()) / side);
+      nt = count(0.5 * ((p.v[3] - p.v[0]).norm() + (p.v[2] - p.v[1]).norm()) / side);
+    }
+    for (int j = 0; j < nt; ++j) {
+      for (int i = 0; i < ns; ++i) {
+        const double s0 = double(i) / ns, s1 = double(i + 1) / ns;
+        const double t0 = double(j) / nt, t1 = double(j + 1) / nt;
         add(make_quad(p.point(s0, t0), p.point(s1, t0), p.point(s1, t1), p.point(s0, t1)));
       }
     }
     return;
   }
+  if (piece) n = count(n * std::sqrt(p.area / patch.cut_from_area));
   auto at = [&](int a, int b) {
     return Vec3(p.v[0] + (double(a) / n) * (p.v[1] - p.v[0]) + (double(b) / n) * (p.v[2] - p.v[0]));
   };

@@ -76,7 +76,9 @@ std::vector<OptionSpec> make_table() {
               "against the power the solution lets escape (stats.energy_balance; a warning "
               "naming faces past 1% of the emission); 0: no check",
               [](SolveOptions& o, const OptionValue& v) { o.balance_rays = long(as_int(v)); }),
-      integer("flat-subdiv", 1, 256, "4", kFlat, "n x n elements per patch",
+      integer("flat-subdiv", 1, 256, "4", kFlat,
+              "n x n elements per patch (a piece cut by conditioning: elements of its input "
+              "patch's n x n size)",
               [](SolveOptions& o, const OptionValue& v) { o.flat.subdiv = int(as_int(v)); }),
       real("ff-tol", 1e-14, 1, "1e-4", kFlat, "relative tolerance of each element form factor",
            [](SolveOptions& o, const OptionValue& v) { o.flat.ff_tol = as_real(v); }),

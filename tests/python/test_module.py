@@ -232,7 +232,12 @@ def test_typed_stats_to_dict_is_the_cli_stats(tmp_path, cornell, kwargs):
 def test_flat_result_has_no_links(cornell):
     r = hrad.solve(cornell, method="flat", flat_subdiv=2)
     assert r.method == "flat" and r.links is None and r.tree is None
-    assert r.leaves.B.shape == (cornell.patches * 4, 3)
+    assert r.leaves.B.shape == (r.stats.elements, 3)
+    # n x n a patch as given; the pieces conditioning cut out of the floor share its 2 x 2
+    # (elements of the input patch's size), so the conditioned box has fewer than n x n each.
+    uncut = hrad.load("cornell", conform=False)
+    assert hrad.solve(uncut, method="flat", flat_subdiv=2).leaves.B.shape == (uncut.patches * 4, 3)
+    assert r.stats.elements < cornell.patches * 4
 
 
 def test_progress_goes_to_the_callback_or_the_logger(cornell, caplog):

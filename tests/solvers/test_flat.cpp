@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "kernels/conform.h"
 #include "kernels/visibility.h"
 #include "solvers/flat.h"
 #include "solvers/flat_system.h"
@@ -144,6 +145,38 @@ TEST_F(CornellFlat, IterationLimitIsReported) {
 }
 
 // Power balance holds to rounding when B solves the system and F is reciprocal.
+// The pieces conditioning cuts out of a patch share its n x n mesh: the Cornell Box's floor,
+// cut along the two blocks into 20 pieces, gets elements of the floor's n x n size, not n x n
+// each. Each element side is its piece's midline over a rounded count, so at most 1.5 times
+// the floor's element side (area at most 2.25 times); they cover the pieces exactly.
+TEST(Flat, PiecesCutByConditioningShareTheirPatchsMesh) {
+  const Scene uncut = load_scene("cornell");
+  Scene cut = uncut;
+  conform_scene(cut);
+  const int floor_face = uncut.patches[1].face;  // the floor (patch 1, as the shadow test)
+  const double floor_area = uncut.patches[1].poly.area;
+  const Face& face = cut.faces[static_cast<size_t>(floor_face)];
+  ASSERT_GT(face.num_patches, 10) << "the floor must be cut";
+  const int n = 8;
+  const std::vector<FFElement> elements = flat_elements(cut, n);
+  int count = 0;
+  double area = 0, kept = 0;
+  for (const FFElement& e : elements) {
+    if (cut.patches[static_cast<size_t>(e.patch)].face != floor_face) continue;
+    ++count;
+    area += e.poly.area;
+    EXPECT_LE(e.poly.area, 2.25 * floor_area / (n * n) * (1 + 1e-12));
+  }
+  for (int p = face.first_patch; p < face.first_patch + face.num_patches; ++p) {
+    kept += cut.patches[static_cast<size_t>(p)].poly.area;
+  }
+  EXPECT_NEAR(area, kept, 1e-12 * floor_area);
+  EXPECT_LT(count, 2 * n * n) << "n x n every piece would be " << face.num_patches * n * n;
+  EXPECT_GT(count, n * n / 2);
+  // The patches as given keep n x n each.
+  EXPECT_EQ(flat_elements(uncut, n).size(), uncut.patches.size() * n * n);
+}
+
 TEST(Flat, PowerBalanceCornell) {
   const Scene scene = load_scene("cornell");
   FlatOptions o;
