@@ -54,15 +54,23 @@ uint64_t key_of(const Workload& w, const std::pair<int, int>& pair) {
   return pair_key(1, w.elements[pair.first].key, w.elements[pair.second].key);
 }
 
+// The sum of one fraction over the workload's pairs.
+double sweep(const Workload& w, const Visibility& vis,
+             double (Visibility::*fraction)(const Polygon&, const Polygon&, int, uint64_t) const) {
+  double visible = 0;
+  for (const auto& pair : w.pairs) {
+    visible += (vis.*fraction)(w.elements[pair.first].poly, w.elements[pair.second].poly,
+                               kRaysPerPair, key_of(w, pair));
+  }
+  return visible;
+}
+
 void BM_VisibilityFraction(benchmark::State& state) {
   const Workload& w = cornell();
   const Visibility vis(w.scene);
   double visible = 0;
   for (auto _ : state) {
-    visible = 0;
-    for (const auto& pair : w.pairs)
-      visible += vis.fraction(w.elements[pair.first].poly, w.elements[pair.second].poly,
-                              kRaysPerPair, key_of(w, pair));
+    visible = sweep(w, vis, &Visibility::fraction);
     benchmark::DoNotOptimize(visible);
   }
   const auto rays = static_cast<int64_t>(vis.rays());
@@ -73,6 +81,20 @@ void BM_VisibilityFraction(benchmark::State& state) {
   // must report the same number.
   state.counters["blocked"] =
       kRaysPerPair * (static_cast<double>(w.pairs.size()) - visible);
+}
+
+// The same pairs by weighted_fraction, the fraction links and flat factors use: the point
+// kernel a ray on top of fraction's work.
+void BM_VisibilityWeightedFraction(benchmark::State& state) {
+  const Workload& w = cornell();
+  const Visibility vis(w.scene);
+  for (auto _ : state) {
+    const double visible = sweep(w, vis, &Visibility::weighted_fraction);
+    benchmark::DoNotOptimize(visible);
+  }
+  const auto rays = static_cast<int64_t>(vis.rays());
+  state.SetItemsProcessed(rays);
+  state.counters["rays"] = benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
 }
 
 void BM_BareOccluded1(benchmark::State& state) {
@@ -120,6 +142,7 @@ void BM_BareOccluded1(benchmark::State& state) {
 }
 
 BENCHMARK(BM_VisibilityFraction)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_VisibilityWeightedFraction)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_BareOccluded1)->Unit(benchmark::kMillisecond);
 
 }  // namespace

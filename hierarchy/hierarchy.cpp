@@ -171,6 +171,7 @@ LinkEstimate Hierarchy::estimate(const Candidate& c) const {
     // unoccluded transfer instead, so such a link is split until it carries less than eps.
     l.V = 1;
     l.partial = false;
+    l.hidden = false;
   }
   l.rho_B = rho_B(c);
   l.receiver_splittable = splittable(c.r);

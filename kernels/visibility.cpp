@@ -184,10 +184,10 @@ struct Visibility::Impl {
   }
 
   // Calls f(p', q', w) for every shortened segment of the stratified pairs of a and b, in a
-  // fixed order drawn from the pair's key, w the pair's kernel weight (kernel_weight); returns
-  // the number of pairs (m * m) and adds the weights of the pairs too short to trace (seen, as
-  // fraction counts them) to *untraced_weight if given.
-  template <class F>
+  // fixed order drawn from the pair's key, w the pair's weight (kernel_weight with kKernel,
+  // else 1); returns the number of pairs (m * m) and adds the weights of the pairs too short
+  // to trace (counted as seen) to *untraced_weight if given.
+  template <bool kKernel, class F>
   int for_each_segment(const Polygon& a, const Polygon& b, int n, uint64_t key, F&& f,
                        double* untraced_weight = nullptr) const {
     HRAD_CHECK_GT(n, 0);
@@ -211,7 +211,7 @@ struct Visibility::Impl {
       const double sa = ((ka % m) + jitter(rng)) * inv_m, ta = ((ka / m) + jitter(rng)) * inv_m;
       const double sb = ((kb % m) + jitter(rng)) * inv_m, tb = ((kb / m) + jitter(rng)) * inv_m;
       const Vec3 p = a.point(sa, ta), q = b.point(sb, tb);
-      const double w = kernel_weight(p, a.normal, q, b.normal, disc);
+      const double w = kKernel ? kernel_weight(p, a.normal, q, b.normal, disc) : 1.0;
       Vec3 p_short, q_short;
       if (shorten(p, q, a.normal, b.normal, p_short, q_short)) {
         f(p_short, q_short, w);
@@ -332,26 +332,8 @@ class Packet16 {
 
 }  // namespace
 
-double Visibility::fraction(const Polygon& a, const Polygon& b, int n, uint64_t key) const {
-  ensure_ftz_daz();
-  Packet16 packet(impl_->scene);
-  int cast = 0, blocked = 0;
-  const auto trace = [&] {
-    packet.trace();
-    for (int l = 0; l < packet.traced(); ++l) blocked += packet.blocked(l) ? 1 : 0;
-    cast += packet.traced();
-  };
-  const int N = impl_->for_each_segment(a, b, n, key, [&](const Vec3& p, const Vec3& q, double) {
-    packet.add(p - impl_->center, q - p);
-    if (packet.size() == 16) trace();
-  });
-  if (packet.size() > 0) trace();
-  rays_.fetch_add(static_cast<uint64_t>(cast), std::memory_order_relaxed);
-  return static_cast<double>(N - blocked) / N;
-}
-
-double Visibility::weighted_fraction(const Polygon& a, const Polygon& b, int n,
-                                     uint64_t key) const {
+double Visibility::visible_share(const Polygon& a, const Polygon& b, int n, uint64_t key,
+                                 bool kernel) const {
   ensure_ftz_daz();
   Packet16 packet(impl_->scene);
   double lane_weight[16];
@@ -369,22 +351,31 @@ double Visibility::weighted_fraction(const Polygon& a, const Polygon& b, int n,
     }
     cast += packet.traced();
   };
+  const auto add = [&](const Vec3& p, const Vec3& q, double w) {
+    lane_weight[packet.size()] = w;
+    packet.add(p - impl_->center, q - p);
+    if (packet.size() == 16) trace();
+  };
   double untraced = 0;
-  const int N = impl_->for_each_segment(
-      a, b, n, key,
-      [&](const Vec3& p, const Vec3& q, double w) {
-        lane_weight[packet.size()] = w;
-        packet.add(p - impl_->center, q - p);
-        if (packet.size() == 16) trace();
-      },
-      &untraced);
+  const int N = kernel ? impl_->for_each_segment<true>(a, b, n, key, add, &untraced)
+                       : impl_->for_each_segment<false>(a, b, n, key, add, &untraced);
   if (packet.size() > 0) trace();
   rays_.fetch_add(static_cast<uint64_t>(cast), std::memory_order_relaxed);
   seen += untraced;
   total += untraced;
-  // No pair in front of both ends (a grazing pair): the plain fraction.
+  // No pair in front of both ends (a grazing pair): the plain fraction. (With unit weights
+  // seen / total is that fraction exactly: both are whole numbers.)
   if (!(total > 0)) return static_cast<double>(N - blocked) / N;
   return std::min(1.0, seen / total);
+}
+
+double Visibility::fraction(const Polygon& a, const Polygon& b, int n, uint64_t key) const {
+  return visible_share(a, b, n, key, false);
+}
+
+double Visibility::weighted_fraction(const Polygon& a, const Polygon& b, int n,
+                                     uint64_t key) const {
+  return visible_share(a, b, n, key, true);
 }
 
 void Visibility::segments_visible(const Vec3* p, const Vec3* q, const Vec3* n_p, const Vec3* n_q,
@@ -413,8 +404,8 @@ void Visibility::segments_visible(const Vec3* p, const Vec3* q, const Vec3* n_p,
 std::vector<std::array<Vec3, 2>> Visibility::segments(const Polygon& a, const Polygon& b, int n,
                                                       uint64_t key) const {
   std::vector<std::array<Vec3, 2>> out;
-  impl_->for_each_segment(a, b, n, key,
-                          [&](const Vec3& p, const Vec3& q, double) { out.push_back({p, q}); });
+  impl_->for_each_segment<false>(
+      a, b, n, key, [&](const Vec3& p, const Vec3& q, double) { out.push_back({p, q}); });
   return out;
 }
 

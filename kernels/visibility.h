@@ -70,6 +70,10 @@ class Visibility {
   Vec3 rtc_origin() const;
 
  private:
+  // fraction (kernel false: every pair weighs 1) and weighted_fraction (kernel true).
+  double visible_share(const Polygon& a, const Polygon& b, int n, uint64_t key,
+                       bool kernel) const;
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
   mutable std::atomic<uint64_t> rays_{0};

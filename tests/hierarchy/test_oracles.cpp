@@ -63,8 +63,9 @@ TEST(Oracles, MeasuresFollowTheirDefinitions) {
   EXPECT_DOUBLE_EQ(bf->measure(m), 0.7);
   // Every ray blocked: V is the bound on what the rays could miss, and the oracles refine by it.
   const double bound = hidden_visible_bound(16);
-  EXPECT_NEAR(bound, 1 - std::pow(0.05, 1.0 / 16), 1e-15);
   EXPECT_NEAR(std::pow(1 - bound, 16), 0.05, 1e-12);  // all 16 blocked at V = bound: 5%
+  EXPECT_GT(hidden_visible_bound(64), 0.9 * 3.0 / 64);  // the rule of three, 3 / n, from below
+  EXPECT_LT(hidden_visible_bound(64), 3.0 / 64);
   LinkEstimate h = estimate(0.2, 0.05);
   h.V = bound;
   h.hidden = true;

@@ -186,6 +186,17 @@ TEST(Visibility, CentralBlockerMatchesAnalyticFraction) {
   EXPECT_NEAR(sum / K, V, bernstein_bound(K, V * (1 - V) / (N - 1)));
 }
 
+// The unit square at z = 0, a tiny square (side 1e-3) facing it at the centre of z = 1, and a
+// blocker over x < 0.05 of the mid-plane (StratifiesBothEnds says what it blocks).
+struct EdgeBlocker {
+  static constexpr double h = 0.5e-3;
+  Polygon full =
+      make_quad(Vec3(-0.5, -0.5, 0), Vec3(0.5, -0.5, 0), Vec3(0.5, 0.5, 0), Vec3(-0.5, 0.5, 0));
+  Polygon tiny = make_quad(Vec3(-h, -h, 1), Vec3(-h, h, 1), Vec3(h, h, 1), Vec3(h, -h, 1));
+  Polygon blocker =
+      make_quad(Vec3(-1, -1, 0.5), Vec3(0.05, -1, 0.5), Vec3(0.05, 1, 0.5), Vec3(-1, 1, 0.5));
+};
+
 TEST(Visibility, StratifiesBothEnds) {
   // A tiny square (side 1e-3) at the centre of one end and the full unit square at the other;
   // the blocker covers x < 0.05 of the mid-plane. A segment from (or to) a point r of the unit
@@ -195,13 +206,9 @@ TEST(Visibility, StratifiesBothEnds) {
   // only the column of strata straddling r_x = 0.1 is uncertain, so the variance of an
   // estimate is at most 8 / 4 / N^2, an eighth of the V (1 - V) / N of independent points;
   // that holds whether r is on a (strata in order) or on b (strata permuted).
-  const Polygon full =
-      make_quad(Vec3(-0.5, -0.5, 0), Vec3(0.5, -0.5, 0), Vec3(0.5, 0.5, 0), Vec3(-0.5, 0.5, 0));
-  const double h = 0.5e-3;
-  const Polygon tiny = make_quad(Vec3(-h, -h, 1), Vec3(-h, h, 1), Vec3(h, h, 1), Vec3(h, -h, 1));
-  const Polygon blocker =
-      make_quad(Vec3(-1, -1, 0.5), Vec3(0.05, -1, 0.5), Vec3(0.05, 1, 0.5), Vec3(-1, 1, 0.5));
-  const Visibility vis(scene_of({full, tiny, blocker}));
+  const EdgeBlocker scene;
+  const Polygon &full = scene.full, &tiny = scene.tiny;
+  const Visibility vis(scene_of({full, tiny, scene.blocker}));
   const double V = 0.4;
   const int K = 1024, N = 64;
   for (int direction = 0; direction < 2; ++direction) {
@@ -235,13 +242,9 @@ TEST(Visibility, WeightedFractionWeighsPairsByTheKernel) {
   };
   const double V_area = 0.4;
   const double V_kernel = 2 * (corner(0.5, 0.5) - corner(0.1, 0.5)) / (4 * corner(0.5, 0.5));
-  const Polygon full =
-      make_quad(Vec3(-0.5, -0.5, 0), Vec3(0.5, -0.5, 0), Vec3(0.5, 0.5, 0), Vec3(-0.5, 0.5, 0));
-  const double h = 0.5e-3;
-  const Polygon tiny = make_quad(Vec3(-h, -h, 1), Vec3(-h, h, 1), Vec3(h, h, 1), Vec3(h, -h, 1));
-  const Polygon blocker =
-      make_quad(Vec3(-1, -1, 0.5), Vec3(0.05, -1, 0.5), Vec3(0.05, 1, 0.5), Vec3(-1, 1, 0.5));
-  const Visibility vis(scene_of({full, tiny, blocker}));
+  const EdgeBlocker scene;
+  const Polygon &full = scene.full, &tiny = scene.tiny;
+  const Visibility vis(scene_of({full, tiny, scene.blocker}));
   const int K = 1024, N = 64;
   for (int direction = 0; direction < 2; ++direction) {
     double sum = 0, sum2 = 0;
