@@ -192,8 +192,18 @@ OracleAnswer Hierarchy::decide(const Candidate& c, float& G) const {
   // is dropped unestimated (half the pairs of a furnished hall); else the oracle judges it by
   // the bound on what its rays could have missed (estimate), and drops it only if that is
   // below eps.
-  if (c.V <= 0 && !splittable(c.r) && !splittable(c.s)) return OracleAnswer{};
+  const bool fixed = !splittable(c.r) && !splittable(c.s);  // two surfaces at the minimum area
+  if (c.V <= 0 && fixed) return OracleAnswer{};
   const bool scales = params_.oracle->scales_with_radiosity();
+  if (fixed) {
+    // Neither end can split, so every oracle keeps the pair whatever it measures, and its
+    // estimate (ten point factors) would decide nothing: kept unestimated, with the geometric
+    // part 0 that keeps it unestimated in later rounds too (as below). The same links and
+    // factors; on the 3 x 10^4-face scale hall, where every surface pair is such a pair, 96 s
+    // of CPU became 84.
+    if (scales) G = 0.f;
+    return OracleAnswer{};
+  }
   if (scales && c.G >= 0) {
     // A link an earlier round kept: its geometry's part of the measure is known (rounded up),
     // and where it keeps the link with room to spare for the rounding of the products, the
