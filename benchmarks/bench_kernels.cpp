@@ -37,28 +37,37 @@ void BM_PointPolygonClipped(benchmark::State& state) {
 }
 BENCHMARK(BM_PointPolygonClipped);
 
-void BM_AreaSeparated(benchmark::State& state) {
+// Both area-to-area kernels on a separated and a hinged pair (evals: point factors for the
+// area rule, closed-form line integrals for the contour integral).
+using AreaKernel = hrad::AreaFF (*)(const hrad::Polygon&, const hrad::Polygon&, double, double,
+                                    long);
+void area_kernel(benchmark::State& state, AreaKernel kernel, const hrad::Polygon& s, double tol) {
   long evaluations = 0;
   for (auto _ : state) {
-    const hrad::AreaFF f = hrad::area_form_factor(kReceiver, kOpposite);
+    const hrad::AreaFF f = kernel(kReceiver, s, tol, 1e-14, hrad::kMaxFFEvaluations);
     evaluations = f.evaluations;
     benchmark::DoNotOptimize(f.F);
   }
   state.counters["evals"] = static_cast<double>(evaluations);
+}
+double tolerance(const benchmark::State& state) { return state.range(0) == 6 ? 1e-6 : 1e-4; }
+
+void BM_AreaSeparated(benchmark::State& state) {
+  area_kernel(state, &hrad::area_form_factor, kOpposite, 1e-6);
 }
 BENCHMARK(BM_AreaSeparated);
-
 void BM_AreaSharedEdge(benchmark::State& state) {
-  const double tol = state.range(0) == 6 ? 1e-6 : 1e-4;
-  long evaluations = 0;
-  for (auto _ : state) {
-    const hrad::AreaFF f = hrad::area_form_factor(kReceiver, kHinged, tol);
-    evaluations = f.evaluations;
-    benchmark::DoNotOptimize(f.F);
-  }
-  state.counters["evals"] = static_cast<double>(evaluations);
+  area_kernel(state, &hrad::area_form_factor, kHinged, tolerance(state));
 }
 BENCHMARK(BM_AreaSharedEdge)->Arg(4)->Arg(6)->ArgName("tol_exp");
+void BM_ContourSeparated(benchmark::State& state) {
+  area_kernel(state, &hrad::contour_form_factor, kOpposite, 1e-6);
+}
+BENCHMARK(BM_ContourSeparated);
+void BM_ContourSharedEdge(benchmark::State& state) {
+  area_kernel(state, &hrad::contour_form_factor, kHinged, tolerance(state));
+}
+BENCHMARK(BM_ContourSharedEdge)->Arg(4)->Arg(6)->ArgName("tol_exp");
 
 void BM_AveragePoint(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));

@@ -68,10 +68,13 @@ LinkFF link_form_factor(const Polygon& r, const Polygon& s, int quadrature,
   if (d >= polygon_size(r) + polygon_size(s) || (straddles(r, s) && straddles(s, r))) {
     return {average_point_ff(r, s, quadrature), static_cast<long>(quadrature) * quadrature};
   }
-  // (area_form_factor integrates over the smaller of the two: a large wall with a small panel
-  // a millimetre in front of it needs cells at the gap's scale over the whole wall, but only
-  // over the panel the other way round.)
-  const AreaFF a = area_form_factor(r, s, near.rel, near.abs, near.max_evaluations);
+  // The double contour integral, not the area rule: at a shared edge or a small gap the area
+  // rule needs cells at the gap's scale over a whole polygon (the faces of a thin plate 5 mm
+  // apart: 5 x 10^5 point factors, against about 2,000 closed-form line integrals; on
+  // RenderPark's classroom the near pairs took 98% of a solve's point factors). Trying the
+  // area rule first within a budget of 256 point factors (unit squares a unit apart take 189)
+  // made the classroom twice as slow: most near pairs need more.
+  const AreaFF a = contour_form_factor(r, s, near.rel, near.abs, near.max_evaluations);
   return {a.F, a.evaluations};
 }
 

@@ -47,8 +47,8 @@ struct LinkFF {
 
 // The unoccluded link form factor F_rs: the receiver average of the exact point factor
 // (kernels/form_factor.h), by the fixed quadrature x quadrature rule when s is far compared
-// with the two elements' sizes, else adaptively to kNearFormFactorTolerance over the smaller
-// of the two (by reciprocity).
+// with the two elements' sizes, else to kNearFormFactorTolerance by the double contour integral
+// (contour_form_factor), whose singularity at a shared edge or small gap is one-dimensional.
 LinkFF link_form_factor(const Polygon& r, const Polygon& s, int quadrature,
                         const NearTolerance& near = {});
 

@@ -3,7 +3,8 @@
 // Point to polygon: Lambert's contour integral (Lambert 1760; see Baum, Rushmeier and Winget
 // 1989, "Improving radiosity solutions through the use of analytically determined form
 // factors"), the polygon first clipped to the point's front half-space.
-// Area to area: adaptive quadrature of the point factor over the receiving polygon.
+// Area to area: adaptive quadrature of the point factor over the receiving polygon, or the
+// double contour integral of Stokes' theorem with its inner line integral in closed form.
 // Estimates for oracles: the point-to-disc factor of Hanrahan, Salzman and Aupperle 1991
 // (also the SPLASH-2 radiosity program), and bounds of the point factor over an element.
 //
@@ -51,6 +52,20 @@ struct AreaFF {
 constexpr long kMaxFFEvaluations = 4'000'000;
 AreaFF area_form_factor(const Polygon& r, const Polygon& s, double rel_tol = 1e-6,
                         double abs_tol = 1e-14, long max_evaluations = kMaxFFEvaluations);
+
+// Unoccluded form factor from polygon r to polygon s by the double contour integral that
+// Stokes' theorem makes of the area integral (Sparrow 1963; Siegel and Howell, "Thermal
+// Radiation Heat Transfer", section 4.3):
+//   A_r F_rs = 1/(2 pi) sum over the edges p of r and q of s of (u_p . u_q) int_p int_q ln|x - y|,
+// over the parts of r and s in front of each other (front_pieces). The integral along q is in
+// closed form; the one along p by adaptive Gauss-Legendre, to rel_tol relative or abs_tol
+// absolute (the looser). Where the two touch (a shared edge or vertex) the integrand has only
+// a logarithm's singularity in one dimension, which bisection resolves in a few dozen
+// intervals, where the area rule needs cells at the scale of the distance over a whole
+// polygon: the faces of a thin plate 5 mm apart took area_form_factor up to 5 x 10^5 point
+// factors. evaluations counts the closed-form inner integrals, at most max_evaluations.
+AreaFF contour_form_factor(const Polygon& r, const Polygon& s, double rel_tol = 1e-6,
+                           double abs_tol = 1e-14, long max_evaluations = kMaxFFEvaluations);
 
 // Fixed-rule receiver average: the point factor averaged over an n x n grid of points of r
 // (Gauss-Legendre in the parameter square, area-weighted). n*n evaluations.

@@ -374,25 +374,57 @@ void expect_honest(const AreaFF& f, double exact, double rel_tol) {
   EXPECT_GT(f.evaluations, 0);
 }
 
-TEST(AreaFormFactor, ParallelRectanglesAtRandomSizes) {
+// The two area-to-area kernels, which every test below holds to the same closed forms and
+// identities: the adaptive area rule and the double contour integral.
+struct Kernel {
+  const char* name;
+  AreaFF (*f)(const Polygon&, const Polygon&, double, double, long);
+  AreaFF operator()(const Polygon& r, const Polygon& s, double rel_tol = 1e-6,
+                    double abs_tol = 1e-14) const {
+    return f(r, s, rel_tol, abs_tol, kMaxFFEvaluations);
+  }
+};
+
+class AreaKernel : public ::testing::TestWithParam<Kernel> {
+ protected:
+  const Kernel& ff = GetParam();
+};
+
+INSTANTIATE_TEST_SUITE_P(Kernels, AreaKernel,
+                         ::testing::Values(Kernel{"area", &area_form_factor},
+                                           Kernel{"contour", &contour_form_factor}),
+                         [](const ::testing::TestParamInfo<Kernel>& kernel) {
+                           return std::string(kernel.param.name);
+                         });
+
+// Well separated pairs are the bulk of a flat solution: one cell and its children suffice.
+TEST(AreaFormFactor, SeparatedPairsAreCheap) {
+  const Polygon r = c11_receiver(1, 1);
+  const Polygon s = make_quad(Vec3(0, 0, 10), Vec3(0, 1, 10), Vec3(1, 1, 10), Vec3(1, 0, 10));
+  const AreaFF f = area_form_factor(r, s);
+  EXPECT_EQ(f.evaluations, 5 * 9);  // a 3 x 3 Gauss rule on the cell and on its four children
+  expect_honest(f, c11_parallel(1, 1, 10), 1e-6);
+}
+
+TEST_P(AreaKernel, ParallelRectanglesAtRandomSizes) {
   Rng rng(21);
   for (int trial = 0; trial < 60; ++trial) {
     const Motion m = random_motion(rng);
     const double a = uniform(rng, 0.1, 4), b = uniform(rng, 0.1, 4), c = uniform(rng, 0.1, 4);
     const double tol = trial % 2 ? 1e-6 : 1e-4;
-    expect_honest(area_form_factor(m(c11_receiver(a, b)), m(c11_source(a, b, c)), tol), c11_parallel(a, b, c), tol);
+    expect_honest(ff(m(c11_receiver(a, b)), m(c11_source(a, b, c)), tol), c11_parallel(a, b, c), tol);
   }
 }
 
-TEST(AreaFormFactor, PerpendicularCommonEdgeAtRandomSizes) {
+TEST_P(AreaKernel, PerpendicularCommonEdgeAtRandomSizes) {
   Rng rng(22);
   for (int trial = 0; trial < 60; ++trial) {
     const Motion m = random_motion(rng);
     const double w = uniform(rng, 0.1, 4), h = uniform(rng, 0.1, 4), l = uniform(rng, 0.1, 4);
     const double tol = trial % 2 ? 1e-6 : 1e-4;
     const Polygon r = m(c14_receiver(w, l)), s = m(c14_source(h, l));
-    expect_honest(area_form_factor(r, s, tol), c14_perpendicular(w, h, l), tol);
-    expect_honest(area_form_factor(s, r, tol), c14_perpendicular(h, w, l), tol);
+    expect_honest(ff(r, s, tol), c14_perpendicular(w, h, l), tol);
+    expect_honest(ff(s, r, tol), c14_perpendicular(h, w, l), tol);
   }
 }
 
@@ -402,22 +434,22 @@ TEST(AreaFormFactor, PerpendicularCommonEdgeAtRandomSizes) {
 // after 45 evaluations, 2.6e-3 off, claiming 9e-5, at a gap of 1.3e-3). At every gap from 1 to
 // 1e-6: the tolerance met, the error claimed above the true one. Parallel squares (C-11) and
 // perpendicular ones whose edges approach across the gap (C-14 by superposition).
-TEST(AreaFormFactor, SquaresAtEveryGap) {
+TEST_P(AreaKernel, SquaresAtEveryGap) {
   for (int k = 0; k <= 24; ++k) {
     const double g = std::pow(10.0, -6.0 * k / 24);
     SCOPED_TRACE(g);
     const double tol = 1e-4;
-    expect_honest(area_form_factor(c11_receiver(1, 1), c11_source(1, 1, g), tol),
+    expect_honest(ff(c11_receiver(1, 1), c11_source(1, 1, g), tol),
                   c11_parallel(1, 1, g), tol);
     const Polygon s = make_quad(Vec3(0, 0, g), Vec3(0, 1, g), Vec3(0, 1, g + 1), Vec3(0, 0, g + 1));
     const double perpendicular = c14_perpendicular(1, g + 1, 1) - c14_perpendicular(1, g, 1);
-    expect_honest(area_form_factor(c14_receiver(1, 1), s, tol), perpendicular, tol);
+    expect_honest(ff(c14_receiver(1, 1), s, tol), perpendicular, tol);
   }
 }
 
 // The same pairs as triangles: shared edges between triangles, and triangles that touch the
 // other rectangle's pieces at a single vertex. A_1 F_12 = sum_ij A_i F_ij.
-TEST(AreaFormFactor, TrianglesSharingEdgesAndVertices) {
+TEST_P(AreaKernel, TrianglesSharingEdgesAndVertices) {
   Rng rng(23);
   for (int trial = 0; trial < 20; ++trial) {
     const Motion m = random_motion(rng);
@@ -428,7 +460,7 @@ TEST(AreaFormFactor, TrianglesSharingEdgesAndVertices) {
     double AF = 0, error = 0;
     for (const Polygon& a : rt) {
       for (const Polygon& b : st) {
-        const AreaFF f = area_form_factor(a, b);
+        const AreaFF f = ff(a, b);
         AF += a.area * f.F;
         error += a.area * f.error;
       }
@@ -440,43 +472,34 @@ TEST(AreaFormFactor, TrianglesSharingEdgesAndVertices) {
 }
 
 // The part of r behind s's plane receives nothing: F = (w / (w + w_behind)) F_C14(w).
-TEST(AreaFormFactor, ReceiverPartlyBehindTheSource) {
+TEST_P(AreaKernel, ReceiverPartlyBehindTheSource) {
   Rng rng(24);
   for (int trial = 0; trial < 20; ++trial) {
     const Motion m = random_motion(rng);
     const double w = uniform(rng, 0.2, 3), h = uniform(rng, 0.2, 3), l = uniform(rng, 0.2, 3);
     const double behind = uniform(rng, 0.1, 2);
     const double exact = w / (w + behind) * c14_perpendicular(w, h, l);
-    expect_honest(area_form_factor(m(c14_receiver(w, l, -behind)), m(c14_source(h, l))), exact, 1e-6);
+    expect_honest(ff(m(c14_receiver(w, l, -behind)), m(c14_source(h, l))), exact, 1e-6);
   }
 }
 
-TEST(AreaFormFactor, NothingWhenBehindCoplanarOrDegenerate) {
+TEST_P(AreaKernel, NothingWhenBehindCoplanarOrDegenerate) {
   const Polygon r = c11_receiver(1, 1);
   // s above r but facing up, away from r.
   const Polygon s_away = make_quad(Vec3(0, 0, 1), Vec3(1, 0, 1), Vec3(1, 1, 1), Vec3(0, 1, 1));
-  EXPECT_EQ(area_form_factor(r, s_away).F, 0.0);
+  EXPECT_EQ(ff(r, s_away).F, 0.0);
   // s below r's plane, facing up at it: r is behind s's... r's back faces s.
   const Polygon s_below = make_quad(Vec3(0, 0, -1), Vec3(1, 0, -1), Vec3(1, 1, -1), Vec3(0, 1, -1));
-  EXPECT_EQ(area_form_factor(r, s_below).F, 0.0);
+  EXPECT_EQ(ff(r, s_below).F, 0.0);
   // Coplanar neighbours.
   const Polygon s_side = make_quad(Vec3(1, 0, 0), Vec3(2, 0, 0), Vec3(2, 1, 0), Vec3(1, 1, 0));
-  const AreaFF coplanar = area_form_factor(r, s_side);
+  const AreaFF coplanar = ff(r, s_side);
   EXPECT_EQ(coplanar.F, 0.0);
   EXPECT_EQ(coplanar.evaluations, 0);
   // Degenerate receiver or source.
   const Polygon line = make_triangle(Vec3(0, 0, 1), Vec3(1, 0, 1), Vec3(2, 0, 1));
-  EXPECT_EQ(area_form_factor(r, line).F, 0.0);
-  EXPECT_EQ(area_form_factor(line, c11_source(1, 1, 1)).F, 0.0);
-}
-
-// Well separated pairs are the bulk of a flat solution: one cell and its children suffice.
-TEST(AreaFormFactor, SeparatedPairsAreCheap) {
-  const Polygon r = c11_receiver(1, 1);
-  const Polygon s = make_quad(Vec3(0, 0, 10), Vec3(0, 1, 10), Vec3(1, 1, 10), Vec3(1, 0, 10));
-  const AreaFF f = area_form_factor(r, s);
-  EXPECT_EQ(f.evaluations, 5 * 9);  // a 3 x 3 Gauss rule on the cell and on its four children
-  expect_honest(f, c11_parallel(1, 1, 10), 1e-6);
+  EXPECT_EQ(ff(r, line).F, 0.0);
+  EXPECT_EQ(ff(line, c11_source(1, 1, 1)).F, 0.0);
 }
 
 // ---- reciprocity ----
@@ -493,29 +516,71 @@ Polygon random_polygon(Rng& rng, const Motion& m, double scale) {
   return make_polygon(v, n);
 }
 
+// Where the contour integral pays: the two faces of a thin plate facing each other across its
+// 5 mm interior (RenderPark's classroom at two sides has its radiators and sills so), a layer
+// as wide as the gap along 10 m of edge that the area rule resolves cell by cell.
+TEST(ContourFormFactor, ThinPlateTakesAThousandLineIntegrals) {
+  const Polygon r = c11_receiver(5, 0.05), s = c11_source(5, 0.05, 0.005);
+  const double exact = c11_parallel(5, 0.05, 0.005);
+  const AreaFF c = contour_form_factor(r, s, 1e-5, 1e-8);
+  expect_honest(c, exact, 1e-5);
+  EXPECT_LE(c.evaluations, 2000);
+  EXPECT_GT(area_form_factor(r, s, 1e-5, 1e-8).evaluations, 100000);
+}
+
+// Against the area rule at a far tighter tolerance, on the pairs the near path gets: sharing an
+// edge (either direction), a vertex, or hovering a hundredth of the receiver's size above it.
+// Each asked for 1e-7; the tolerance 1e-6 relative (plus 1e-12) is ten times that.
+TEST(ContourFormFactor, AgreesWithTheAreaRuleOnTouchingAndHoveringPairs) {
+  Rng rng(41);
+  int seen = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const Motion m = random_motion(rng);
+    const Polygon r = random_polygon(rng, m, uniform(rng, 0.3, 2));
+    Vec3 v[4];
+    const int n = trial % 3 == 0 ? 4 : 3;
+    for (int k = 0; k < 4; ++k) {
+      v[k] = r.centroid + 0.01 * r.size * r.normal +
+             r.size * Vec3(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -1, 1));
+    }
+    const int mode = trial % 4;
+    if (mode == 0) v[0] = r.v[1], v[1] = r.v[0];  // the shared edge, reversed
+    if (mode == 1) v[0] = r.v[0];                 // a shared vertex
+    if (n == 4) v[3] = v[0] + v[2] - v[1];        // a parallelogram: planar
+    const Polygon s = make_polygon(v, n);
+    if (!(s.area > 1e-3 * r.area)) continue;
+    const AreaFF a = area_form_factor(r, s, 1e-10, 1e-15);
+    const AreaFF c = contour_form_factor(r, s, 1e-7, 1e-14);
+    EXPECT_NEAR(c.F, a.F, 1e-6 * a.F + 1e-12) << "trial " << trial << " mode " << mode;
+    EXPECT_LE(std::abs(c.F - a.F), c.error + a.error + 1e-12) << "trial " << trial;
+    if (a.F > 1e-3) ++seen;
+  }
+  EXPECT_GE(seen, 100);  // most of them exchange light
+}
+
 // A_r F_rs = A_s F_sr to 1e-9. Each side is asked for 2e-10 so that the two errors (which
 // the estimates bound) add to at most 4e-10; the default 1e-6 would allow a 2e-6 mismatch.
-void expect_reciprocal(const Polygon& r, const Polygon& s) {
-  const AreaFF rs = area_form_factor(r, s, 2e-10, 1e-16);
-  const AreaFF sr = area_form_factor(s, r, 2e-10, 1e-16);
+void expect_reciprocal(const Kernel& ff, const Polygon& r, const Polygon& s) {
+  const AreaFF rs = ff(r, s, 2e-10, 1e-16);
+  const AreaFF sr = ff(s, r, 2e-10, 1e-16);
   const double a = r.area * rs.F, b = s.area * sr.F;
   EXPECT_NEAR(a, b, 1e-9 * std::max(a, b));
 }
 
-TEST(AreaFormFactor, ReciprocityOfTheReferenceGeometries) {
+TEST_P(AreaKernel, ReciprocityOfTheReferenceGeometries) {
   const json ref = load_reference();
   int pairs = 0;
   for (const auto& c : ref["cases"]) {
     const json& g = c.at("geometry");
     if (!g.contains("A1") || !g["A1"].contains("vertices")) continue;
     SCOPED_TRACE(c.at("id").get<std::string>());
-    expect_reciprocal(polygon_of(g["A1"]), polygon_of(g["A2"]));
+    expect_reciprocal(ff, polygon_of(g["A1"]), polygon_of(g["A2"]));
     ++pairs;
   }
   EXPECT_GE(pairs, 4);
 }
 
-TEST(AreaFormFactor, ReciprocityOfRandomPairs) {
+TEST_P(AreaKernel, ReciprocityOfRandomPairs) {
   Rng rng(31);
   int pairs = 0;
   while (pairs < 40) {
@@ -525,14 +590,14 @@ TEST(AreaFormFactor, ReciprocityOfRandomPairs) {
     // Polygons that pass through each other are no surface exchange: skip any pair where each
     // straddles the other's plane (a necessary condition for crossing).
     if (straddles(r, s) && straddles(s, r)) continue;
-    if (area_form_factor(r, s, 1e-3).F < 1e-6) continue;  // barely seen
-    expect_reciprocal(r, s);
+    if (ff(r, s, 1e-3).F < 1e-6) continue;  // barely seen
+    expect_reciprocal(ff, r, s);
     ++pairs;
   }
 }
 
 // Triangles hinged on a common edge at random dihedral angles, and touching at one vertex.
-TEST(AreaFormFactor, ReciprocityWithSharedEdgesAndVertices) {
+TEST_P(AreaKernel, ReciprocityWithSharedEdgesAndVertices) {
   Rng rng(32);
   for (int trial = 0; trial < 20; ++trial) {
     const Motion m = random_motion(rng);
@@ -545,10 +610,10 @@ TEST(AreaFormFactor, ReciprocityWithSharedEdgesAndVertices) {
     const Polygon r = m(make_triangle(a, p, b));
     Polygon s = m(make_triangle(a, b, q));
     if (s.normal.dot(r.centroid - s.centroid) < 0) s = m(make_triangle(a, q, b));
-    expect_reciprocal(r, s);
+    expect_reciprocal(ff, r, s);
     // Touching at one vertex only.
     const Polygon s_vertex = m(make_triangle(a, Vec3(-0.3, -0.4 * L, 0.9), Vec3(0.2, -L, 0.7)));
-    if (has_part_in_front(r, s_vertex) && has_part_in_front(s_vertex, r)) expect_reciprocal(r, s_vertex);
+    if (has_part_in_front(r, s_vertex) && has_part_in_front(s_vertex, r)) expect_reciprocal(ff, r, s_vertex);
   }
 }
 
@@ -564,12 +629,12 @@ std::vector<Polygon> box_faces(double X, double Y, double Z) {
 
 // Every row of a closed enclosure sums to 1. Each factor is within 1e-6 of its value
 // relative, so a row (which sums to 1) is within 1e-6; the estimates must cover the miss.
-void expect_rows_sum_to_one(const std::vector<Polygon>& elements) {
+void expect_rows_sum_to_one(const Kernel& ff, const std::vector<Polygon>& elements) {
   for (size_t i = 0; i < elements.size(); ++i) {
     double sum = 0, error = 0;
     for (size_t j = 0; j < elements.size(); ++j) {
       if (i == j) continue;
-      const AreaFF f = area_form_factor(elements[i], elements[j]);
+      const AreaFF f = ff(elements[i], elements[j]);
       sum += f.F;
       error += f.error;
     }
@@ -578,15 +643,15 @@ void expect_rows_sum_to_one(const std::vector<Polygon>& elements) {
   }
 }
 
-TEST(AreaFormFactor, UnitCubeRowsSumToOne) {
+TEST_P(AreaKernel, UnitCubeRowsSumToOne) {
   const auto faces = box_faces(1, 1, 1);
   for (const Polygon& f : faces) ASSERT_GT(f.normal.dot(Vec3(0.5, 0.5, 0.5) - f.centroid), 0);
-  expect_rows_sum_to_one(faces);
+  expect_rows_sum_to_one(ff, faces);
 }
 
 // A box whose faces are cut into quads and triangles of several sizes (with T-vertices):
 // elements share edges, parts of edges and single vertices.
-TEST(AreaFormFactor, SplitBoxRowsSumToOne) {
+TEST_P(AreaKernel, SplitBoxRowsSumToOne) {
   std::vector<Polygon> elements;
   for (const Polygon& face : box_faces(1, 1.4, 0.7)) {
     const auto q = split4(face);
@@ -598,7 +663,7 @@ TEST(AreaFormFactor, SplitBoxRowsSumToOne) {
     elements.push_back(make_triangle(q[3].v[1], q[3].v[3], q[3].v[0]));
     for (const Polygon& c : split4(t)) elements.push_back(c);
   }
-  expect_rows_sum_to_one(elements);
+  expect_rows_sum_to_one(ff, elements);
 }
 
 // ---- fixed rules and estimates ----

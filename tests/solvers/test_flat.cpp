@@ -191,9 +191,13 @@ TEST(Flat, PowerBalanceCornell) {
 }
 
 // The link rule (--flat-quadrature): far pairs by a fixed 2 x 2 Gauss rule over the receiver,
-// near ones adaptively. At a distance of at least the sum of the two sizes the point factor
-// varies smoothly over the receiver and the degree-3 rule is off by a few 1e-3 relative at
-// worst (measured: 0.22% on the worst face of Cornell 6 x 6), for a ninth of the kernel calls.
+// near ones by the contour integral. At a distance of at least the sum of the two sizes the
+// point factor varies smoothly over the receiver and the degree-3 rule is off by a few 1e-3
+// relative at worst (measured: 0.22% on the worst face of Cornell 6 x 6). It took a ninth of
+// the adaptive kernel's point factors when its near pairs were integrated by the area rule
+// too; kernel_evaluations now counts their closed-form line integrals, each about a quarter of
+// a point factor's cost (bench_kernels: 31 ns against 121 ns), and the rule half as many
+// evaluations as the adaptive kernel (4.2 M against 8.1 M).
 TEST(Flat, LinkRuleAgreesWithTheAdaptiveKernelAtAFractionOfItsCost) {
   const Scene scene = load_scene("cornell");
   FlatOptions o;
@@ -207,7 +211,7 @@ TEST(Flat, LinkRuleAgreesWithTheAdaptiveKernelAtAFractionOfItsCost) {
       EXPECT_NEAR(rule.face_B[f][c] / adaptive.face_B[f][c], 1, 5e-3) << "face " << f;
     }
   }
-  EXPECT_LT(5 * rule.core_stats().kernel_evaluations, adaptive.core_stats().kernel_evaluations);
+  EXPECT_LT(3 * rule.core_stats().kernel_evaluations, 2 * adaptive.core_stats().kernel_evaluations);
 }
 
 // Two lights: the per-emitter solutions, each one back-substitution on the kept LU, add up to
