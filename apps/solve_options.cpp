@@ -136,10 +136,10 @@ void write_solve_outputs(const SolveSettings& s, const SolveRun& run, bool to_st
   if (st.energy_balance) {
     const EnergyBalanceStats& b = *st.energy_balance;
     std::fprintf(stderr,
-                 "hrad: escaped %.3g%% of the emission; the geometry lets escape %.3g%% "
-                 "(+- %.2g%%)\n",
+                 "hrad: escaped %.3g%% of the emission; the geometry lets escape %.3g%% and "
+                 "sends %.3g%% onto the backs of one-sided faces (+- %.2g%%)\n",
                  100 * b.solution_escape_fraction, 100 * b.geometric_escape_fraction,
-                 100 * b.departure_standard_error);
+                 100 * b.back_face_fraction, 100 * b.departure_standard_error);
   }
 }
 

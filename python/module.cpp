@@ -283,6 +283,7 @@ PYBIND11_MODULE(hrad, m) {
   py::class_<hrad::EnergyBalanceStats>(m, "EnergyBalanceStats")
       .def_readonly("geometric_escape_fraction",
                     &hrad::EnergyBalanceStats::geometric_escape_fraction)
+      .def_readonly("back_face_fraction", &hrad::EnergyBalanceStats::back_face_fraction)
       .def_readonly("solution_escape_fraction", &hrad::EnergyBalanceStats::solution_escape_fraction)
       .def_readonly("departure", &hrad::EnergyBalanceStats::departure)
       .def_readonly("departure_standard_error", &hrad::EnergyBalanceStats::departure_standard_error)

@@ -29,14 +29,19 @@ struct EnergyBalanceOptions {
 
 struct EnergyBalance {
   RGB geometric = RGB::Zero();        // escaped power the geometry lets out, at the solution's B
-  RGB standard_error = RGB::Zero();   // of `geometric`
+  // Power the geometry sends onto the backs of one-sided faces (a face that is the only side of
+  // its input face), which absorb it: the model loses it, whatever the method (RenderPark's
+  // office3 at one side: 10.3% of the emission).
+  RGB back = RGB::Zero();
+  RGB standard_error = RGB::Zero();   // of `geometric` + `back`
   RGB solution = RGB::Zero();         // the solution's power.escaped
   RGB emitted = RGB::Zero();
-  std::vector<RGB> face_geometric;    // per OBJ face
+  std::vector<RGB> face_geometric;    // per OBJ face: what it sends out or onto backs
+  std::vector<RGB> face_back;         // per OBJ face: what reaches its back (one-sided faces)
   std::vector<RGB> face_solution;     // per OBJ face (empty if the method does not give it)
   long rays = 0;
-  // (solution - geometric) / emitted, summed over the channels: positive means the solution
-  // loses power the geometry keeps, negative that it creates some.
+  // (solution - geometric - back) / emitted, summed over the channels: positive means the
+  // solution loses power the geometry keeps, negative that it creates some.
   double departure = 0;
 };
 
@@ -51,6 +56,10 @@ EnergyBalanceStats energy_balance_stats(const EnergyBalance& b);
 // warning naming the faces that gain or lose the most; else empty.
 std::string energy_balance_warning(const Scene& scene, const EnergyBalance& b,
                                    const EnergyBalanceOptions& options = {});
+// When more than the warning fraction of the emission reaches the backs of one-sided faces, a
+// warning naming the faces that absorb the most there; else empty.
+std::string back_face_warning(const Scene& scene, const EnergyBalance& b,
+                              const EnergyBalanceOptions& options = {});
 
 // Measures the balance of a solution, puts it in its stats (energy_balance, with the seconds
 // it took) and adds the warning if there is one. rays 0: nothing.

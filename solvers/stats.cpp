@@ -27,6 +27,7 @@ nlohmann::json to_json(const FactorSumSummary& s) {
 
 nlohmann::json to_json(const EnergyBalanceStats& b) {
   return {{"geometric_escape_fraction", b.geometric_escape_fraction},
+          {"back_face_fraction", b.back_face_fraction},
           {"solution_escape_fraction", b.solution_escape_fraction},
           {"departure", b.departure},
           {"departure_standard_error", b.departure_standard_error},

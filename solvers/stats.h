@@ -19,8 +19,9 @@ namespace hrad {
 // over the channels.
 struct EnergyBalanceStats {
   double geometric_escape_fraction = 0;  // what the geometry lets escape at the solution's B
+  double back_face_fraction = 0;         // what it sends onto the backs of one-sided faces
   double solution_escape_fraction = 0;   // power.escaped
-  double departure = 0;                  // solution - geometric: > 0 lost, < 0 created
+  double departure = 0;                  // solution - geometric - back: > 0 lost, < 0 created
   double departure_standard_error = 0;   // of the Monte Carlo estimate
   uint64_t rays = 0;
   double seconds = 0;

@@ -68,6 +68,47 @@ TEST(EnergyBalance, GeometricEscapeOfFacingSquaresMatchesC11) {
   }
 }
 
+// The second square turned away (facing +z, out of the scene): what the first sends towards it,
+// F_12 of its power, reaches a one-sided face's back, which absorbs it; the rest escapes, and
+// all of the second's. Against C-11 at a significance of 1e-3 (|z| < 3.29), the standard error
+// that of a binomial share over the first square's half of the rays (stratified sampling has
+// at most that variance). Made two-sided (a back face of the same input face, its own patch),
+// no back is reached and the light the twin receives is not lost.
+TEST(EnergyBalance, BacksOfOneSidedFacesAbsorbWhatReachesThem) {
+  const double c = 0.5, F = c11_parallel(1, 1, c);
+  Scene scene = facing_squares(c);
+  Polygon& away = scene.patches[1].poly;
+  away = make_quad(away.v[0], away.v[3], away.v[2], away.v[1]);
+  ASSERT_GT(away.normal.z(), 0);
+  EnergyBalanceOptions o;
+  o.rays = 1 << 15;
+  const EnergyBalance b = energy_balance(scene, uniform_solution(scene, 4, 0), o);
+  const double se = std::sqrt(F * (1 - F) / (b.rays / 2.0));
+  EXPECT_LT(std::abs(b.back[0] - F), 3.29 * se) << b.back[0] << " " << F;
+  EXPECT_NEAR(b.geometric[0] + b.back[0], 2.0, 1e-12);  // every ray escapes or meets a back
+  EXPECT_GT(b.face_back[1][0], 0);
+  EXPECT_EQ(b.face_back[0][0], 0);
+  EXPECT_NEAR(b.departure, -2.0 * 3 / b.emitted.sum(), 1e-12);  // the solution lost nothing
+  const std::string w = back_face_warning(scene, b);
+  EXPECT_NE(w.find("reaches the backs of one-sided faces"), std::string::npos) << w;
+  EXPECT_NE(w.find("most on faces 1 "), std::string::npos) << w;
+
+  // Two-sided: face 2 is face 1's back, both of input face 1.
+  Scene two = scene;
+  two.faces[1].input_face = 1;
+  two.faces.push_back(two.faces[1]);
+  two.faces[2].first_patch = 2;
+  two.faces[2].side = 1;
+  two.patches.push_back(two.patches[1]);
+  two.patches[2].face = 2;
+  const Polygon& p = two.patches[1].poly;
+  two.patches[2].poly = make_quad(p.v[0], p.v[3], p.v[2], p.v[1]);
+  finish_scene(two);
+  const EnergyBalance t = energy_balance(two, uniform_solution(two, 4, 0), o);
+  EXPECT_EQ(t.back.sum(), 0.0);
+  EXPECT_TRUE(back_face_warning(two, t).empty());
+}
+
 // A closed cube lets nothing escape: every ray hits a face, exactly 0 with error 0.
 TEST(EnergyBalance, ClosedCubeLetsNothingEscape) {
   const Scene scene = load_scene("furnace");
@@ -148,7 +189,11 @@ TEST(EnergyBalance, FacesEscapedAddUpToTheSolutionsEscaped) {
 // nothing escape from: at the defaults, conditioned, the hierarchical solution loses less than
 // 1% of the emission (measured 0.88% on the hall, 0.96% on the partition at 538fdb0);
 // without conditioning it loses several times that (8.4%, 3.5%), which shows the check can
-// tell. Deterministic (same seed), so the margin is not a matter of noise.
+// tell. Part of what is lost reaches the backs of one-sided faces (the walls of the hall's
+// boxes, from the floor under them, where the uncut floor's elements carry light): the check
+// counts that apart (2.9% and 2.0% as given; 0 and 0.50% conditioned), so the loss asserted
+// is the departure and the backs' share together. Deterministic (same seed), so the margin
+// is not a matter of noise.
 TEST(EnergyBalance, FurnishedScenesKeepTheirPowerWhenConditioned) {
   for (const char* name : {"scenes/hall.obj", "scenes/studies/leak_t_junction.obj"}) {
     const Scene uncut = load_scene(std::string(HRAD_SOURCE_DIR) + "/" + name);
@@ -161,7 +206,7 @@ TEST(EnergyBalance, FurnishedScenesKeepTheirPowerWhenConditioned) {
       const EnergyBalance b = energy_balance(scene, s);
       // Closed: a ray or two may slip through a seam of the unconditioned hall (5.6e-11).
       EXPECT_LT(b.geometric.sum(), 1e-9 * b.emitted.sum()) << name << " " << k;
-      departure[k] = b.departure;
+      departure[k] = b.departure + b.back.sum() / b.emitted.sum();
     }
     EXPECT_LT(std::abs(departure[0]), 0.01) << name << " conditioned";
     EXPECT_GT(departure[1], 0.03) << name << " as given";
