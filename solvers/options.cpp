@@ -72,9 +72,10 @@ std::vector<OptionSpec> make_table() {
               "iterations per solve at most",
               [](SolveOptions& o, const OptionValue& v) { o.max_iterations = int(as_int(v)); }),
       integer("balance-rays", 0, 1 << 30, "65536", kAllMethods,
-              "rays measuring the power the geometry lets escape at the solution's radiosity, "
-              "against the power the solution lets escape (stats.energy_balance; a warning "
-              "naming faces past 1% of the emission); 0: no check",
+              "rays measuring the power the geometry lets escape or sends onto the backs of "
+              "one-sided faces at the solution's radiosity, against the power the solution lets "
+              "escape (stats.energy_balance; warnings naming faces past 1% of the emission); "
+              "0: no check",
               [](SolveOptions& o, const OptionValue& v) { o.balance_rays = long(as_int(v)); }),
       integer("flat-subdiv", 1, 256, "4", kFlat,
               "n x n elements per patch (a piece cut by conditioning: elements of its input "
