@@ -191,19 +191,15 @@ double Hierarchy::rho_B(const Candidate& c) const {
 
 OracleAnswer Hierarchy::decide(const Candidate& c, float& G) const {
   G = -1.f;
-  // A surface pair the rays found fully hidden carries nothing: where neither end can split it
-  // is dropped unestimated (half the pairs of a furnished hall); else the oracle judges it by
-  // the bound on what its rays could have missed (estimate), and drops it only if that is
-  // below eps.
-  const bool fixed = !splittable(c.r) && !splittable(c.s);  // two surfaces at the minimum area
-  if (c.V <= 0 && fixed) return OracleAnswer{};
   const bool scales = params_.oracle->scales_with_radiosity();
-  if (fixed) {
-    // Neither end can split, so every oracle keeps the pair whatever it measures, and its
-    // estimate (ten point factors) would decide nothing: kept unestimated, with the geometric
-    // part 0 that keeps it unestimated in later rounds too (as below). The same links and
-    // factors; on the 3 x 10^4-face scale hall, where every surface pair is such a pair, 96 s
-    // of CPU became 84.
+  if (!splittable(c.r) && !splittable(c.s)) {
+    // Two surfaces at the minimum area: every oracle keeps the pair whatever it measures, so
+    // its estimate (ten point factors) would decide nothing. Kept unestimated, with the
+    // geometric part 0 that keeps it unestimated in later rounds too (a surface's
+    // splittability never changes); on the 3 x 10^4-face scale hall, where every surface pair
+    // is such a pair, 96 s of CPU became 84. One the rays found fully hidden carries nothing
+    // and is dropped (half the pairs of a furnished hall); where an end can split, the oracle
+    // judges a hidden pair by the bound on what its rays could have missed (estimate).
     if (scales) G = 0.f;
     return OracleAnswer{};
   }
@@ -237,16 +233,12 @@ OracleAnswer Hierarchy::decide(const Candidate& c, float& G) const {
   const LinkEstimate l = estimate(c);
   const OracleAnswer a = ask_oracle(*params_.oracle, l, params_.eps);
   if (scales) {
-    if (!l.receiver_splittable && !l.source_splittable) {
-      G = 0.f;  // kept whatever it carries (a surface's splittability never changes)
-    } else {
-      LinkEstimate unit = l;
-      unit.rho_B = 1;
-      const double g = params_.oracle->measure(unit);
-      float gf = static_cast<float>(g);
-      if (static_cast<double>(gf) < g) gf = std::nextafter(gf, std::numeric_limits<float>::infinity());
-      G = std::isfinite(gf) ? gf : -1.f;
-    }
+    LinkEstimate unit = l;
+    unit.rho_B = 1;
+    const double g = params_.oracle->measure(unit);
+    float gf = static_cast<float>(g);
+    if (static_cast<double>(gf) < g) gf = std::nextafter(gf, std::numeric_limits<float>::infinity());
+    G = std::isfinite(gf) ? gf : -1.f;
   }
   return a;
 }

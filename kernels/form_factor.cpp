@@ -380,160 +380,6 @@ AreaFF area_form_factor(const Polygon& r, const Polygon& s, double rel_tol, doub
 
 namespace {
 
-// int_0^L ln|x - (q0 + t u)| dt for a unit u: with a the projection of x - q0 on u and h its
-// distance from the line, the primitive of ln sqrt(tau^2 + h^2) in tau = t - a is
-// tau ln sqrt(tau^2 + h^2) - tau + h atan(tau / h) (tau ln |tau| - tau on the line).
-inline double log_distance_integral(const Vec3& x, const Vec3& q0, const Vec3& u, double L) {
-  const Vec3 w = x - q0;
-  const double a = w.dot(u);
-  const double h = w.cross(u).norm();  // not sqrt(|w|^2 - a^2): no cancellation near the line
-  const auto G = [h](double tau) {
-    const double r2 = tau * tau + h * h;
-    double g = -tau;
-    if (r2 > 0) g += 0.5 * tau * std::log(r2);
-    if (h > 0) g += h * std::atan(tau / h);
-    return g;
-  };
-  return G(L - a) - G(-a);
-}
-
-// 5-point Gauss-Legendre on [-1, 1].
-constexpr double kG5Node[5] = {-0.90617984593866399280, -0.53846931010568309104, 0.0,
-                               0.53846931010568309104, 0.90617984593866399280};
-constexpr double kG5Weight[5] = {0.23692688505618908751, 0.47862867049936646804,
-                                 0.56888888888888888889, 0.47862867049936646804,
-                                 0.23692688505618908751};
-
-// |Q(interval) - Q(halves)| bounds the halves' error once the interval resolves the integrand,
-// by far where it is smooth. Before that (an interval wider than the distance at which two
-// edges pass each other, whose feature its nodes straddle) the two can agree by chance, as in
-// the area rule (kSafety there): every edge starts in kContourFirstIntervals intervals and the
-// estimate counts kContourSafety times the difference. With one first interval and the plain
-// difference, parallel squares at gaps 1 .. 1e-6 had errors up to 4.5 times the estimate, and
-// a pair touching at a vertex with F = 4.4e-8 came out at 3.4e-5 (its edge pairs' integrals,
-// of order 1, cancel to 1e-7 of themselves, and one interval each missed that by chance); with
-// four, neither (tests/kernels/test_form_factor.cpp), for 15% more time on the classroom.
-constexpr int kContourFirstIntervals = 4;
-constexpr double kContourSafety = 2;
-
-struct EdgePair {
-  Vec3 p0, up, q0, uq;
-  double Lp = 0, Lq = 0, dot = 0;
-};
-
-// int_a^b of the inner integral along p, by the 5-point rule.
-double outer_rule(const EdgePair& e, double a, double b, long& evaluations) {
-  const double half = 0.5 * (b - a), mid = 0.5 * (a + b);
-  double sum = 0;
-  for (int k = 0; k < 5; ++k) {
-    sum += kG5Weight[k] * log_distance_integral(e.p0 + (mid + half * kG5Node[k]) * e.up, e.q0,
-                                                e.uq, e.Lq);
-  }
-  evaluations += 5;
-  return half * sum;
-}
-
-// The edges of the piece pairs of r and s in front of each other, with u_p . u_q != 0.
-std::vector<EdgePair> edge_pairs(const FrontPieces& rp, const FrontPieces& sp) {
-  std::vector<EdgePair> out;
-  for (int i = 0; i < rp.count; ++i) {
-    const Polygon& a = rp.p[i];
-    for (int j = 0; j < sp.count; ++j) {
-      const Polygon& b = sp.p[j];
-      for (int k = 0; k < a.n; ++k) {
-        const Vec3 dp = a.v[(k + 1) % a.n] - a.v[k];
-        const double Lp = dp.norm();
-        if (!(Lp > 0)) continue;
-        for (int l = 0; l < b.n; ++l) {
-          const Vec3 dq = b.v[(l + 1) % b.n] - b.v[l];
-          const double Lq = dq.norm();
-          if (!(Lq > 0)) continue;
-          EdgePair e;
-          e.p0 = a.v[k];
-          e.up = dp / Lp;
-          e.q0 = b.v[l];
-          e.uq = dq / Lq;
-          e.Lp = Lp;
-          e.Lq = Lq;
-          e.dot = e.up.dot(e.uq);
-          if (e.dot != 0) out.push_back(e);
-        }
-      }
-    }
-  }
-  return out;
-}
-
-}  // namespace
-
-AreaFF contour_form_factor(const Polygon& r, const Polygon& s, double rel_tol, double abs_tol,
-                           long max_evaluations) {
-  AreaFF out;
-  if (r.n < 3 || s.n < 3 || !(r.area > 0) || !(s.area > 0)) return out;
-  if (!has_part_in_front(r, s) || !has_part_in_front(s, r)) return out;
-  const FrontPieces rp = front_pieces(r, s), sp = front_pieces(s, r);
-  if (rp.count == 0 || sp.count == 0) return out;
-  const std::vector<EdgePair> pairs = edge_pairs(rp, sp);
-  if (pairs.empty()) return out;
-  const double scale = 1 / (2 * kPi * r.area);  // F = scale * sum
-  // Every edge starts in kContourFirstIntervals intervals, whose rules give a first value of
-  // F: it sets the tolerance of the sum (the edge pairs' integrals cancel to a sum far smaller
-  // than each, so the target is the sum's).
-  struct Interval {
-    double a, b, q;
-  };
-  long evaluations = 0;
-  std::vector<Interval> first(pairs.size() * kContourFirstIntervals);
-  double F0 = 0;
-  for (size_t k = 0; k < pairs.size(); ++k) {
-    const EdgePair& e = pairs[k];
-    for (int j = 0; j < kContourFirstIntervals; ++j) {
-      const double a = e.Lp * j / kContourFirstIntervals;
-      const double b = e.Lp * (j + 1) / kContourFirstIntervals;
-      const double q = outer_rule(e, a, b, evaluations);
-      first[k * kContourFirstIntervals + static_cast<size_t>(j)] = {a, b, q};
-      F0 += scale * e.dot * q;
-    }
-  }
-  const double target = std::max(rel_tol * std::abs(F0), abs_tol) / scale;
-  // Each edge pair gets an equal share of the target, spread over its length: an interval is
-  // accepted when kContourSafety times the difference of its rule and its halves' sum is below
-  // its share (the halves' sum, the value kept, is then closer still).
-  const double share = target / static_cast<double>(pairs.size());
-  double sum = 0, error = 0;
-  std::vector<Interval> stack;
-  for (size_t k = 0; k < pairs.size(); ++k) {
-    const EdgePair& e = pairs[k];
-    const double per_length = share / (std::abs(e.dot) * e.Lp);
-    double value = 0;
-    stack.assign(first.begin() + static_cast<std::ptrdiff_t>(k * kContourFirstIntervals),
-                 first.begin() + static_cast<std::ptrdiff_t>((k + 1) * kContourFirstIntervals));
-    while (!stack.empty()) {
-      const Interval iv = stack.back();
-      stack.pop_back();
-      const double m = 0.5 * (iv.a + iv.b);
-      const double left = outer_rule(e, iv.a, m, evaluations);
-      const double right = outer_rule(e, m, iv.b, evaluations);
-      const double diff = kContourSafety * std::abs(left + right - iv.q);
-      if (diff <= per_length * (iv.b - iv.a) || evaluations >= max_evaluations ||
-          !(iv.b - iv.a > 1e-15 * e.Lp)) {
-        value += left + right;
-        error += std::abs(e.dot) * diff;
-        continue;
-      }
-      stack.push_back({iv.a, m, left});
-      stack.push_back({m, iv.b, right});
-    }
-    sum += e.dot * value;
-  }
-  out.F = std::max(0.0, scale * sum);
-  out.error = scale * error;
-  out.evaluations = evaluations;
-  return out;
-}
-
-namespace {
-
 // Gauss-Legendre nodes and weights on [0, 1] (Newton on the three-term recurrence).
 struct GaussRule {
   std::vector<double> node, weight;
@@ -578,6 +424,155 @@ const GaussRule& gauss_legendre(int n) {
 }
 
 }  // namespace
+
+namespace {
+
+// int_0^L ln|x - (q0 + t u)| dt for a unit u: with a the projection of x - q0 on u and h its
+// distance from the line, the primitive of ln sqrt(tau^2 + h^2) in tau = t - a is
+// tau ln sqrt(tau^2 + h^2) - tau + h atan(tau / h) (tau ln |tau| - tau on the line).
+inline double log_distance_integral(const Vec3& x, const Vec3& q0, const Vec3& u, double L) {
+  const Vec3 w = x - q0;
+  const double a = w.dot(u);
+  const double h = w.cross(u).norm();  // not sqrt(|w|^2 - a^2): no cancellation near the line
+  const auto G = [h](double tau) {
+    const double r2 = tau * tau + h * h;
+    double g = -tau;
+    if (r2 > 0) g += 0.5 * tau * std::log(r2);
+    if (h > 0) g += h * std::atan(tau / h);
+    return g;
+  };
+  return G(L - a) - G(-a);
+}
+
+// |Q(interval) - Q(halves)| bounds the halves' error once the interval resolves the integrand,
+// by far where it is smooth. Before that (an interval wider than the distance at which two
+// edges pass each other, whose feature its nodes straddle) the two can agree by chance, as in
+// the area rule (kSafety there): every edge starts in kContourFirstIntervals intervals and the
+// estimate counts kContourSafety times the difference. With one first interval and the plain
+// difference, parallel squares at gaps 1 .. 1e-6 had errors up to 4.5 times the estimate, and
+// a pair touching at a vertex with F = 4.4e-8 came out at 3.4e-5 (its edge pairs' integrals,
+// of order 1, cancel to 1e-7 of themselves, and one interval each missed that by chance); with
+// four, neither (tests/kernels/test_form_factor.cpp), for 15% more time on the classroom.
+constexpr int kContourFirstIntervals = 4;
+constexpr double kContourSafety = 2;
+
+struct Interval {
+  double a, b, q;  // its ends along the edge and its rule's value
+};
+
+struct EdgePair {
+  Vec3 p0, up, q0, uq;
+  double Lp = 0, Lq = 0, dot = 0;
+};
+
+// int_a^b of the inner integral along p, by the 5-point Gauss-Legendre rule.
+double outer_rule(const EdgePair& e, double a, double b, long& evaluations) {
+  const GaussRule& g = gauss_legendre(5);
+  double sum = 0;
+  for (int k = 0; k < 5; ++k) {
+    sum += g.weight[k] * log_distance_integral(e.p0 + (a + (b - a) * g.node[k]) * e.up, e.q0,
+                                               e.uq, e.Lq);
+  }
+  evaluations += 5;
+  return (b - a) * sum;
+}
+
+// The edges of the piece pairs of r and s in front of each other, with u_p . u_q != 0.
+void edge_pairs(const FrontPieces& rp, const FrontPieces& sp, std::vector<EdgePair>& out) {
+  out.clear();
+  for (int i = 0; i < rp.count; ++i) {
+    const Polygon& a = rp.p[i];
+    for (int j = 0; j < sp.count; ++j) {
+      const Polygon& b = sp.p[j];
+      for (int k = 0; k < a.n; ++k) {
+        const Vec3 dp = a.v[(k + 1) % a.n] - a.v[k];
+        const double Lp = dp.norm();
+        if (!(Lp > 0)) continue;
+        for (int l = 0; l < b.n; ++l) {
+          const Vec3 dq = b.v[(l + 1) % b.n] - b.v[l];
+          const double Lq = dq.norm();
+          if (!(Lq > 0)) continue;
+          EdgePair e;
+          e.p0 = a.v[k];
+          e.up = dp / Lp;
+          e.q0 = b.v[l];
+          e.uq = dq / Lq;
+          e.Lp = Lp;
+          e.Lq = Lq;
+          e.dot = e.up.dot(e.uq);
+          if (e.dot != 0) out.push_back(e);
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+
+AreaFF contour_form_factor(const Polygon& r, const Polygon& s, double rel_tol, double abs_tol,
+                           long max_evaluations) {
+  AreaFF out;
+  if (r.n < 3 || s.n < 3 || !(r.area > 0) || !(s.area > 0)) return out;
+  if (!has_part_in_front(r, s) || !has_part_in_front(s, r)) return out;
+  const FrontPieces rp = front_pieces(r, s), sp = front_pieces(s, r);
+  if (rp.count == 0 || sp.count == 0) return out;
+  // Scratch reused by each thread, as the area rule's: this runs for millions of near pairs.
+  thread_local std::vector<EdgePair> pairs;
+  edge_pairs(rp, sp, pairs);
+  if (pairs.empty()) return out;
+  const double scale = 1 / (2 * kPi * r.area);  // F = scale * sum
+  // Every edge starts in kContourFirstIntervals intervals, whose rules give a first value of
+  // F: it sets the tolerance of the sum (the edge pairs' integrals cancel to a sum far smaller
+  // than each, so the target is the sum's).
+  long evaluations = 0;
+  thread_local std::vector<Interval> first, stack;
+  first.resize(pairs.size() * kContourFirstIntervals);
+  double F0 = 0;
+  for (size_t k = 0; k < pairs.size(); ++k) {
+    const EdgePair& e = pairs[k];
+    for (int j = 0; j < kContourFirstIntervals; ++j) {
+      const double a = e.Lp * j / kContourFirstIntervals;
+      const double b = e.Lp * (j + 1) / kContourFirstIntervals;
+      const double q = outer_rule(e, a, b, evaluations);
+      first[k * kContourFirstIntervals + static_cast<size_t>(j)] = {a, b, q};
+      F0 += scale * e.dot * q;
+    }
+  }
+  const double target = std::max(rel_tol * std::abs(F0), abs_tol) / scale;
+  // Each edge pair gets an equal share of the target, spread over its length: an interval is
+  // accepted when kContourSafety times the difference of its rule and its halves' sum is below
+  // its share (the halves' sum, the value kept, is then closer still).
+  const double share = target / static_cast<double>(pairs.size());
+  double sum = 0, error = 0;
+  for (size_t k = 0; k < pairs.size(); ++k) {
+    const EdgePair& e = pairs[k];
+    const double per_length = share / (std::abs(e.dot) * e.Lp);
+    double value = 0;
+    stack.assign(first.begin() + static_cast<std::ptrdiff_t>(k * kContourFirstIntervals),
+                 first.begin() + static_cast<std::ptrdiff_t>((k + 1) * kContourFirstIntervals));
+    while (!stack.empty()) {
+      const Interval iv = stack.back();
+      stack.pop_back();
+      const double m = 0.5 * (iv.a + iv.b);
+      const double left = outer_rule(e, iv.a, m, evaluations);
+      const double right = outer_rule(e, m, iv.b, evaluations);
+      const double diff = kContourSafety * std::abs(left + right - iv.q);
+      if (diff <= per_length * (iv.b - iv.a) || evaluations >= max_evaluations ||
+          !(iv.b - iv.a > 1e-15 * e.Lp)) {
+        value += left + right;
+        error += std::abs(e.dot) * diff;
+        continue;
+      }
+      stack.push_back({iv.a, m, left});
+      stack.push_back({m, iv.b, right});
+    }
+    sum += e.dot * value;
+  }
+  out.F = std::max(0.0, scale * sum);
+  out.error = scale * error;
+  out.evaluations = evaluations;
+  return out;
+}
 
 double average_point_ff(const Polygon& r, const Polygon& s, int n) {
   HRAD_CHECK_GE(n, 1);
