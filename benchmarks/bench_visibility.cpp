@@ -97,6 +97,33 @@ void BM_VisibilityWeightedFraction(benchmark::State& state) {
   state.counters["rays"] = benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
 }
 
+// The same pairs by kernel_sampled_share, the near pairs' second look (links call it only for
+// near pairs that weighted_fraction finds partly hidden): a pair whose factor is below
+// kMinKernelFactor costs its 16 point factors alone, the others their direction draws and
+// rays too. "met": the share of all points whose directions met the other element (on
+// this machine: 4.0 us a pair against weighted_fraction's 1.1 us, met 0.107).
+void BM_VisibilityKernelSampledShare(benchmark::State& state) {
+  const Workload& w = cornell();
+  const Visibility vis(w.scene);
+  double met = 0, points = 0;
+  for (auto _ : state) {
+    double share = 0;
+    met = 0, points = 0;
+    for (const auto& pair : w.pairs) {
+      const Visibility::KernelShare k = vis.kernel_sampled_share(
+          w.elements[pair.first].poly, w.elements[pair.second].poly, kRaysPerPair,
+          key_of(w, pair));
+      share += k.share;
+      met += k.met;
+      points += kRaysPerPair;
+    }
+    benchmark::DoNotOptimize(share);
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * w.pairs.size()));
+  state.counters["pairs"] = static_cast<double>(w.pairs.size());
+  state.counters["met"] = points > 0 ? met / points : 0;
+}
+
 void BM_BareOccluded1(benchmark::State& state) {
   const Workload& w = cornell();
   const Visibility vis(w.scene);
@@ -143,6 +170,7 @@ void BM_BareOccluded1(benchmark::State& state) {
 
 BENCHMARK(BM_VisibilityFraction)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_VisibilityWeightedFraction)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_VisibilityKernelSampledShare)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_BareOccluded1)->Unit(benchmark::kMillisecond);
 
 }  // namespace

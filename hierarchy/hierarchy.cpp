@@ -38,6 +38,15 @@ void parallel_over(size_t n, const Body& body) {
 
 double hidden_visible_bound(int rays) { return 1 - std::pow(0.05, 1.0 / std::max(1, rays)); }
 
+namespace {
+// Near compared with their sizes, where the point kernel varies across the pair (the contour
+// rule's pairs); the pair passing through each other keeps the cheap rules.
+bool near_pair(const Polygon& r, const Polygon& s) {
+  const double d = (r.centroid - s.centroid).norm();
+  return d < polygon_size(r) + polygon_size(s) && !(straddles(r, s) && straddles(s, r));
+}
+}  // namespace
+
 double link_visibility(const Visibility& visibility, const Polygon& r, const Polygon& s,
                        int rays, uint64_t key) {
   // Only point pairs in front of each other exchange light (the point factor is zero for the
@@ -53,7 +62,31 @@ double link_visibility(const Visibility& visibility, const Polygon& r, const Pol
       weight += w;
     }
   }
-  return weight > 0 ? visible / weight : 0;
+  const double plain = weight > 0 ? visible / weight : 0;
+  if (plain == 1 || !near_pair(r, s)) return plain;
+  // Near and partly hidden (or wholly, as far as the rays tell): the disc-bounded weights
+  // flatten the kernel where it peaks, at a shared edge or a small gap, and a blocker away
+  // from there takes too much of the link (a lamp in its housing, on RenderPark's classroom:
+  // the housing's slant to its top had V = 0.08 where 0.87 of the transfer gets through, and
+  // the housings lost 0.25% of the emission at one side, 2.8% at two). So the visibility is
+  // measured by directions from the smaller piece of each pair (Visibility::
+  // kernel_sampled_share), the pairs weighted by their unoccluded transfer A_a F_ab.
+  double seen = 0, transfer = 0;
+  for (int i = 0; i < pr.count; ++i) {
+    for (int j = 0; j < ps.count; ++j) {
+      const bool r_smaller = pr.p[i].area <= ps.p[j].area;
+      const Polygon& a = r_smaller ? pr.p[i] : ps.p[j];
+      const Polygon& b = r_smaller ? ps.p[j] : pr.p[i];
+      const Visibility::KernelShare k =
+          visibility.kernel_sampled_share(a, b, rays, hash_combine(key, 3 * i + j + 16));
+      // Too few points' directions met b for the share to mean much (a near pair of small
+      // factor): the plain estimate stands.
+      if (2 * k.met < rays) return plain;
+      seen += a.area * k.factor * k.share;
+      transfer += a.area * k.factor;
+    }
+  }
+  return transfer > 0 ? seen / transfer : plain;
 }
 
 LinkFF link_form_factor(const Polygon& r, const Polygon& s, int quadrature,
@@ -61,11 +94,10 @@ LinkFF link_form_factor(const Polygon& r, const Polygon& s, int quadrature,
   // The point factor is smooth over r, and the fixed rule good, only while s is far compared
   // with the sizes of the two; nearer (a shared edge above all, where the integrand is
   // singular) the fixed rule misses by percents, which a closed scene turns into lost energy.
-  const double d = (r.centroid - s.centroid).norm();
   // Polygons passing through each other (a modelling error the scene checks warn about) make
   // the integrand singular along a line inside r, where the adaptive rule would spend its whole
   // budget; the fixed rule keeps such a pair cheap, and its error stays on that pair.
-  if (d >= polygon_size(r) + polygon_size(s) || (straddles(r, s) && straddles(s, r))) {
+  if (!near_pair(r, s)) {
     return {average_point_ff(r, s, quadrature), static_cast<long>(quadrature) * quadrature};
   }
   // The double contour integral, not the area rule: at a shared edge or a small gap the area

@@ -23,8 +23,11 @@
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
+#include "kernels/form_factor.h"
 #include "kernels/random.h"
+#include "kernels/sampling.h"
 #include "util/check.h"
 
 namespace hrad {
@@ -367,6 +370,75 @@ double Visibility::visible_share(const Polygon& a, const Polygon& b, int n, uint
   // seen / total is that fraction exactly: both are whole numbers.)
   if (!(total > 0)) return static_cast<double>(N - blocked) / N;
   return std::min(1.0, seen / total);
+}
+
+Visibility::KernelShare Visibility::kernel_sampled_share(const Polygon& a, const Polygon& b,
+                                                         int n, uint64_t key) const {
+  HRAD_CHECK_GT(n, 0);
+  ensure_ftz_daz();
+  const int m = std::max(1, static_cast<int>(std::lround(std::sqrt(static_cast<double>(n)))));
+  const int N = m * m;
+  Rng rng(key);
+  thread_local std::vector<Vec3> points;
+  thread_local std::vector<double> factors;
+  points.resize(static_cast<size_t>(N));
+  factors.resize(static_cast<size_t>(N));
+  const double inv_m = 1.0 / m;
+  double factor = 0;
+  for (int k = 0; k < N; ++k) {
+    const Vec3 x = sample_polygon(a, ((k % m) + jitter(rng)) * inv_m, ((k / m) + jitter(rng)) * inv_m);
+    points[static_cast<size_t>(k)] = x;
+    factors[static_cast<size_t>(k)] = point_polygon_ff(x, a.normal, b);
+    factor += factors[static_cast<size_t>(k)];
+  }
+  KernelShare out;
+  out.factor = factor / N;
+  // Too small a factor for the draws to meet b at most points: the caller keeps the estimate
+  // it has (at F = kMinKernelFactor a point's draws meet b with probability 0.81).
+  if (!(out.factor >= kMinKernelFactor)) return out;
+  Vec3 t1, t2;
+  orthonormal_basis(a.normal, t1, t2);
+  Packet16 packet(impl_->scene);
+  double lane_weight[16];
+  double seen = 0, total = 0;
+  int cast = 0;
+  const auto trace = [&] {
+    packet.trace();
+    for (int l = 0; l < packet.traced(); ++l) {
+      if (!packet.blocked(l)) seen += lane_weight[l];
+    }
+    cast += packet.traced();
+  };
+  for (int k = 0; k < N; ++k) {
+    const double F = factors[static_cast<size_t>(k)];
+    if (!(F > 0)) continue;
+    const Vec3& x = points[static_cast<size_t>(k)];
+    // Malley's method about a's normal, drawn until a direction meets b.
+    for (int draw = 0; draw < kMaxDirectionDraws; ++draw) {
+      const double u1 = jitter(rng), u2 = jitter(rng);
+      const double r = std::sqrt(u1), phi = 2 * kPi * u2;
+      const Vec3 d = r * std::cos(phi) * t1 + r * std::sin(phi) * t2 + std::sqrt(1 - u1) * a.normal;
+      const double t = ray_polygon_t(b, x, d);
+      if (!(t > 0)) continue;
+      const double p = F < 1 ? 1 - std::pow(1 - F, kMaxDirectionDraws) : 1.0;
+      const double w = F / p;
+      ++out.met;
+      total += w;
+      Vec3 p_short, q_short;
+      if (impl_->shorten(x, x + t * d, a.normal, b.normal, p_short, q_short)) {
+        lane_weight[packet.size()] = w;
+        packet.add(p_short - impl_->center, q_short - p_short);
+        if (packet.size() == 16) trace();
+      } else {
+        seen += w;  // too short or too grazing to trace: seen, as segment_visible has it
+      }
+      break;
+    }
+  }
+  if (packet.size() > 0) trace();
+  rays_.fetch_add(static_cast<uint64_t>(cast), std::memory_order_relaxed);
+  out.share = total > 0 ? std::min(1.0, seen / total) : 0.0;
+  return out;
 }
 
 double Visibility::fraction(const Polygon& a, const Polygon& b, int n, uint64_t key) const {

@@ -43,6 +43,28 @@ class Visibility {
   // lies in front of both ends.
   double weighted_fraction(const Polygon& a, const Polygon& b, int n, uint64_t key) const;
 
+  // The visible share of the transfer from a to b by directions, for a near pair (a shared
+  // edge, a small gap), where the point kernel is far from uniform over the two and
+  // weighted_fraction's bounded weights flatten it: at a touching pair the point pairs near
+  // the edge carry most of the transfer and little of that weight, so a blocker away from the
+  // edge (a lamp in its housing) hides too much of the link. Here, at n stratified points x_k
+  // on a (uniform in area), cosine-distributed directions are drawn until one meets b, at
+  // most kMaxDirectionDraws, so that the point it meets follows the point kernel from x_k;
+  // that segment is traced (v_k). With F_k the exact point factor from x_k to b
+  // (point_polygon_ff) and p_k = 1 - (1 - F_k)^kMaxDirectionDraws the chance that a draw met
+  // b, share is the ratio sum F_k v_k / p_k over sum F_k / p_k, over the points whose draw
+  // met b: exactly 1 when nothing blocks. factor is the mean of F_k, an estimate of the
+  // unoccluded F_ab; met the number of points whose draw met b. Below kMinKernelFactor no
+  // direction is drawn (met 0): too few would meet b. Thread-safe.
+  struct KernelShare {
+    double share = 0;
+    double factor = 0;
+    int met = 0;
+  };
+  static constexpr int kMaxDirectionDraws = 32;
+  static constexpr double kMinKernelFactor = 0.05;
+  KernelShare kernel_sampled_share(const Polygon& a, const Polygon& b, int n, uint64_t key) const;
+
   // True if no patch blocks the open segment p..q (shortened by the relative epsilon).
   bool segment_visible(const Vec3& p, const Vec3& q) const;
   // The same between points on surfaces of unit normals n_p and n_q, whose planes the ends

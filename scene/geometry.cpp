@@ -81,4 +81,20 @@ bool has_part_in_front(const Polygon& a, const Polygon& b) {
   return false;
 }
 
+double ray_polygon_t(const Polygon& p, const Vec3& o, const Vec3& d) {
+  const double along = d.dot(p.normal);
+  if (along == 0) return -1;
+  const double t = (p.centroid - o).dot(p.normal) / along;
+  if (!(t > 0)) return -1;
+  const Vec3 x = o + t * d;
+  // Inside a convex polygon: on the inner side of every edge (counter-clockwise about the
+  // normal, as make_polygon orders them).
+  for (int i = 0; i < p.n; ++i) {
+    const Vec3& a = p.v[static_cast<size_t>(i)];
+    const Vec3& b = p.v[static_cast<size_t>((i + 1) % p.n)];
+    if ((b - a).cross(x - a).dot(p.normal) < 0) return -1;
+  }
+  return t;
+}
+
 }  // namespace hrad

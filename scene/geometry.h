@@ -69,4 +69,8 @@ bool has_part_in_front(const Polygon& a, const Polygon& b);
 // True if p has vertices beyond plane_tolerance(p, q) on both sides of q's plane.
 bool straddles(const Polygon& p, const Polygon& q);
 
+// Where the ray o + t d (t > 0) crosses the plane of the convex polygon p inside p: t, or a
+// negative value if it misses (parallel to the plane, behind o, or outside an edge).
+double ray_polygon_t(const Polygon& p, const Vec3& o, const Vec3& d);
+
 }  // namespace hrad

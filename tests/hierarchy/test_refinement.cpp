@@ -1,9 +1,11 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <cmath>
 #include <cstring>
 
 #include "hierarchy/hierarchy.h"
+#include "kernels/closed_forms.h"
 #include "kernels/form_factor.h"
 #include "scene/scene.h"
 
@@ -188,6 +190,42 @@ TEST(Refinement, LinkVisibilityCountsOnlyPairsInFrontOfEachOther) {
   Visibility vis(scene);
   EXPECT_EQ(link_visibility(vis, scene.patches[1].poly, scene.patches[0].poly, 64, 1), 1.0);
   EXPECT_EQ(link_visibility(vis, scene.patches[0].poly, scene.patches[1].poly, 64, 2), 1.0);
+}
+
+// A floor and a wall hinged along the y axis (unit squares) and a screen standing on the floor
+// at x = 1/2 that hides the floor's far half from the wall: by C-14 the kernel-weighted
+// visible fraction is (1/2) F(1/2, 1, 1) / F(1, 1, 1) = 0.7308, while the disc-weighted rays
+// (Visibility::weighted_fraction) give 0.64 (tests/kernels/test_visibility.cpp). A link is a
+// near pair here, so its visibility must be the kernel's, in both directions.
+TEST(Refinement, LinkVisibilityOfAHingedPairFollowsTheKernel) {
+  Scene scene;
+  scene.name = "hinged pair with a screen";
+  const Polygon floor = make_quad(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1, 1, 0), Vec3(0, 1, 0));
+  const Polygon wall = make_quad(Vec3(0, 0, 0), Vec3(0, 1, 0), Vec3(0, 1, 1), Vec3(0, 0, 1));
+  const Polygon screen =
+      make_quad(Vec3(0.5, -1, 0), Vec3(0.5, -1, 1), Vec3(0.5, 2, 1), Vec3(0.5, 2, 0));
+  for (const Polygon& poly : {floor, wall, screen}) {
+    Patch p;
+    p.poly = poly;
+    p.face = static_cast<int>(scene.patches.size());
+    scene.patches.push_back(p);
+  }
+  const Visibility vis(scene);
+  const double V = 0.5 * c14_perpendicular(0.5, 1, 1) / c14_perpendicular(1, 1, 1);
+  const int K = 512;
+  for (int direction = 0; direction < 2; ++direction) {
+    double sum = 0, sum2 = 0;
+    for (int k = 0; k < K; ++k) {
+      const double v = direction == 0 ? link_visibility(vis, wall, floor, 16, 1000 + k)
+                                       : link_visibility(vis, floor, wall, 16, 5000 + k);
+      sum += v;
+      sum2 += v * v;
+    }
+    const double mean = sum / K, sd = std::sqrt((sum2 - K * mean * mean) / (K - 1));
+    // Normal to 5 standard errors (two-sided 6e-7), plus the ratio estimator's O(1/N) bias
+    // (Visibility.KernelSampledShareWeighsTheHingeAsTheKernelDoes bounds it by 1e-2).
+    EXPECT_NEAR(mean, V, 5 * sd / std::sqrt(K) + 1e-2) << "direction " << direction;
+  }
 }
 
 }  // namespace

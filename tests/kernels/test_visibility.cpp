@@ -10,6 +10,7 @@
 #include <cmath>
 #include <vector>
 
+#include "kernels/closed_forms.h"
 #include "kernels/random.h"
 
 namespace hrad {
@@ -265,6 +266,67 @@ TEST(Visibility, WeightedFractionWeighsPairsByTheKernel) {
     const double tolerance = 5 * sd / std::sqrt(K) + 2e-3;
     EXPECT_NEAR(mean, V_kernel, tolerance) << "direction " << direction;
     EXPECT_GT(std::abs(V_area - V_kernel), 2 * tolerance) << "the test cannot tell the two apart";
+  }
+}
+
+// A floor and a wall, unit squares hinged along the y axis (floor z = 0, x in [0, 1]; wall
+// x = 0, z in [0, 1]), and a screen standing on the floor at x = 1/2 (z in [0, 1], y beyond
+// both squares), which hides the floor's far half from the whole wall and nothing of its
+// near half. So the visible transfer is the near half's, by C-14: V = (1/2) F(1/2, 1, 1) /
+// F(1, 1, 1) = 0.7306, where the area average is 1/2: the pairs near the hinge carry most
+// of the transfer.
+struct HingedPairWithScreen {
+  Polygon floor = make_quad(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1, 1, 0), Vec3(0, 1, 0));
+  Polygon wall = make_quad(Vec3(0, 0, 0), Vec3(0, 1, 0), Vec3(0, 1, 1), Vec3(0, 0, 1));
+  Polygon screen = make_quad(Vec3(0.5, -1, 0), Vec3(0.5, -1, 1), Vec3(0.5, 2, 1), Vec3(0.5, 2, 0));
+  double V = 0.5 * c14_perpendicular(0.5, 1, 1) / c14_perpendicular(1, 1, 1);
+  double F = c14_perpendicular(1, 1, 1);
+};
+
+TEST(Visibility, KernelSampledShareWeighsTheHingeAsTheKernelDoes) {
+  const HingedPairWithScreen config;
+  ASSERT_GT(config.floor.normal.z(), 0.5);
+  ASSERT_GT(config.wall.normal.x(), 0.5);
+  const Visibility vis(scene_of({config.floor, config.wall, config.screen}));
+  const int K = 1024, N = 16;
+  for (int direction = 0; direction < 2; ++direction) {
+    const Polygon& a = direction == 0 ? config.floor : config.wall;
+    const Polygon& b = direction == 0 ? config.wall : config.floor;
+    double sum = 0, sum2 = 0, factor = 0, factor2 = 0, weighted = 0;
+    for (int k = 0; k < K; ++k) {
+      const uint64_t key = pair_key(10, k, direction);
+      const Visibility::KernelShare ks = vis.kernel_sampled_share(a, b, N, key);
+      ASSERT_GT(ks.met, 0);
+      ASSERT_GE(ks.share, 0.0);
+      ASSERT_LE(ks.share, 1.0);
+      sum += ks.share;
+      sum2 += ks.share * ks.share;
+      factor += ks.factor;
+      factor2 += ks.factor * ks.factor;
+      weighted += vis.weighted_fraction(a, b, N, key);
+    }
+    const double mean = sum / K, sd = std::sqrt((sum2 - K * mean * mean) / (K - 1));
+    const double fmean = factor / K, fsd = std::sqrt((factor2 - K * fmean * fmean) / (K - 1));
+    // The mean of K independent estimates is normal to 5 standard errors (two-sided 6e-7). The
+    // share is a ratio estimator, biased by O(1/N) with N = 16 points; 1e-2 allows for that
+    // (measured: 0.7308 and 0.7310 from the two ends against 0.7308).
+    EXPECT_NEAR(mean, config.V, 5 * sd / std::sqrt(K) + 1e-2) << "direction " << direction;
+    // The mean point factor is unbiased (stratified points, the exact point factor).
+    // Equal squares: F_ab = F_ba.
+    EXPECT_NEAR(fmean, config.F, 5 * fsd / std::sqrt(K)) << "direction " << direction;
+    // The bounded weights of weighted_fraction miss it (0.641 and 0.643 from the two ends).
+    EXPECT_LT(weighted / K, config.V - 0.05) << "direction " << direction;
+  }
+}
+
+TEST(Visibility, KernelSampledShareIsOneWhereNothingBlocks) {
+  const HingedPairWithScreen config;
+  const Visibility vis(scene_of({config.floor, config.wall}));
+  for (int k = 0; k < 64; ++k) {
+    const Visibility::KernelShare ks = vis.kernel_sampled_share(config.floor, config.wall, 16,
+                                                                pair_key(11, k, 0));
+    ASSERT_GT(ks.met, 0);
+    EXPECT_EQ(ks.share, 1.0);
   }
 }
 
