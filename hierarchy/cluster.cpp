@@ -94,10 +94,15 @@ std::array<double, 6> normal_shares(const Vec3& n) {
   return s;
 }
 
-void build_nodes(const Scene& scene, Clustering mode, Elements& el) {
+void build_nodes(const Scene& scene, Clustering mode, Elements& el,
+                 const std::vector<uint8_t>* lit) {
   HRAD_CHECK_EQ(el.size(), 0u);
   const size_t num_patches = scene.patches.size();
-  if (mode == Clustering::none || num_patches < 2) {
+  HRAD_CHECK(lit == nullptr || lit->size() == num_patches);
+  const auto is_lit = [&](size_t p) { return lit == nullptr || (*lit)[p] != 0; };
+  size_t num_lit = 0;
+  for (size_t p = 0; p < num_patches; ++p) num_lit += is_lit(p) ? 1 : 0;
+  if (mode == Clustering::none || num_lit < 2) {
     for (uint32_t p = 0; p < num_patches; ++p) el.add_root(p, scene.patches[p].poly);
     return;
   }
@@ -120,6 +125,7 @@ void build_nodes(const Scene& scene, Clustering mode, Elements& el) {
   const size_t num_groups = scene.groups.size();
   std::vector<std::vector<Item>> members(num_groups + 1);
   for (size_t p = 0; p < num_patches; ++p) {
+    if (!is_lit(p)) continue;
     const int face = scene.patches[p].face;
     int g = face >= 0 && static_cast<size_t>(face) < scene.faces.size() ? scene.faces[face].group : -1;
     if (g < -1 || g >= static_cast<int>(num_groups)) g = -1;
@@ -233,7 +239,7 @@ void build_nodes(const Scene& scene, Clustering mode, Elements& el) {
   for (uint32_t c = num_clusters; c-- > 0;) {
     for (uint32_t child : el.cluster[c].child) count[c] += el.is_cluster(child) ? count[child] : 1;
   }
-  el.cluster_patches.assign(num_patches, 0);
+  el.cluster_patches.assign(count[0], 0);  // the lit patches
   el.cluster[0].first = 0;
   el.cluster[0].end = count[0];
   for (uint32_t c = 0; c < num_clusters; ++c) {
@@ -248,8 +254,8 @@ void build_nodes(const Scene& scene, Clustering mode, Elements& el) {
       }
     }
   }
-  el.cluster_patch_cdf.assign(num_patches + 1, 0);
-  for (size_t i = 0; i < num_patches; ++i) {
+  el.cluster_patch_cdf.assign(el.cluster_patches.size() + 1, 0);
+  for (size_t i = 0; i < el.cluster_patches.size(); ++i) {
     el.cluster_patch_cdf[i + 1] = el.cluster_patch_cdf[i] + scene.patches[el.cluster_patches[i]].poly.area;
   }
 }

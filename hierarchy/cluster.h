@@ -59,8 +59,10 @@ std::array<double, 6> normal_shares(const Vec3& n);
 // index num_clusters() + p. The tree follows the scene's object groups (Scene::groups, nested)
 // where it has them, each group a subtree, and splits every set of more than two members at
 // the median of their centroids along the widest axis (ties by index): the same scene gives
-// the same tree.
-void build_nodes(const Scene& scene, Clustering mode, Elements& elements);
+// the same tree. With lit given (one flag a patch), the patches it marks 0 (no light reaches
+// them: kernels/sampling.h, lit_patches) get their root but no place in any cluster.
+void build_nodes(const Scene& scene, Clustering mode, Elements& elements,
+                 const std::vector<uint8_t>* lit = nullptr);
 
 // Projected area of node e towards the unit direction w (leaving e).
 double projected_area(const Elements& el, Clustering mode, uint32_t e, const Vec3& w);

@@ -50,8 +50,8 @@ struct Elements {
   std::vector<uint64_t> path;  // quadtree path: child index k at level l in bits 2(l-1)..2l-1
   // Cluster nodes only, indexed by node: cluster[c] for c < num_clusters().
   std::vector<ClusterNode> cluster;
-  std::vector<uint32_t> cluster_patches;  // patch ids in tree order (ClusterNode::first/end)
-  std::vector<double> cluster_patch_cdf;  // prefix sums of their areas (size patches + 1)
+  std::vector<uint32_t> cluster_patches;  // the lit patches' ids in tree order (ClusterNode::first/end)
+  std::vector<double> cluster_patch_cdf;  // prefix sums of their areas (one more entry)
 
   size_t size() const { return poly.size(); }
   size_t num_clusters() const { return cluster.size(); }

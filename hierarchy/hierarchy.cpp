@@ -15,6 +15,7 @@
 #include "hierarchy/numerical_guard.h"
 #include "kernels/form_factor.h"
 #include "kernels/random.h"
+#include "kernels/sampling.h"
 #include "util/check.h"
 #include "util/timer.h"
 
@@ -141,7 +142,17 @@ Hierarchy::Hierarchy(const Scene& scene, const RefineParams& params)
   HRAD_CHECK_GE(params_.rays, 0);
   visibility_ = std::make_unique<Visibility>(scene);
   Stopwatch build;
-  build_nodes(scene, params_.clustering, elements_);
+  lit_.assign(scene.patches.size(), 1);
+  // Without visibility (rays 0) every pair is unoccluded, so nothing is dark either.
+  if (params_.dark_rays > 0 && params_.rays > 0) {
+    lit_ = lit_patches(scene, *visibility_, params_.dark_rays, hash_combine(params_.seed, 0x6461726bull));
+    for (size_t p = 0; p < scene.patches.size(); ++p) {
+      if (lit_[p]) continue;
+      ++counters_.dark_patches;
+      counters_.dark_area += scene.patches[p].poly.area;
+    }
+  }
+  build_nodes(scene, params_.clustering, elements_, &lit_);
   const uint32_t num_clusters = static_cast<uint32_t>(elements_.num_clusters());
   B.assign(elements_.size(), RGB::Zero());
   for (uint32_t p = 0; p < scene.patches.size(); ++p) B[num_clusters + p] = scene.patches[p].E;
@@ -307,8 +318,9 @@ uint64_t Hierarchy::link_and_refine() {
           " MiB); use --clustering oriented or isotropic");
     }
     for (uint32_t r = 0; r < n; ++r) {
+      if (!lit_[r]) continue;
       for (uint32_t s = 0; s < n; ++s) {
-        if (r == s) continue;
+        if (r == s || !lit_[s]) continue;
         if (nodes_face_each_other(elements_, r, s)) candidates.push_back({r, s, 0.f, -1.f});
       }
     }

@@ -95,6 +95,10 @@ struct RefineParams {
   NearTolerance near;   // adaptive form factors of near pairs
   Clustering clustering = Clustering::none;  // none: every pair of patches linked first
   double cluster_separation = kClusterSeparation;  // hierarchy/cluster.h
+  // Rays a patch casts to find the patches no light can reach (lit_patches, kernels/
+  // sampling.h), which stay out of the clusters and of every link; 0 (or rays 0): every patch
+  // is kept.
+  int dark_rays = 64;
   RefineBudget budget;
 };
 
@@ -111,7 +115,9 @@ struct HierarchyCounters {
   // Cluster links a budget kept before their ends were apart (no far-field factor holds
   // there): they carry nothing, and the light they stand for is lost.
   uint64_t unresolved_cluster_links = 0;
-  double seconds_clusters = 0;      // building the cluster tree
+  uint64_t dark_patches = 0;        // patches no light reaches, left out (RefineParams::dark_rays)
+  double dark_area = 0;             // their area
+  double seconds_clusters = 0;      // building the cluster tree and finding the dark patches
   double seconds_linking = 0;       // initial patch pairs (without their visibility)
   double seconds_refinement = 0;    // oracle, splits and form factors
   double seconds_visibility = 0;    // every visible fraction, initial pairs included
@@ -142,6 +148,8 @@ class Hierarchy {
   const HierarchyCounters& counters() const { return counters_; }
   const Visibility& visibility() const { return *visibility_; }
   const RefineParams& params() const { return params_; }
+  // Whether light reaches patch p (every patch, with dark_rays 0).
+  bool lit(uint32_t p) const { return lit_[p] != 0; }
   double radiosity_scale() const { return B_scale_; }
   Clustering clustering() const { return params_.clustering; }
   // B with the clusters' lobe radiosities, for a gather (hierarchy/cluster.h).
@@ -183,6 +191,7 @@ class Hierarchy {
   PatchRanges ranges_;
   HierarchyCounters counters_;
   std::unique_ptr<Visibility> visibility_;
+  std::vector<uint8_t> lit_;  // per patch: 0 if no light reaches it (left out of every link)
   double B_scale_ = 1;
 };
 

@@ -3,7 +3,9 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 #include <optional>
+#include <vector>
 
 #include "kernels/visibility.h"
 #include "scene/geometry.h"
@@ -49,5 +51,18 @@ double ray_offset(const Scene& scene);
 std::optional<RayHit> first_hit_leaving(const Visibility& visibility, const Vec3& x,
                                         const Vec3& n, const Vec3& dir, int patch,
                                         double offset);
+
+// Which patches light can reach: a patch is lit when a chain of patches, each seeing the
+// front of the next, joins it to an emitter (Patch::E > 0); the others keep B = 0 in every
+// method, so a solver may leave them out. "Sees" is sampled: `rays` cosine-distributed rays
+// from stratified points on each patch's front, and the front a ray meets (a two-sided face's
+// back met from behind is its other side, whose patches are all joined; a one-sided face met
+// from behind joins nothing) joins the two, in either direction (reciprocity). So a patch
+// counts as dark only if no ray of its own nor any ray of a lit patch reaches it: the inside
+// of a closed two-sided solid (RenderPark's two-sided classroom: 47% of its area), a
+// cavity no ray gets into. Seeded by (seed, patch), the same with any number of threads. A
+// scene without emitters has every patch lit (nothing to tell them apart by).
+std::vector<uint8_t> lit_patches(const Scene& scene, const Visibility& visibility, int rays,
+                                 uint64_t seed);
 
 }  // namespace hrad

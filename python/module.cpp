@@ -331,6 +331,8 @@ PYBIND11_MODULE(hrad, m) {
       .def_readonly("clusters", &hrad::HierarchicalStats::clusters)
       .def_readonly("cluster_links", &hrad::HierarchicalStats::cluster_links)
       .def_readonly("unresolved_cluster_links", &hrad::HierarchicalStats::unresolved_cluster_links)
+      .def_readonly("dark_patches", &hrad::HierarchicalStats::dark_patches)
+      .def_readonly("dark_area_fraction", &hrad::HierarchicalStats::dark_area_fraction)
       .def_readonly("reciprocal_factors", &hrad::HierarchicalStats::reciprocal_factors)
       .def_readonly("oracle_estimates", &hrad::HierarchicalStats::oracle_estimates)
       .def_readonly("occluded_pairs_dropped", &hrad::HierarchicalStats::occluded_pairs_dropped)

@@ -162,6 +162,7 @@ HierarchicalSolver::HierarchicalSolver(const Scene& scene, const HierarchicalOpt
   params_.seed = options_.seed;
   params_.clustering = parse_clustering(options_.clustering);
   params_.cluster_separation = options_.cluster_separation;
+  params_.dark_rays = options_.dark_rays;
   // A link the oracle keeps may carry up to eps of transport unrefined (rho_r B_s F <= eps, B_s
   // relative to the scene's radiosity scale), so its factor needs no absolute accuracy beyond
   // a small fraction of eps: kNearAbsPerEps of it. Without that floor a pair touching through
@@ -326,6 +327,8 @@ Solution HierarchicalSolver::solution() const {
   st.clusters = el.num_clusters();
   st.cluster_links = c.cluster_links;
   st.unresolved_cluster_links = c.unresolved_cluster_links;
+  st.dark_patches = c.dark_patches;
+  st.dark_area_fraction = scene.total_area() > 0 ? c.dark_area / scene.total_area() : 0;
   st.form_factors = c.form_factors;
   st.reciprocal_factors = c.reciprocal_factors;
   st.kernel_evaluations = c.ff_point_evaluations;
@@ -376,6 +379,7 @@ Solution HierarchicalSolver::solution() const {
                                {"solver", options.solver},
                                {"clustering", clustering_name(params.clustering)},
                                {"cluster_separation", params.cluster_separation},
+                               {"dark_rays", params.dark_rays},
                                {"quadrature", params.quadrature},
                                {"rays", params.rays},
                                {"seed", params.seed}};

@@ -114,6 +114,11 @@ std::vector<OptionSpec> make_table() {
            "a link with a cluster at an end is kept only when its ends are this many times "
            "the sum of their radii apart (closer: split); lower is cheaper and coarser",
            [](SolveOptions& o, const OptionValue& v) { o.hier.cluster_separation = as_real(v); }),
+      integer("dark-rays", 0, 1048576, "64", kHierarchical,
+              "rays each patch casts to find the patches no light can reach (the insides of "
+              "closed two-sided solids), which stay out of the clusters and the links with "
+              "B = 0 (stats.dark_patches, dark_area_fraction); 0 keeps every patch",
+              [](SolveOptions& o, const OptionValue& v) { o.hier.dark_rays = int(as_int(v)); }),
       integer("max-refinements", 0, 1000, "12", kHierarchical, "multigridding rounds at most",
               [](SolveOptions& o, const OptionValue& v) {
                 o.hier.max_refinements = int(as_int(v));

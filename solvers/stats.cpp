@@ -95,6 +95,8 @@ nlohmann::json to_json(const HierarchicalStats& s) {
   j["clusters"] = s.clusters;
   j["cluster_links"] = s.cluster_links;
   j["unresolved_cluster_links"] = s.unresolved_cluster_links;
+  j["dark_patches"] = s.dark_patches;
+  j["dark_area_fraction"] = s.dark_area_fraction;
   j["reciprocal_factors"] = s.reciprocal_factors;
   j["oracle_estimates"] = s.oracle_estimates;
   j["occluded_pairs_dropped"] = s.occluded_pairs_dropped;

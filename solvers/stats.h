@@ -89,6 +89,10 @@ struct HierarchicalStats : CoreStats {
   uint64_t clusters = 0;
   uint64_t cluster_links = 0;
   uint64_t unresolved_cluster_links = 0;
+  // Patches no light reaches (hierarchy/hierarchy.h, RefineParams::dark_rays), left out of the
+  // clusters and the links, and their share of the scene's area.
+  uint64_t dark_patches = 0;
+  double dark_area_fraction = 0;
   uint64_t reciprocal_factors = 0;
   uint64_t oracle_estimates = 0;
   uint64_t occluded_pairs_dropped = 0;

@@ -12,6 +12,7 @@
 
 #include "kernels/closed_forms.h"
 #include "kernels/random.h"
+#include "kernels/sampling.h"
 
 namespace hrad {
 namespace {
@@ -487,6 +488,89 @@ TEST(Visibility, EmptySceneBlocksNothing) {
   const Polygon b = make_triangle(Vec3(0, 0, 1), Vec3(0, 1, 1), Vec3(1, 0, 1));
   EXPECT_EQ(vis.fraction(a, b, 16, 9), 1.0);
   EXPECT_FALSE(vis.intersect(Vec3(0, 0, 0), Vec3(0, 0, 1)));
+}
+
+// A room (a closed cube of side 10, one-sided, facing in, its ceiling emitting) around a
+// two-sided cube of side 2 standing free in it: each of the small cube's faces is two faces,
+// the front facing out and the back (side 1, the same input face) facing in. With `open` the
+// small cube has no top.
+struct BoxInRoom {
+  Scene scene;
+  std::vector<bool> inside;  // per patch: a back of the small cube
+  explicit BoxInRoom(bool open) {
+    scene.name = "box in room";
+    const auto add = [&](const std::vector<Vec3>& v, const Vec3& toward, int input, int side,
+                         bool emits, bool in) {
+      std::vector<Vec3> w = v;
+      Polygon p = make_polygon(w.data(), 4);
+      if (p.normal.dot(toward - p.centroid) < 0) {
+        std::reverse(w.begin(), w.end());
+        p = make_polygon(w.data(), 4);
+      }
+      Patch patch;
+      patch.poly = p;
+      patch.face = static_cast<int>(scene.faces.size());
+      patch.E = emits ? RGB::Ones() : RGB::Zero();
+      Face face;
+      face.first_patch = static_cast<int>(scene.patches.size());
+      face.num_patches = 1;
+      face.area = p.area;
+      face.input_face = input;
+      face.side = side;
+      scene.faces.push_back(face);
+      scene.patches.push_back(patch);
+      inside.push_back(in);
+    };
+    const auto cube = [](double lo, double hi) {
+      std::vector<Vec3> c;
+      for (int i = 0; i < 8; ++i)
+        c.push_back(Vec3((i & 1) ? hi : lo, (i & 2) ? hi : lo, (i & 4) ? hi : lo));
+      return c;
+    };
+    const std::vector<std::array<int, 4>> faces = {{0, 1, 3, 2}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                                                   {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 3, 7, 5}};
+    const std::vector<Vec3> room = cube(-5, 5), box = cube(-1, 1);
+    int input = 0;
+    for (size_t f = 0; f < faces.size(); ++f) {
+      std::vector<Vec3> v;
+      for (int i : faces[f]) v.push_back(room[static_cast<size_t>(i)]);
+      add(v, Vec3::Zero(), input++, 0, /*emits=*/f == 1, false);  // f == 1: z = 5, the ceiling
+    }
+    for (size_t f = 0; f < faces.size(); ++f) {
+      if (open && f == 1) continue;
+      std::vector<Vec3> v;
+      for (int i : faces[f]) v.push_back(box[static_cast<size_t>(i)]);
+      const Vec3 out = 3 * (v[0] + v[1] + v[2] + v[3]) / 4;  // a point outside, off its middle
+      add(v, out, input, 0, false, false);
+      add(v, Vec3::Zero(), input, 1, false, true);
+      ++input;
+    }
+  }
+};
+
+TEST(LitPatches, TheInsideOfAClosedTwoSidedSolidIsDark) {
+  const BoxInRoom closed(false);
+  const Visibility vis(closed.scene);
+  const std::vector<uint8_t> lit = lit_patches(closed.scene, vis, 64, 1);
+  ASSERT_EQ(lit.size(), closed.scene.patches.size());
+  for (size_t p = 0; p < lit.size(); ++p) EXPECT_EQ(lit[p] != 0, !closed.inside[p]) << "patch " << p;
+  // The same at any number of threads (more than the cores, so the patches land anywhere).
+  tbb::task_arena arena(4);
+  std::vector<uint8_t> lit4;
+  arena.execute([&] { lit4 = lit_patches(closed.scene, vis, 64, 1); });
+  EXPECT_EQ(lit4, lit);
+}
+
+TEST(LitPatches, AnOpenSolidIsLitInsideAndNoEmitterDarkensNothing) {
+  const BoxInRoom open(true);
+  const Visibility vis(open.scene);
+  const std::vector<uint8_t> lit = lit_patches(open.scene, vis, 64, 1);
+  for (size_t p = 0; p < lit.size(); ++p) EXPECT_TRUE(lit[p]) << "patch " << p;
+  BoxInRoom dark(false);
+  for (Patch& p : dark.scene.patches) p.E = RGB::Zero();
+  const Visibility vis_dark(dark.scene);
+  const std::vector<uint8_t> all = lit_patches(dark.scene, vis_dark, 64, 1);
+  EXPECT_EQ(all, std::vector<uint8_t>(dark.scene.patches.size(), 1));
 }
 
 }  // namespace
