@@ -97,10 +97,9 @@ void BM_VisibilityWeightedFraction(benchmark::State& state) {
   state.counters["rays"] = benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
 }
 
-// The same pairs by kernel_sampled_share, the near pairs' second look (links call it only for
-// near pairs that weighted_fraction finds partly hidden): a pair whose factor is below
-// kMinKernelFactor costs its 16 point factors alone, the others their direction draws and
-// rays too. "met": the share of all points whose directions met the other element (on
+// The same pairs by kernel_sampled_share, which links use for near pairs: a pair whose factor
+// is below kMinKernelFactor costs its 16 point factors alone, the others their direction
+// draws and rays too. "met": the share of all points whose directions met the other element (on
 // this machine: 4.0 us a pair against weighted_fraction's 1.1 us, met 0.107).
 void BM_VisibilityKernelSampledShare(benchmark::State& state) {
   const Workload& w = cornell();

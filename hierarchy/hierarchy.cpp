@@ -54,6 +54,34 @@ double link_visibility(const Visibility& visibility, const Polygon& r, const Pol
   // rest), so only they may count: a block face standing on the floor sees the floor in front
   // of it; the floor behind its plane would add hidden pairs and halve its light.
   const FrontPieces pr = front_pieces(r, s), ps = front_pieces(s, r);
+  if (near_pair(r, s)) {
+    // Near: the disc-bounded weights of weighted_fraction flatten the kernel where it peaks,
+    // at a shared edge or a small gap, and a blocker away from there takes too much of the
+    // link (a lamp in its housing, on RenderPark's classroom: the housing's slant to its top
+    // had V = 0.08 where 0.87 of the transfer gets through, and the housings lost 0.25% of the
+    // emission at one side, 2.8% at two). So the visibility is measured by directions from
+    // the smaller piece of each pair (Visibility::kernel_sampled_share), the pairs weighted
+    // by their unoccluded transfer A_a F_ab. Every near pair, not only those the disc
+    // weights find partly hidden: keeping their 1 where they see no blocker and re-tracing
+    // the rest biased V up (RenderPark's cube, clustered, created 0.50% of the emission).
+    double seen = 0, transfer = 0;
+    bool sampled = true;
+    for (int i = 0; i < pr.count && sampled; ++i) {
+      for (int j = 0; j < ps.count && sampled; ++j) {
+        const bool r_smaller = pr.p[i].area <= ps.p[j].area;
+        const Polygon& a = r_smaller ? pr.p[i] : ps.p[j];
+        const Polygon& b = r_smaller ? ps.p[j] : pr.p[i];
+        const Visibility::KernelShare k =
+            visibility.kernel_sampled_share(a, b, rays, hash_combine(key, 3 * i + j + 16));
+        // Too few points' directions met b for the share to mean much (a near pair of small
+        // factor): the disc-weighted rays below.
+        sampled = 2 * k.met >= rays;
+        seen += a.area * k.factor * k.share;
+        transfer += a.area * k.factor;
+      }
+    }
+    if (sampled && transfer > 0) return seen / transfer;
+  }
   double visible = 0, weight = 0;
   for (int i = 0; i < pr.count; ++i) {
     for (int j = 0; j < ps.count; ++j) {
@@ -63,31 +91,7 @@ double link_visibility(const Visibility& visibility, const Polygon& r, const Pol
       weight += w;
     }
   }
-  const double plain = weight > 0 ? visible / weight : 0;
-  if (plain == 1 || !near_pair(r, s)) return plain;
-  // Near and partly hidden (or wholly, as far as the rays tell): the disc-bounded weights
-  // flatten the kernel where it peaks, at a shared edge or a small gap, and a blocker away
-  // from there takes too much of the link (a lamp in its housing, on RenderPark's classroom:
-  // the housing's slant to its top had V = 0.08 where 0.87 of the transfer gets through, and
-  // the housings lost 0.25% of the emission at one side, 2.8% at two). So the visibility is
-  // measured by directions from the smaller piece of each pair (Visibility::
-  // kernel_sampled_share), the pairs weighted by their unoccluded transfer A_a F_ab.
-  double seen = 0, transfer = 0;
-  for (int i = 0; i < pr.count; ++i) {
-    for (int j = 0; j < ps.count; ++j) {
-      const bool r_smaller = pr.p[i].area <= ps.p[j].area;
-      const Polygon& a = r_smaller ? pr.p[i] : ps.p[j];
-      const Polygon& b = r_smaller ? ps.p[j] : pr.p[i];
-      const Visibility::KernelShare k =
-          visibility.kernel_sampled_share(a, b, rays, hash_combine(key, 3 * i + j + 16));
-      // Too few points' directions met b for the share to mean much (a near pair of small
-      // factor): the plain estimate stands.
-      if (2 * k.met < rays) return plain;
-      seen += a.area * k.factor * k.share;
-      transfer += a.area * k.factor;
-    }
-  }
-  return transfer > 0 ? seen / transfer : plain;
+  return weight > 0 ? visible / weight : 0;
 }
 
 LinkFF link_form_factor(const Polygon& r, const Polygon& s, int quadrature,

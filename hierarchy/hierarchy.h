@@ -56,8 +56,10 @@ LinkFF link_form_factor(const Polygon& r, const Polygon& s, int quadrature,
 // blocked: 1 - 0.05^(1 / rays).
 double hidden_visible_bound(int rays);
 
-// The visible fraction of a link: Visibility::weighted_fraction between the parts of r and s
-// in front of each other (each of r and s clipped by the other's plane).
+// The visible fraction of a link between the parts of r and s in front of each other (each of
+// r and s clipped by the other's plane): Visibility::kernel_sampled_share from the smaller
+// part for a near pair (centroids closer than the sum of the sizes) of factor at least
+// Visibility::kMinKernelFactor, else Visibility::weighted_fraction.
 double link_visibility(const Visibility& visibility, const Polygon& r, const Polygon& s,
                        int rays, uint64_t key);
 

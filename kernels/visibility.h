@@ -44,10 +44,11 @@ class Visibility {
   double weighted_fraction(const Polygon& a, const Polygon& b, int n, uint64_t key) const;
 
   // The visible share of the transfer from a to b by directions, for a near pair (a shared
-  // edge, a small gap), where the point kernel is far from uniform over the two and
-  // weighted_fraction's bounded weights flatten it: at a touching pair the point pairs near
-  // the edge carry most of the transfer and little of that weight, so a blocker away from the
-  // edge (a lamp in its housing) hides too much of the link. Here, at n stratified points x_k
+  // edge, a small gap: hierarchy/hierarchy.h, link_visibility), where the point kernel is far
+  // from uniform over the two and weighted_fraction's bounded weights flatten it: at a
+  // touching pair the point pairs near the edge carry most of the transfer and little of that
+  // weight, so a blocker away from the edge (a lamp in its housing) hides too much of the
+  // link. Here, at n stratified points x_k
   // on a (uniform in area), cosine-distributed directions are drawn until one meets b, at
   // most kMaxDirectionDraws, so that the point it meets follows the point kernel from x_k;
   // that segment is traced (v_k). With F_k the exact point factor from x_k to b
