@@ -4,9 +4,13 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
+#include <vector>
 
+#include "scene/obj_import.h"
 #include "solvers/hierarchical.h"
 #include "tests/hierarchy/cluster_scenes.h"
 
@@ -120,6 +124,71 @@ TEST(Clustering, CornellClusteredWithinOnePercentOfUnclustered) {
     const Solution s = solve_hierarchical(scene, o);
     EXPECT_LT(l1(s, none, scene), 0.01) << mode;
   }
+}
+
+// A room (a closed cube of side 10, faces turned in, its ceiling emitting) around a closed
+// cube of side 2 floating in it, every face two-sided: the room's backs face out into nothing
+// and the small cube's backs in, where no light gets. Those are dark, but for the ceiling's
+// back, which emits too (out of the room: half the emission escapes): 11 faces, 524 of the
+// 1,248 m².
+Scene two_sided_box_in_room() {
+  std::string obj = "mtllib m.mtl\n";
+  int vertices = 0;
+  const auto cube = [&](double lo, double hi, bool inward, bool lamp_on_top) {
+    std::vector<Vec3> c;
+    for (int i = 0; i < 8; ++i) {
+      c.push_back(Vec3((i & 1) ? hi : lo, (i & 2) ? hi : lo, (i & 4) ? hi : lo));
+      obj += "v " + std::to_string(c.back().x()) + " " + std::to_string(c.back().y()) + " " +
+             std::to_string(c.back().z()) + "\n";
+    }
+    const int quads[6][4] = {{0, 1, 3, 2}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                             {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 3, 7, 5}};
+    for (int f = 0; f < 6; ++f) {
+      std::vector<int> q(quads[f], quads[f] + 4);
+      const Polygon p = make_quad(c[q[0]], c[q[1]], c[q[2]], c[q[3]]);
+      const bool faces_out = p.normal.dot(p.centroid) > 0;  // both cubes are about the origin
+      if (faces_out == inward) std::reverse(q.begin(), q.end());
+      obj += std::string("usemtl ") + (lamp_on_top && f == 1 ? "lamp" : "white") + "\nf";
+      for (int i : q) obj += " " + std::to_string(vertices + i + 1);
+      obj += "\n";
+    }
+    vertices += 8;
+  };
+  cube(-5, 5, /*inward=*/true, /*lamp_on_top=*/true);  // quad 1 is z = 5, the ceiling
+  cube(-1, 1, /*inward=*/false, false);
+  const std::string mtl = "newmtl lamp\nKd 0.5 0.5 0.5\nKe 1 1 1\nnewmtl white\nKd 0.7 0.7 0.7\n";
+  ImportOptions io;
+  io.two_sided = true;
+  return import_obj(
+      NamedText{"box_in_room.obj", obj},
+      [&](const std::string&, std::string*) { return std::optional<NamedText>(NamedText{"m.mtl", mtl}); },
+      io);
+}
+
+TEST(Clustering, DarkPatchesStayOutOfTheLinksWithBZero) {
+  const Scene scene = two_sided_box_in_room();
+  ASSERT_EQ(scene.faces.size(), 24u);
+  ASSERT_EQ(scene.patches.size(), 24u);
+  for (const char* mode : {"none", "oriented"}) {
+    const Solution s = solve_hierarchical(scene, options(mode));
+    const HierarchicalStats& st = s.hierarchical_stats();
+    EXPECT_EQ(st.dark_patches, 11u) << mode;
+    EXPECT_NEAR(st.dark_area_fraction, 524.0 / 1248.0, 1e-12) << mode;
+    for (size_t f = 0; f < scene.faces.size(); ++f) {
+      const bool emits = scene.patches[static_cast<size_t>(scene.faces[f].first_patch)].E.maxCoeff() > 0;
+      if (scene.faces[f].side == 1 && !emits) {
+        EXPECT_EQ(s.face_B[f].maxCoeff(), 0.0) << mode << " face " << f;
+      } else {
+        EXPECT_GT(s.face_B[f].minCoeff(), 0.0) << mode << " face " << f;
+      }
+    }
+    // The ceiling's back sends half the emission out; the rest stays, but for the method's
+    // error.
+    EXPECT_LT(std::abs(escaped_fraction(s) - 0.5), 0.01) << mode;
+  }
+  HierarchicalOptions keep = options("oriented");
+  keep.dark_rays = 0;
+  EXPECT_EQ(solve_hierarchical(scene, keep).hierarchical_stats().dark_patches, 0u);
 }
 
 }  // namespace
