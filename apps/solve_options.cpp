@@ -135,7 +135,8 @@ void write_solve_outputs(const SolveSettings& s, const SolveRun& run, bool to_st
   }
   if (!flat && run.solution.hierarchical_stats().dark_patches > 0) {
     const HierarchicalStats& h = run.solution.hierarchical_stats();
-    std::fprintf(stderr, "hrad: %llu patches no light reaches left out (%.3g%% of the area; B = 0)\n",
+    std::fprintf(stderr,
+                 "hrad: %llu patches no light reaches left out (%.3g%% of the area; B = 0)\n",
                  static_cast<unsigned long long>(h.dark_patches), 100 * h.dark_area_fraction);
   }
   if (st.energy_balance) {

@@ -110,8 +110,7 @@ void BM_VisibilityKernelSampledShare(benchmark::State& state) {
     met = 0, points = 0;
     for (const auto& pair : w.pairs) {
       const Visibility::KernelShare k = vis.kernel_sampled_share(
-          w.elements[pair.first].poly, w.elements[pair.second].poly, kRaysPerPair,
-          key_of(w, pair));
+          w.elements[pair.first].poly, w.elements[pair.second].poly, kRaysPerPair, key_of(w, pair));
       share += k.share;
       met += k.met;
       points += kRaysPerPair;

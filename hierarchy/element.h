@@ -50,7 +50,8 @@ struct Elements {
   std::vector<uint64_t> path;  // quadtree path: child index k at level l in bits 2(l-1)..2l-1
   // Cluster nodes only, indexed by node: cluster[c] for c < num_clusters().
   std::vector<ClusterNode> cluster;
-  std::vector<uint32_t> cluster_patches;  // the lit patches' ids in tree order (ClusterNode::first/end)
+  // The lit patches' ids in tree order (ClusterNode::first/end).
+  std::vector<uint32_t> cluster_patches;
   std::vector<double> cluster_patch_cdf;  // prefix sums of their areas (one more entry)
 
   size_t size() const { return poly.size(); }

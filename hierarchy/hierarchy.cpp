@@ -149,7 +149,8 @@ Hierarchy::Hierarchy(const Scene& scene, const RefineParams& params)
   lit_.assign(scene.patches.size(), 1);
   // Without visibility (rays 0) every pair is unoccluded, so nothing is dark either.
   if (params_.dark_rays > 0 && params_.rays > 0) {
-    lit_ = lit_patches(scene, *visibility_, params_.dark_rays, hash_combine(params_.seed, 0x6461726bull));
+    lit_ = lit_patches(scene, *visibility_, params_.dark_rays,
+                       hash_combine(params_.seed, 0x6461726bull));
     for (size_t p = 0; p < scene.patches.size(); ++p) {
       if (lit_[p]) continue;
       ++counters_.dark_patches;

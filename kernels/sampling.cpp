@@ -76,38 +76,43 @@ std::vector<uint8_t> lit_patches(const Scene& scene, const Visibility& visibilit
     for (size_t f = 0; f < scene.faces.size(); ++f) {
       const int in = scene.faces[f].input_face;
       if (in < 0) continue;
-      if (static_cast<size_t>(in) >= sides.size()) sides.resize(static_cast<size_t>(in) + 1, {-1, -1});
+      if (static_cast<size_t>(in) >= sides.size())
+        sides.resize(static_cast<size_t>(in) + 1, {-1, -1});
       sides[static_cast<size_t>(in)][scene.faces[f].side != 0 ? 1 : 0] = static_cast<int>(f);
     }
     for (const auto& s : sides) {
-      if (s[0] >= 0 && s[1] >= 0) other_side[static_cast<size_t>(s[0])] = s[1], other_side[static_cast<size_t>(s[1])] = s[0];
+      if (s[0] >= 0 && s[1] >= 0)
+        other_side[static_cast<size_t>(s[0])] = s[1], other_side[static_cast<size_t>(s[1])] = s[0];
     }
   }
   // The fronts each patch's rays meet, as patch indices or -1 - face for a face's other side.
   const double offset = ray_offset(scene);
   const int m = std::max(1, static_cast<int>(std::lround(std::sqrt(static_cast<double>(rays)))));
   std::vector<std::vector<int64_t>> met(n);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 16), [&](const tbb::blocked_range<size_t>& range) {
-    for (size_t p = range.begin(); p != range.end(); ++p) {
-      const Polygon& poly = scene.patches[p].poly;
-      Rng rng(hash_combine(seed, p));
-      std::vector<int64_t>& out = met[p];
-      for (int k = 0; k < m * m; ++k) {
-        const Vec3 x = sample_polygon(poly, ((k % m) + rng.uniform()) / m, ((k / m) + rng.uniform()) / m);
-        const Vec3 d = cosine_direction(poly.normal, rng.uniform(), rng.uniform());
-        const auto hit = first_hit_leaving(visibility, x, poly.normal, d, static_cast<int>(p), offset);
-        if (!hit || hit->patch < 0) continue;
-        const Patch& q = scene.patches[static_cast<size_t>(hit->patch)];
-        if (q.poly.normal.dot(d) < 0) {
-          out.push_back(hit->patch);
-        } else if (q.face >= 0 && other_side[static_cast<size_t>(q.face)] >= 0) {
-          out.push_back(-1 - other_side[static_cast<size_t>(q.face)]);
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, n, 16), [&](const tbb::blocked_range<size_t>& range) {
+        for (size_t p = range.begin(); p != range.end(); ++p) {
+          const Polygon& poly = scene.patches[p].poly;
+          Rng rng(hash_combine(seed, p));
+          std::vector<int64_t>& out = met[p];
+          for (int k = 0; k < m * m; ++k) {
+            const Vec3 x =
+                sample_polygon(poly, ((k % m) + rng.uniform()) / m, ((k / m) + rng.uniform()) / m);
+            const Vec3 d = cosine_direction(poly.normal, rng.uniform(), rng.uniform());
+            const auto hit =
+                first_hit_leaving(visibility, x, poly.normal, d, static_cast<int>(p), offset);
+            if (!hit || hit->patch < 0) continue;
+            const Patch& q = scene.patches[static_cast<size_t>(hit->patch)];
+            if (q.poly.normal.dot(d) < 0) {
+              out.push_back(hit->patch);
+            } else if (q.face >= 0 && other_side[static_cast<size_t>(q.face)] >= 0) {
+              out.push_back(-1 - other_side[static_cast<size_t>(q.face)]);
+            }
+          }
+          std::sort(out.begin(), out.end());
+          out.erase(std::unique(out.begin(), out.end()), out.end());
         }
-      }
-      std::sort(out.begin(), out.end());
-      out.erase(std::unique(out.begin(), out.end()), out.end());
-    }
-  });
+      });
   // Union-find over the patches, serially in patch order (the same forest at any thread count).
   std::vector<uint32_t> up(n);
   for (size_t p = 0; p < n; ++p) up[p] = static_cast<uint32_t>(p);
@@ -126,7 +131,8 @@ std::vector<uint8_t> lit_patches(const Scene& scene, const Visibility& visibilit
         continue;
       }
       const Face& face = scene.faces[static_cast<size_t>(-1 - q)];
-      for (int k = 0; k < face.num_patches; ++k) join(static_cast<uint32_t>(p), static_cast<uint32_t>(face.first_patch + k));
+      for (int k = 0; k < face.num_patches; ++k)
+        join(static_cast<uint32_t>(p), static_cast<uint32_t>(face.first_patch + k));
     }
   }
   std::vector<uint8_t> lit_root(n, 0), lit(n, 0);

@@ -372,8 +372,8 @@ double Visibility::visible_share(const Polygon& a, const Polygon& b, int n, uint
   return std::min(1.0, seen / total);
 }
 
-Visibility::KernelShare Visibility::kernel_sampled_share(const Polygon& a, const Polygon& b,
-                                                         int n, uint64_t key) const {
+Visibility::KernelShare Visibility::kernel_sampled_share(const Polygon& a, const Polygon& b, int n,
+                                                         uint64_t key) const {
   HRAD_CHECK_GT(n, 0);
   ensure_ftz_daz();
   const int m = std::max(1, static_cast<int>(std::lround(std::sqrt(static_cast<double>(n)))));
@@ -386,7 +386,8 @@ Visibility::KernelShare Visibility::kernel_sampled_share(const Polygon& a, const
   const double inv_m = 1.0 / m;
   double factor = 0;
   for (int k = 0; k < N; ++k) {
-    const Vec3 x = sample_polygon(a, ((k % m) + jitter(rng)) * inv_m, ((k / m) + jitter(rng)) * inv_m);
+    const Vec3 x =
+        sample_polygon(a, ((k % m) + jitter(rng)) * inv_m, ((k / m) + jitter(rng)) * inv_m);
     points[static_cast<size_t>(k)] = x;
     factors[static_cast<size_t>(k)] = point_polygon_ff(x, a.normal, b);
     factor += factors[static_cast<size_t>(k)];

@@ -49,8 +49,8 @@ std::vector<OptionSpec> make_table() {
   return {
       text("method", {"flat", "hierarchical"}, "hierarchical", kAllMethods, "the method",
            [](SolveOptions& o, const OptionValue& v) { o.method = as_text(v); }),
-      text("solver", {"jacobi", "gauss-seidel", "southwell", "direct", "gather-jacobi",
-                      "gather-gs", "shoot"},
+      text("solver",
+           {"jacobi", "gauss-seidel", "southwell", "direct", "gather-jacobi", "gather-gs", "shoot"},
            "direct (flat), gather-gs (hierarchical)", kAllMethods,
            "flat: jacobi, gauss-seidel, southwell, direct; hierarchical: gather-jacobi, "
            "gather-gs, shoot",
@@ -119,29 +119,26 @@ std::vector<OptionSpec> make_table() {
               "closed two-sided solids), which stay out of the clusters and the links with "
               "B = 0 (stats.dark_patches, dark_area_fraction); 0 keeps every patch",
               [](SolveOptions& o, const OptionValue& v) { o.hier.dark_rays = int(as_int(v)); }),
-      integer("max-refinements", 0, 1000, "12", kHierarchical, "multigridding rounds at most",
-              [](SolveOptions& o, const OptionValue& v) {
-                o.hier.max_refinements = int(as_int(v));
-              }),
+      integer(
+          "max-refinements", 0, 1000, "12", kHierarchical, "multigridding rounds at most",
+          [](SolveOptions& o, const OptionValue& v) { o.hier.max_refinements = int(as_int(v)); }),
       text("dump-links", {}, "none", kHierarchical, "write the links as OBJ line segments to FILE",
            [](SolveOptions& o, const OptionValue& v) { o.hier.dump_links = as_text(v); }),
-      integer("max-links", 0, kHuge, "0 (none)", kHierarchical,
-              "budget: refinement stops at this many links, the solve finishes on the "
-              "hierarchy built so far, stats.refinement_stopped_by names it, with a warning",
-              [](SolveOptions& o, const OptionValue& v) { o.hier.max_links = uint64_t(as_int(v)); }),
-      integer("max-elements", 0, kHuge, "0 (none)", kHierarchical,
-              "budget: refinement stops at this many elements (as max-links)",
-              [](SolveOptions& o, const OptionValue& v) {
-                o.hier.max_elements = uint64_t(as_int(v));
-              }),
-      integer("max-memory", 1, kHuge, "half the physical memory, at most 8 GiB", kHierarchical,
-              "budget on the hierarchy's estimated memory in bytes, so a large scene never ends "
-              "in an out-of-memory kill",
-              [](SolveOptions& o, const OptionValue& v) {
-                o.hier.max_memory = uint64_t(as_int(v));
-              }),
-      real("time-limit", 0, inf, "0 (none)", kHierarchical,
-           "seconds for refinement and iteration",
+      integer(
+          "max-links", 0, kHuge, "0 (none)", kHierarchical,
+          "budget: refinement stops at this many links, the solve finishes on the "
+          "hierarchy built so far, stats.refinement_stopped_by names it, with a warning",
+          [](SolveOptions& o, const OptionValue& v) { o.hier.max_links = uint64_t(as_int(v)); }),
+      integer(
+          "max-elements", 0, kHuge, "0 (none)", kHierarchical,
+          "budget: refinement stops at this many elements (as max-links)",
+          [](SolveOptions& o, const OptionValue& v) { o.hier.max_elements = uint64_t(as_int(v)); }),
+      integer(
+          "max-memory", 1, kHuge, "half the physical memory, at most 8 GiB", kHierarchical,
+          "budget on the hierarchy's estimated memory in bytes, so a large scene never ends "
+          "in an out-of-memory kill",
+          [](SolveOptions& o, const OptionValue& v) { o.hier.max_memory = uint64_t(as_int(v)); }),
+      real("time-limit", 0, inf, "0 (none)", kHierarchical, "seconds for refinement and iteration",
            [](SolveOptions& o, const OptionValue& v) { o.hier.time_limit = as_real(v); }),
   };
 }

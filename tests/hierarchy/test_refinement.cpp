@@ -217,7 +217,7 @@ TEST(Refinement, LinkVisibilityOfAHingedPairFollowsTheKernel) {
     double sum = 0, sum2 = 0;
     for (int k = 0; k < K; ++k) {
       const double v = direction == 0 ? link_visibility(vis, wall, floor, 16, 1000 + k)
-                                       : link_visibility(vis, floor, wall, 16, 5000 + k);
+                                      : link_visibility(vis, floor, wall, 16, 5000 + k);
       sum += v;
       sum2 += v * v;
     }

@@ -1,7 +1,5 @@
 // Tests of the visibility kernel: exact answers where geometry fixes them (convex enclosures,
 // full blockers, hit distances), a statistical bound where it does not, and determinism.
-#include "kernels/visibility.h"
-
 #include <gtest/gtest.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -13,6 +11,7 @@
 #include "kernels/closed_forms.h"
 #include "kernels/random.h"
 #include "kernels/sampling.h"
+#include "kernels/visibility.h"
 
 namespace hrad {
 namespace {
@@ -324,8 +323,8 @@ TEST(Visibility, KernelSampledShareIsOneWhereNothingBlocks) {
   const HingedPairWithScreen config;
   const Visibility vis(scene_of({config.floor, config.wall}));
   for (int k = 0; k < 64; ++k) {
-    const Visibility::KernelShare ks = vis.kernel_sampled_share(config.floor, config.wall, 16,
-                                                                pair_key(11, k, 0));
+    const Visibility::KernelShare ks =
+        vis.kernel_sampled_share(config.floor, config.wall, 16, pair_key(11, k, 0));
     ASSERT_GT(ks.met, 0);
     EXPECT_EQ(ks.share, 1.0);
   }
@@ -553,7 +552,8 @@ TEST(LitPatches, TheInsideOfAClosedTwoSidedSolidIsDark) {
   const Visibility vis(closed.scene);
   const std::vector<uint8_t> lit = lit_patches(closed.scene, vis, 64, 1);
   ASSERT_EQ(lit.size(), closed.scene.patches.size());
-  for (size_t p = 0; p < lit.size(); ++p) EXPECT_EQ(lit[p] != 0, !closed.inside[p]) << "patch " << p;
+  for (size_t p = 0; p < lit.size(); ++p)
+    EXPECT_EQ(lit[p] != 0, !closed.inside[p]) << "patch " << p;
   // The same at any number of threads (more than the cores, so the patches land anywhere).
   tbb::task_arena arena(4);
   std::vector<uint8_t> lit4;

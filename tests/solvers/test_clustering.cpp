@@ -161,7 +161,9 @@ Scene two_sided_box_in_room() {
   io.two_sided = true;
   return import_obj(
       NamedText{"box_in_room.obj", obj},
-      [&](const std::string&, std::string*) { return std::optional<NamedText>(NamedText{"m.mtl", mtl}); },
+      [&](const std::string&, std::string*) {
+        return std::optional<NamedText>(NamedText{"m.mtl", mtl});
+      },
       io);
 }
 
@@ -175,7 +177,8 @@ TEST(Clustering, DarkPatchesStayOutOfTheLinksWithBZero) {
     EXPECT_EQ(st.dark_patches, 11u) << mode;
     EXPECT_NEAR(st.dark_area_fraction, 524.0 / 1248.0, 1e-12) << mode;
     for (size_t f = 0; f < scene.faces.size(); ++f) {
-      const bool emits = scene.patches[static_cast<size_t>(scene.faces[f].first_patch)].E.maxCoeff() > 0;
+      const bool emits =
+          scene.patches[static_cast<size_t>(scene.faces[f].first_patch)].E.maxCoeff() > 0;
       if (scene.faces[f].side == 1 && !emits) {
         EXPECT_EQ(s.face_B[f].maxCoeff(), 0.0) << mode << " face " << f;
       } else {
