@@ -30,6 +30,7 @@ std::vector<Vec3> test_directions() {
 // True if the piece is hidden by its test; rays counts the rays traced.
 bool hidden(const Scene& scene, const Visibility& visibility, const std::vector<Vec3>& dirs,
             double offset, int patch, HiddenTest test, uint64_t& rays) {
+  if (test == HiddenTest::kCovered) return true;
   const Polygon& poly = scene.patches[static_cast<size_t>(patch)].poly;
   Vec3 t1, t2;
   orthonormal_basis(poly.normal, t1, t2);

@@ -39,6 +39,8 @@ enum class HiddenTest : uint8_t {
   kNoFrontOrEscape,  // back to back with a coplanar patch (a box's bottom on a floor): hidden if
                      // no way from it ends at a front; leaving the scene counts as unseen,
                      // since it looks into the other patch's back
+  kCovered,          // lies on a coplanar patch of a smaller face facing the same way (a picture
+                     // on a wall): left out, or every link would count the light there twice
 };
 
 // Cuts every patch of the scene along its contact and crossing segments, in place: patches

@@ -411,6 +411,10 @@ std::vector<HiddenTest> cut_along_contacts(Scene& scene, ConformReport& report) 
   // its own half-space, which may see the scene only through a small solid angle (an object
   // floating in an open scene), and a test by a few dozen rays would take it for hidden.
   std::vector<std::vector<size_t>> back_to_back(n);
+  // Coplanar patches facing the same way whose face is smaller (a picture on a wall): the
+  // part of the larger lying on one is covered by it (the SPLASH room's picture, face 6, on its
+  // back wall: every source linked to both, and the room created 4.6% of its emission).
+  std::vector<std::vector<size_t>> covered_by(n);
   const auto twins = [&](size_t i, size_t j) {
     const Face& a = scene.faces[static_cast<size_t>(scene.patches[i].face)];
     const Face& b = scene.faces[static_cast<size_t>(scene.patches[j].face)];
@@ -425,8 +429,13 @@ std::vector<HiddenTest> cut_along_contacts(Scene& scene, ConformReport& report) 
       const Frame frame(pa);
       std::vector<Segment2> found;
       const Polygon& pb = scene.patches[b].poly;
-      if (segments_on(pa, frame, pb, found) && pa.normal.dot(pb.normal) < 0) {
-        back_to_back[a].push_back(b);
+      if (segments_on(pa, frame, pb, found)) {
+        if (pa.normal.dot(pb.normal) < 0) {
+          back_to_back[a].push_back(b);
+        } else if (scene.faces[static_cast<size_t>(scene.patches[b].face)].area <
+                   scene.faces[static_cast<size_t>(scene.patches[a].face)].area) {
+          covered_by[a].push_back(b);
+        }
       }
       if (found.empty()) continue;
       std::vector<P2> outline;
@@ -479,6 +488,9 @@ std::vector<HiddenTest> cut_along_contacts(Scene& scene, ConformReport& report) 
       const Frame frame(patch.poly);
       const auto test = [&](const Polygon& piece) {
         if (emits) return HiddenTest::kNone;
+        for (size_t b : covered_by[static_cast<size_t>(i)]) {
+          if (lies_on(frame, piece, scene.patches[b].poly)) return HiddenTest::kCovered;
+        }
         for (size_t b : back_to_back[static_cast<size_t>(i)]) {
           if (lies_on(frame, piece, scene.patches[b].poly)) return HiddenTest::kNoFrontOrEscape;
         }

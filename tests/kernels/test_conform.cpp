@@ -194,21 +194,23 @@ TEST(Conform, CrossingFacesCutEachOther) {
 }
 
 // A rug on a floor, coplanar and facing the same way: the floor is cut along the rug's
-// outline; both stay (each is seen from above).
-TEST(Conform, CoplanarOverlapCutsAlongTheOutline) {
+// outline, and its piece under the rug is left out (covered), exactly the rug's area; the rug
+// stays. Kept, both would take the light that reaches the rug, each by its own links: the
+// SPLASH room's picture on its back wall made the room create 4.6% of its emission.
+TEST(Conform, CoplanarOverlapCutsAlongTheOutlineAndDropsTheCoveredPiece) {
   const std::vector<std::array<Vec3, 4>> f = {
       floor10(), {Vec3(2, 2, 0), Vec3(5, 2, 0), Vec3(5, 6, 0), Vec3(2, 6, 0)}};
   const auto [before, s, r] = condition_checked(f);
   EXPECT_EQ(r.faces_cut, 1u);
   EXPECT_EQ(r.segments, 4u);
-  EXPECT_EQ(r.area_dropped, 0.0);
+  EXPECT_EQ(r.pieces_dropped, 1u);
+  EXPECT_NEAR(r.area_dropped, 12, 1e-12 * 12);
   EXPECT_EQ(s.faces[1].num_patches, 1);
-  double under = 0;
+  EXPECT_NEAR(s.patches[s.faces[1].first_patch].poly.area, 12, 1e-12 * 12);
   for (int p = s.faces[0].first_patch; p < s.faces[0].first_patch + s.faces[0].num_patches; ++p) {
     const Vec3& c = s.patches[p].poly.centroid;
-    if (c.x() > 2 && c.x() < 5 && c.y() > 2 && c.y() < 6) under += s.patches[p].poly.area;
+    EXPECT_FALSE(c.x() > 2 && c.x() < 5 && c.y() > 2 && c.y() < 6) << "a floor piece under the rug";
   }
-  EXPECT_NEAR(under, 12, 1e-12 * 12);
 }
 
 // Faces that only share edges (a closed cube) are left as they are; conditioning twice gives
