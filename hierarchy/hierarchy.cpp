@@ -75,7 +75,7 @@ double link_visibility(const Visibility& visibility, const Polygon& r, const Pol
             visibility.kernel_sampled_share(a, b, rays, hash_combine(key, 3 * i + j + 16));
         // Too few points' directions met b for the share to mean much (a near pair of small
         // factor): the disc-weighted rays below.
-        sampled = 2 * k.met >= rays;
+        sampled = 2 * k.met >= k.points;
         seen += a.area * k.factor * k.share;
         transfer += a.area * k.factor;
       }

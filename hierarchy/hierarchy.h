@@ -150,8 +150,6 @@ class Hierarchy {
   const HierarchyCounters& counters() const { return counters_; }
   const Visibility& visibility() const { return *visibility_; }
   const RefineParams& params() const { return params_; }
-  // Whether light reaches patch p (every patch, with dark_rays 0).
-  bool lit(uint32_t p) const { return lit_[p] != 0; }
   double radiosity_scale() const { return B_scale_; }
   Clustering clustering() const { return params_.clustering; }
   // B with the clusters' lobe radiosities, for a gather (hierarchy/cluster.h).

@@ -30,7 +30,6 @@ std::vector<Vec3> test_directions() {
 // True if the piece is hidden by its test; rays counts the rays traced.
 bool hidden(const Scene& scene, const Visibility& visibility, const std::vector<Vec3>& dirs,
             double offset, int patch, HiddenTest test, uint64_t& rays) {
-  if (test == HiddenTest::kCovered) return true;
   const Polygon& poly = scene.patches[static_cast<size_t>(patch)].poly;
   Vec3 t1, t2;
   orthonormal_basis(poly.normal, t1, t2);
@@ -61,11 +60,15 @@ const ConformReport& conform_scene(Scene& scene) {
   HRAD_CHECK_EQ(tests.size(), scene.patches.size());
   const Stopwatch watch;
   std::vector<int> candidates;
+  std::vector<uint8_t> is_hidden(scene.patches.size(), 0);
   for (size_t p = 0; p < tests.size(); ++p) {
-    if (tests[p] != HiddenTest::kNone) candidates.push_back(static_cast<int>(p));
+    if (tests[p] == HiddenTest::kCovered) {
+      is_hidden[p] = 1;  // no ray needed
+    } else if (tests[p] != HiddenTest::kNone) {
+      candidates.push_back(static_cast<int>(p));
+    }
   }
   report.pieces_tested = candidates.size();
-  std::vector<uint8_t> is_hidden(scene.patches.size(), 0);
   if (!candidates.empty()) {
     const Visibility visibility(scene);
     const std::vector<Vec3> dirs = test_directions();

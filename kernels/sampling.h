@@ -24,12 +24,17 @@ inline void orthonormal_basis(const Vec3& n, Vec3& b1, Vec3& b2) {
 }
 
 // A cosine-distributed direction about n from two uniforms (Malley's method): pdf cos / pi.
-inline Vec3 cosine_direction(const Vec3& n, double u1, double u2) {
+// With the basis (b1, b2, n) given, for a loop that draws many about one normal.
+inline Vec3 cosine_direction(const Vec3& n, const Vec3& b1, const Vec3& b2, double u1,
+                             double u2) {
   const double r = std::sqrt(u1), phi = 2 * kPi * u2;
-  Vec3 b1, b2;
-  orthonormal_basis(n, b1, b2);
   const double cos_n = std::sqrt(std::max(0.0, 1 - u1));
   return (r * std::cos(phi) * b1 + r * std::sin(phi) * b2 + cos_n * n).normalized();
+}
+inline Vec3 cosine_direction(const Vec3& n, double u1, double u2) {
+  Vec3 b1, b2;
+  orthonormal_basis(n, b1, b2);
+  return cosine_direction(n, b1, b2, u1, u2);
 }
 
 // The area-preserving map of the unit square onto a polygon: uniform (u1, u2) gives a point

@@ -393,6 +393,7 @@ Visibility::KernelShare Visibility::kernel_sampled_share(const Polygon& a, const
     factor += factors[static_cast<size_t>(k)];
   }
   KernelShare out;
+  out.points = N;
   out.factor = factor / N;
   // Too small a factor for the draws to meet b at most points: the caller keeps the estimate
   // it has (at F = kMinKernelFactor a point's draws meet b with probability 0.81).
@@ -414,11 +415,10 @@ Visibility::KernelShare Visibility::kernel_sampled_share(const Polygon& a, const
     const double F = factors[static_cast<size_t>(k)];
     if (!(F > 0)) continue;
     const Vec3& x = points[static_cast<size_t>(k)];
-    // Malley's method about a's normal, drawn until a direction meets b.
+    // Drawn until a direction meets b.
     for (int draw = 0; draw < kMaxDirectionDraws; ++draw) {
       const double u1 = jitter(rng), u2 = jitter(rng);
-      const double r = std::sqrt(u1), phi = 2 * kPi * u2;
-      const Vec3 d = r * std::cos(phi) * t1 + r * std::sin(phi) * t2 + std::sqrt(1 - u1) * a.normal;
+      const Vec3 d = cosine_direction(a.normal, t1, t2, u1, u2);
       const double t = ray_polygon_t(b, x, d);
       if (!(t > 0)) continue;
       const double p = F < 1 ? 1 - std::pow(1 - F, kMaxDirectionDraws) : 1.0;

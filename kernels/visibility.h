@@ -48,18 +48,19 @@ class Visibility {
   // from uniform over the two and weighted_fraction's bounded weights flatten it: at a
   // touching pair the point pairs near the edge carry most of the transfer and little of that
   // weight, so a blocker away from the edge (a lamp in its housing) hides too much of the
-  // link. Here, at n stratified points x_k
-  // on a (uniform in area), cosine-distributed directions are drawn until one meets b, at
-  // most kMaxDirectionDraws, so that the point it meets follows the point kernel from x_k;
-  // that segment is traced (v_k). With F_k the exact point factor from x_k to b
+  // link. Here, at n stratified points x_k on a (n rounded to a square; uniform in area),
+  // cosine-distributed directions are drawn until one meets b, at most kMaxDirectionDraws,
+  // so that the point it meets follows the point kernel from x_k; that segment is traced
+  // (v_k). With F_k the exact point factor from x_k to b
   // (point_polygon_ff) and p_k = 1 - (1 - F_k)^kMaxDirectionDraws the chance that a draw met
   // b, share is the ratio sum F_k v_k / p_k over sum F_k / p_k, over the points whose draw
   // met b: exactly 1 when nothing blocks. factor is the mean of F_k, an estimate of the
-  // unoccluded F_ab; met the number of points whose draw met b. Below kMinKernelFactor no
-  // direction is drawn (met 0): too few would meet b. Thread-safe.
+  // unoccluded F_ab; met the number of the points whose draw met b. Below kMinKernelFactor
+  // no direction is drawn (met 0): too few would meet b. Thread-safe.
   struct KernelShare {
     double share = 0;
     double factor = 0;
+    int points = 0;  // n rounded to a square
     int met = 0;
   };
   static constexpr int kMaxDirectionDraws = 32;

@@ -81,7 +81,7 @@ struct ConformReport {
   size_t segments = 0;        // cut segments inside patches
   size_t patches_cut = 0;     // patches split into more than one piece
   size_t faces_cut = 0;       // faces with a patch cut
-  size_t pieces_tested = 0;   // pieces the hidden test looked at
+  size_t pieces_tested = 0;   // pieces the hidden test traced rays from (not the covered ones)
   size_t pieces_dropped = 0;  // pieces (or whole patches) left out as hidden
   size_t faces_dropped = 0;   // faces with no visible piece left (Face::num_patches 0)
   uint64_t rays = 0;          // rays of the hidden test
