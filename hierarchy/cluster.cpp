@@ -10,7 +10,6 @@ namespace hrad {
 
 namespace {
 
-
 // A member of a set being split: a patch (ref < 0: patch -1 - ref) or a finished subtree
 // (ref >= 0: a node of the temporary tree).
 struct Item {
@@ -76,16 +75,19 @@ Clustering parse_clustering(const std::string& name) {
 
 const char* clustering_name(Clustering mode) {
   switch (mode) {
-    case Clustering::none: return "none";
-    case Clustering::isotropic: return "isotropic";
-    case Clustering::oriented: return "oriented";
+    case Clustering::none:
+      return "none";
+    case Clustering::isotropic:
+      return "isotropic";
+    case Clustering::oriented:
+      return "oriented";
   }
   return "none";
 }
 
 std::array<double, 6> lobe_weights(const Vec3& w) {
-  return {std::max(0.0, w.x()), std::max(0.0, -w.x()), std::max(0.0, w.y()),
-          std::max(0.0, -w.y()), std::max(0.0, w.z()), std::max(0.0, -w.z())};
+  return {std::max(0.0, w.x()),  std::max(0.0, -w.x()), std::max(0.0, w.y()),
+          std::max(0.0, -w.y()), std::max(0.0, w.z()),  std::max(0.0, -w.z())};
 }
 
 std::array<double, 6> normal_shares(const Vec3& n) {
@@ -127,7 +129,8 @@ void build_nodes(const Scene& scene, Clustering mode, Elements& el,
   for (size_t p = 0; p < num_patches; ++p) {
     if (!is_lit(p)) continue;
     const int face = scene.patches[p].face;
-    int g = face >= 0 && static_cast<size_t>(face) < scene.faces.size() ? scene.faces[face].group : -1;
+    int g =
+        face >= 0 && static_cast<size_t>(face) < scene.faces.size() ? scene.faces[face].group : -1;
     if (g < -1 || g >= static_cast<int>(num_groups)) g = -1;
     members[static_cast<size_t>(g + 1)].push_back(tb.item(-1 - static_cast<int64_t>(p)));
   }
@@ -136,7 +139,8 @@ void build_nodes(const Scene& scene, Clustering mode, Elements& el,
   std::vector<int> parent(num_groups), depth(num_groups, -1);
   for (size_t g = 0; g < num_groups; ++g) {
     const int q = scene.groups[g].parent;
-    parent[g] = q >= 0 && static_cast<size_t>(q) < num_groups && static_cast<size_t>(q) != g ? q : -1;
+    parent[g] =
+        q >= 0 && static_cast<size_t>(q) < num_groups && static_cast<size_t>(q) != g ? q : -1;
   }
   for (size_t g = 0; g < num_groups; ++g) {
     int d = 0;
@@ -171,7 +175,8 @@ void build_nodes(const Scene& scene, Clustering mode, Elements& el,
   const uint32_t num_clusters = static_cast<uint32_t>(order.size());
   HRAD_CHECK_LT(static_cast<size_t>(num_clusters) + num_patches, static_cast<size_t>(kNoElement));
   const auto element_of = [&](int64_t ref) {
-    return ref < 0 ? num_clusters + static_cast<uint32_t>(-1 - ref) : id_of[static_cast<size_t>(ref)];
+    return ref < 0 ? num_clusters + static_cast<uint32_t>(-1 - ref)
+                   : id_of[static_cast<size_t>(ref)];
   };
 
   el.cluster.resize(num_clusters);
@@ -227,8 +232,8 @@ void build_nodes(const Scene& scene, Clustering mode, Elements& el,
       corner = std::max(corner, (q - poly.centroid).norm());
     }
     for (uint32_t child : node.child) {
-      spheres = std::max(spheres, (el.poly[child].centroid - poly.centroid).norm() +
-                                      node_radius(el, child));
+      spheres = std::max(spheres,
+                         (el.poly[child].centroid - poly.centroid).norm() + node_radius(el, child));
     }
     node.radius = std::min(corner, spheres);
     poly.size = 2 * node.radius;
@@ -256,7 +261,8 @@ void build_nodes(const Scene& scene, Clustering mode, Elements& el,
   }
   el.cluster_patch_cdf.assign(el.cluster_patches.size() + 1, 0);
   for (size_t i = 0; i < el.cluster_patches.size(); ++i) {
-    el.cluster_patch_cdf[i + 1] = el.cluster_patch_cdf[i] + scene.patches[el.cluster_patches[i]].poly.area;
+    el.cluster_patch_cdf[i + 1] =
+        el.cluster_patch_cdf[i] + scene.patches[el.cluster_patches[i]].poly.area;
   }
 }
 
@@ -342,8 +348,8 @@ double cluster_link_factor(const Elements& el, Clustering mode, uint32_t r, uint
 namespace {
 
 // A point on node e drawn by area (u, v, t uniform), with the normal there.
-void sample_node(const Scene& scene, const Elements& el, uint32_t e, double u, double v,
-                 double t, Vec3& x, Vec3& n) {
+void sample_node(const Scene& scene, const Elements& el, uint32_t e, double u, double v, double t,
+                 Vec3& x, Vec3& n) {
   if (!el.is_cluster(e)) {
     x = el.poly[e].point(u, v);
     n = el.poly[e].normal;
@@ -354,8 +360,8 @@ void sample_node(const Scene& scene, const Elements& el, uint32_t e, double u, d
   const double target = lo + t * (hi - lo);
   auto first = el.cluster_patch_cdf.begin() + c.first + 1;
   auto last = el.cluster_patch_cdf.begin() + c.end;
-  const size_t i = static_cast<size_t>(std::upper_bound(first, last, target) -
-                                       el.cluster_patch_cdf.begin()) - 1;
+  const size_t i =
+      static_cast<size_t>(std::upper_bound(first, last, target) - el.cluster_patch_cdf.begin()) - 1;
   const Polygon& p = scene.patches[el.cluster_patches[std::min<size_t>(i, c.end - 1)]].poly;
   x = p.point(u, v);
   n = p.normal;
@@ -386,8 +392,8 @@ void for_each_sample_pair(const Scene& scene, const Elements& el, uint32_t r, ui
 }  // namespace
 
 ClusterLinkSamples cluster_link_samples(const Scene& scene, const Elements& el, uint32_t r,
-                                        uint32_t s, int n, const Visibility* visibility,
-                                        int rays, uint64_t key) {
+                                        uint32_t s, int n, const Visibility* visibility, int rays,
+                                        uint64_t key) {
   // The visible fraction is weighted by both cosines: a pair facing away (weight 0) cannot
   // change it, so it is traced only when no pair faces the other way (then the plain fraction
   // answers). Pairs to trace are kept on the stack, kMaxClusterRays at most.
@@ -405,23 +411,23 @@ ClusterLinkSamples cluster_link_samples(const Scene& scene, const Elements& el, 
   Segments facing, all;  // all: only while no facing pair has been drawn
   double sum = 0;
   int count = 0, drawn = 0;
-  for_each_sample_pair(scene, el, r, s, std::max(n, trace ? rays : 0), key,
-                       [&](const SamplePair& p) {
-    const Vec3 d = p.y - p.x;
-    const double d2 = d.squaredNorm();
-    const bool for_rays = trace && drawn < rays;
-    ++drawn;
-    if (!(d2 > 0)) return;
-    if (drawn <= n) sum += 1 / d2, ++count;
-    if (!for_rays) return;
-    const double len = std::sqrt(d2);
-    const double w = std::max(0.0, p.nx.dot(d) / len) * std::max(0.0, -p.ny.dot(d) / len);
-    if (w > 0) {
-      facing.add(p, w);
-    } else if (facing.size == 0) {
-      all.add(p, w);
-    }
-  });
+  for_each_sample_pair(
+      scene, el, r, s, std::max(n, trace ? rays : 0), key, [&](const SamplePair& p) {
+        const Vec3 d = p.y - p.x;
+        const double d2 = d.squaredNorm();
+        const bool for_rays = trace && drawn < rays;
+        ++drawn;
+        if (!(d2 > 0)) return;
+        if (drawn <= n) sum += 1 / d2, ++count;
+        if (!for_rays) return;
+        const double len = std::sqrt(d2);
+        const double w = std::max(0.0, p.nx.dot(d) / len) * std::max(0.0, -p.ny.dot(d) / len);
+        if (w > 0) {
+          facing.add(p, w);
+        } else if (facing.size == 0) {
+          all.add(p, w);
+        }
+      });
   ClusterLinkSamples out;
   out.inverse_square = count > 0 ? sum / count : 0;
   const Segments& traced = facing.size > 0 ? facing : all;
@@ -533,14 +539,15 @@ void push_clusters(const Elements& el, Clustering mode, const std::vector<RGB>& 
     X_total[c] = p == kNoElement ? X[c] : RGB(X[c] + X_total[p]);
     if (oriented) {
       for (int k = 0; k < 6; ++k) {
-        X_lobe_total[c][k] = p == kNoElement ? X_lobe[c][k] : RGB(X_lobe[c][k] + X_lobe_total[p][k]);
+        X_lobe_total[c][k] =
+            p == kNoElement ? X_lobe[c][k] : RGB(X_lobe[c][k] + X_lobe_total[p][k]);
       }
     }
   }
 }
 
-RGB handed_down(const Elements& el, Clustering mode, uint32_t root,
-                const std::vector<RGB>& X_total, const std::vector<LobeRGB>& X_lobe_total) {
+RGB handed_down(const Elements& el, Clustering mode, uint32_t root, const std::vector<RGB>& X_total,
+                const std::vector<LobeRGB>& X_lobe_total) {
   const uint32_t p = el.parent[root];
   if (p == kNoElement) return RGB::Zero();
   if (mode != Clustering::oriented) return X_total[p];

@@ -22,9 +22,10 @@
 //
 // Link factors between nodes of which one at least is a cluster are far-field factors,
 // F_rs = V P_s(-w) P_r(w) <1/d^2> / (pi A_r), w the direction between the centroids, P =
-// A max(0, n.w) for a surface and <1/d^2> the mean over the link's sample point pairs; the oracle sees upper bounds from the bounding spheres (cluster_estimate) and a
-// link whose spheres overlap is always split. Visibility: rays between points on the patches
-// inside the two nodes, drawn by area, weighted by the cosines at both ends.
+// A max(0, n.w) for a surface and <1/d^2> the mean over the link's sample point pairs; the oracle
+// sees upper bounds from the bounding spheres (cluster_estimate) and a link whose spheres overlap
+// is always split. Visibility: rays between points on the patches inside the two nodes, drawn by
+// area, weighted by the cosines at both ends.
 #pragma once
 
 #include <array>
@@ -117,8 +118,8 @@ struct ClusterLinkSamples {
   double V = 1;
 };
 ClusterLinkSamples cluster_link_samples(const Scene& scene, const Elements& el, uint32_t r,
-                                        uint32_t s, int n, const Visibility* visibility,
-                                        int rays, uint64_t key);
+                                        uint32_t s, int n, const Visibility* visibility, int rays,
+                                        uint64_t key);
 
 // Radiosity at every node for a solver's gather: B for every node, and for an oriented
 // hierarchy each cluster's lobe radiosities (what the surfaces inside facing each lobe emit,
@@ -168,8 +169,8 @@ class Gatherer {
 void push_clusters(const Elements& el, Clustering mode, const std::vector<RGB>& X,
                    std::vector<RGB>& X_total, const std::vector<LobeRGB>& X_lobe,
                    std::vector<LobeRGB>& X_lobe_total);
-RGB handed_down(const Elements& el, Clustering mode, uint32_t root,
-                const std::vector<RGB>& X_total, const std::vector<LobeRGB>& X_lobe_total);
+RGB handed_down(const Elements& el, Clustering mode, uint32_t root, const std::vector<RGB>& X_total,
+                const std::vector<LobeRGB>& X_lobe_total);
 void pull_clusters(const Elements& el, Clustering mode, std::vector<RGB>& B,
                    std::vector<LobeRGB>& B_lobe);
 

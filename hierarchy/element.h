@@ -33,7 +33,7 @@ struct ClusterNode {
   // Its patches' area by orientation: axis_area[2k] sums A n_k^2 over patches with n_k > 0,
   // axis_area[2k + 1] over n_k < 0 (k = x, y, z); the six add up to the area.
   std::array<double, 6> axis_area{};
-  double rho_max = 0;  // largest reflectance channel of its patches
+  double rho_max = 0;           // largest reflectance channel of its patches
   uint32_t first = 0, end = 0;  // its patches: Elements::cluster_patches[first .. end)
 };
 
@@ -62,7 +62,8 @@ struct Elements {
   double area(uint32_t e) const { return poly[e].area; }
   const Vec3& centroid(uint32_t e) const { return poly[e].centroid; }
   uint64_t key(uint32_t e) const {
-    return is_cluster(e) ? hash_combine(0x636c757374ull, e) : element_key(patch[e], path[e], level[e]);
+    return is_cluster(e) ? hash_combine(0x636c757374ull, e)
+                         : element_key(patch[e], path[e], level[e]);
   }
 
   // Appends the root element of a patch; returns its index.
@@ -82,9 +83,10 @@ struct PatchRanges {
   size_t patches() const { return begin.empty() ? 0 : begin.size() - 1; }
 };
 
-// Reorders the surface elements patch by patch (after the clusters, which keep their indices), each patch breadth-first from its root, children in
-// order 0..3. Returns old_to_new (size elements) and fills ranges. The order depends only on
-// the trees' shapes, never on the order the splits happened in.
+// Reorders the surface elements patch by patch (after the clusters, which keep their indices), each
+// patch breadth-first from its root, children in order 0..3. Returns old_to_new (size elements) and
+// fills ranges. The order depends only on the trees' shapes, never on the order the splits happened
+// in.
 std::vector<uint32_t> renumber_by_patch(Elements& elements, size_t num_patches,
                                         PatchRanges& ranges);
 

@@ -48,8 +48,8 @@ bool near_pair(const Polygon& r, const Polygon& s) {
 }
 }  // namespace
 
-double link_visibility(const Visibility& visibility, const Polygon& r, const Polygon& s,
-                       int rays, uint64_t key) {
+double link_visibility(const Visibility& visibility, const Polygon& r, const Polygon& s, int rays,
+                       uint64_t key) {
   // Only point pairs in front of each other exchange light (the point factor is zero for the
   // rest), so only they may count: a block face standing on the floor sees the floor in front
   // of it; the floor behind its plane would add hidden pairs and halve its light.
@@ -86,8 +86,8 @@ double link_visibility(const Visibility& visibility, const Polygon& r, const Pol
   for (int i = 0; i < pr.count; ++i) {
     for (int j = 0; j < ps.count; ++j) {
       const double w = pr.p[i].area * ps.p[j].area;
-      visible += w * visibility.weighted_fraction(pr.p[i], ps.p[j], rays,
-                                                 hash_combine(key, 3 * i + j));
+      visible +=
+          w * visibility.weighted_fraction(pr.p[i], ps.p[j], rays, hash_combine(key, 3 * i + j));
       weight += w;
     }
   }
@@ -115,13 +115,13 @@ LinkFF link_form_factor(const Polygon& r, const Polygon& s, int quadrature,
   return {a.F, a.evaluations};
 }
 
-const size_t kRefineBytesPerElement =
-    sizeof(Polygon) + 3 * sizeof(uint32_t) + sizeof(uint8_t) + sizeof(uint64_t)  // Elements
-    + 2 * sizeof(RGB)              // B and its renumbered copy
-    + 2 * sizeof(RGB)              // the solvers' H and H_total
-    + 2 * sizeof(uint32_t);        // receiver_begin, old_to_new
-// A candidate costs its slot, the oracle's answer, form factor, geometric measure, evaluation count,
-// its slot in the next pass, and the reciprocity pass's partner, pair key, unoccluded factor
+const size_t kRefineBytesPerElement = sizeof(Polygon) + 3 * sizeof(uint32_t) + sizeof(uint8_t) +
+                                      sizeof(uint64_t)         // Elements
+                                      + 2 * sizeof(RGB)        // B and its renumbered copy
+                                      + 2 * sizeof(RGB)        // the solvers' H and H_total
+                                      + 2 * sizeof(uint32_t);  // receiver_begin, old_to_new
+// A candidate costs its slot, the oracle's answer, form factor, geometric measure, evaluation
+// count, its slot in the next pass, and the reciprocity pass's partner, pair key, unoccluded factor
 // and traced visible fraction; a split costs its four child pairs, its index and child count,
 // and adds three links to the projection, so a link carries a third of that. It holds a link's
 // old and new arrays both, so the budget charges it once a link, at the larger of a round's
@@ -176,24 +176,22 @@ Hierarchy::Hierarchy(const Scene& scene, const RefineParams& params)
   for (uint32_t p = 0; p <= scene.patches.size(); ++p) ranges_.begin[p] = num_clusters + p;
 }
 
-void Hierarchy::pull_clusters() {
-  hrad::pull_clusters(elements_, params_.clustering, B, B_lobe);
-}
+void Hierarchy::pull_clusters() { hrad::pull_clusters(elements_, params_.clustering, B, B_lobe); }
 
 Hierarchy::~Hierarchy() = default;
 Hierarchy::Hierarchy(Hierarchy&&) noexcept = default;
 
 bool Hierarchy::splittable(uint32_t e) const {
   if (elements_.is_cluster(e)) return true;  // into its two children
-  return elements_.level[e] < kMaxElementLevel &&
-         0.25 * elements_.area(e) >= params_.min_area;
+  return elements_.level[e] < kMaxElementLevel && 0.25 * elements_.area(e) >= params_.min_area;
 }
 
 LinkEstimate Hierarchy::estimate(const Candidate& c) const {
   LinkEstimate l;
   const bool clustered = elements_.is_cluster(c.r) || elements_.is_cluster(c.s);
   if (clustered) {
-    const ClusterEstimate ce = cluster_estimate(elements_, params_.clustering, c.r, c.s, params_.cluster_separation);
+    const ClusterEstimate ce =
+        cluster_estimate(elements_, params_.clustering, c.r, c.s, params_.cluster_separation);
     l.rs = ce.rs;
     l.sr = ce.sr;
   } else {
@@ -265,7 +263,8 @@ OracleAnswer Hierarchy::decide(const Candidate& c, float& G) const {
     }
   }
   if (elements_.is_cluster(c.r) || elements_.is_cluster(c.s)) {
-    const ClusterEstimate ce = cluster_estimate(elements_, params_.clustering, c.r, c.s, params_.cluster_separation);
+    const ClusterEstimate ce =
+        cluster_estimate(elements_, params_.clustering, c.r, c.s, params_.cluster_separation);
     if (ce.must_split) {
       // Overlapping spheres (or a cluster's link to itself): split the larger node, or the
       // other where the larger is a surface at the minimum area; a cluster always splits.
@@ -285,7 +284,8 @@ OracleAnswer Hierarchy::decide(const Candidate& c, float& G) const {
     unit.rho_B = 1;
     const double g = params_.oracle->measure(unit);
     float gf = static_cast<float>(g);
-    if (static_cast<double>(gf) < g) gf = std::nextafter(gf, std::numeric_limits<float>::infinity());
+    if (static_cast<double>(gf) < g)
+      gf = std::nextafter(gf, std::numeric_limits<float>::infinity());
     G = std::isfinite(gf) ? gf : -1.f;
   }
   return a;
@@ -297,8 +297,8 @@ float Hierarchy::visible_fraction(const Candidate& c) const {
   // The oracle does not look at a cluster link's visibility (see estimate): it is traced only
   // for a link kept, when its factor is computed.
   if (elements_.is_cluster(c.r) || elements_.is_cluster(c.s)) return 1.f;
-  return static_cast<float>(link_visibility(*visibility_, elements_.poly[c.r],
-                                            elements_.poly[c.s], params_.rays, key));
+  return static_cast<float>(
+      link_visibility(*visibility_, elements_.poly[c.r], elements_.poly[c.s], params_.rays, key));
 }
 
 uint64_t Hierarchy::link_and_refine() {
@@ -314,13 +314,13 @@ uint64_t Hierarchy::link_and_refine() {
     const double pairs = static_cast<double>(n) * (n > 0 ? n - 1 : 0);
     const double bytes = pairs * sizeof(Candidate);
     if (params_.budget.max_memory > 0 && bytes > static_cast<double>(params_.budget.max_memory)) {
-      throw std::runtime_error(
-          "without clustering the " + std::to_string(n) + " patches need up to " +
-          std::to_string(static_cast<uint64_t>(pairs)) + " initial links (" +
-          std::to_string(static_cast<uint64_t>(bytes / (1 << 20))) +
-          " MiB), beyond the memory budget (max_memory " +
-          std::to_string(params_.budget.max_memory >> 20) +
-          " MiB); use --clustering oriented or isotropic");
+      throw std::runtime_error("without clustering the " + std::to_string(n) +
+                               " patches need up to " +
+                               std::to_string(static_cast<uint64_t>(pairs)) + " initial links (" +
+                               std::to_string(static_cast<uint64_t>(bytes / (1 << 20))) +
+                               " MiB), beyond the memory budget (max_memory " +
+                               std::to_string(params_.budget.max_memory >> 20) +
+                               " MiB); use --clustering oriented or isotropic");
     }
     for (uint32_t r = 0; r < n; ++r) {
       if (!lit_[r]) continue;
@@ -332,9 +332,8 @@ uint64_t Hierarchy::link_and_refine() {
   }
   counters_.seconds_linking += linking.seconds();
   Stopwatch visibility;
-  parallel_over(candidates.size(), [&](size_t i) {
-    candidates[i].V = visible_fraction(candidates[i]);
-  });
+  parallel_over(candidates.size(),
+                [&](size_t i) { candidates[i].V = visible_fraction(candidates[i]); });
   counters_.seconds_visibility += visibility.seconds();
   Links out;
   const uint64_t refined = refine(candidates, out);
@@ -383,9 +382,7 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
     const size_t n = candidates.size();
     action.assign(n, Refinement::keep);
     G.assign(n, -1.f);
-    parallel_over(n, [&](size_t i) {
-      action[i] = decide(candidates[i], G[i]).action;
-    });
+    parallel_over(n, [&](size_t i) { action[i] = decide(candidates[i], G[i]).action; });
     counters_.estimates += n;
 
     // Splits in candidate order, so element indices follow from the input alone. A budget is
@@ -398,8 +395,8 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
     for (size_t i = 0; i < n; ++i) {
       if (action[i] == Refinement::keep) continue;
       if (stop.empty()) {
-        const uint32_t e = action[i] == Refinement::split_receiver ? candidates[i].r
-                                                                           : candidates[i].s;
+        const uint32_t e =
+            action[i] == Refinement::split_receiver ? candidates[i].r : candidates[i].s;
         const size_t new_elements = elements_.size() + (elements_.is_leaf(e) ? 4 : 0);
         const size_t links_after = projected_links + 3;
         if (budget.max_links > 0 && links_after > budget.max_links) {
@@ -472,7 +469,7 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
     parallel_over(n, [&](size_t i) {
       const Candidate& c = candidates[i];
       if (action[i] != Refinement::keep) return;
-      if (c.V <= 0) return;  // fully hidden: carries nothing
+      if (c.V <= 0) return;                               // fully hidden: carries nothing
       if (partner[i] != kNoElement && c.r > c.s) return;  // its partner computes it
       if (c.F >= 0) {
         F[i] = c.F;
@@ -491,11 +488,10 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
           f = 0;
         } else {
           const ClusterLinkSamples samples =
-              cluster_link_samples(scene_, elements_, c.r, c.s, kClusterSamples,
-                                   visibility_.get(), std::min(params_.rays, kClusterSamples), key);
+              cluster_link_samples(scene_, elements_, c.r, c.s, kClusterSamples, visibility_.get(),
+                                   std::min(params_.rays, kClusterSamples), key);
           V = samples.V;
-          f = cluster_link_factor(elements_, params_.clustering, c.r, c.s,
-                                  samples.inverse_square) *
+          f = cluster_link_factor(elements_, params_.clustering, c.r, c.s, samples.inverse_square) *
               V;
         }
         if (params_.rays > 0) {
@@ -520,9 +516,8 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
       }
     });
     // Thread seconds, over the threads' count: what the pass spent waiting on rays.
-    const double cluster_rays_seconds =
-        1e-9 * static_cast<double>(cluster_visibility_ns.load()) /
-        std::max(1, tbb::this_task_arena::max_concurrency());
+    const double cluster_rays_seconds = 1e-9 * static_cast<double>(cluster_visibility_ns.load()) /
+                                        std::max(1, tbb::this_task_arena::max_concurrency());
     counters_.seconds_visibility += cluster_rays_seconds;
     counters_.seconds_refinement -= cluster_rays_seconds;
     parallel_over(n, [&](size_t i) {
@@ -580,7 +575,6 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
     for (size_t i = 0; i < n; ++i) {
       const Candidate& c = candidates[i];
       if (action[i] == Refinement::keep) {
-
         if (F[i] == -2.f) {
           ++counters_.unresolved_cluster_links;
           continue;
@@ -612,9 +606,7 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
     counters_.seconds_refinement += refinement.seconds();
 
     Stopwatch visibility;
-    parallel_over(next.size(), [&](size_t i) {
-      next[i].V = visible_fraction(next[i]);
-    });
+    parallel_over(next.size(), [&](size_t i) { next[i].V = visible_fraction(next[i]); });
     counters_.seconds_visibility += visibility.seconds();
     candidates.swap(next);
   }

@@ -42,8 +42,8 @@ struct NearTolerance {
 };
 
 struct LinkFF {
-  double F = 0;           // unoccluded form factor from r to s
-  long evaluations = 0;   // point-to-polygon evaluations it took
+  double F = 0;          // unoccluded form factor from r to s
+  long evaluations = 0;  // point-to-polygon evaluations it took
 };
 
 // The unoccluded link form factor F_rs: the receiver average of the exact point factor
@@ -61,8 +61,8 @@ double hidden_visible_bound(int rays);
 // r and s clipped by the other's plane): Visibility::kernel_sampled_share from the smaller
 // part for a near pair (centroids closer than the sum of the sizes) of factor at least
 // Visibility::kMinKernelFactor, else Visibility::weighted_fraction.
-double link_visibility(const Visibility& visibility, const Polygon& r, const Polygon& s,
-                       int rays, uint64_t key);
+double link_visibility(const Visibility& visibility, const Polygon& r, const Polygon& s, int rays,
+                       uint64_t key);
 
 // Limits on what refinement may build (0: none). When one is reached every candidate still
 // asking for a split is kept as it is, so the links still tile every pair and the solve runs
@@ -70,8 +70,8 @@ double link_visibility(const Visibility& visibility, const Polygon& r, const Pol
 struct RefineBudget {
   uint64_t max_links = 0;
   uint64_t max_elements = 0;
-  uint64_t max_memory = 0;   // bytes, estimated by refinement_memory_bytes
-  double time_limit = 0;     // seconds since time_start
+  uint64_t max_memory = 0;  // bytes, estimated by refinement_memory_bytes
+  double time_limit = 0;    // seconds since time_start
   std::chrono::steady_clock::time_point time_start = std::chrono::steady_clock::now();
   bool out_of_time() const {
     return time_limit > 0 &&
@@ -95,8 +95,8 @@ struct RefineParams {
   int quadrature = 4;   // receiver points a side for link form factors
   int rays = 16;        // visibility rays a candidate link; 0: every pair unoccluded
   uint64_t seed = 1;
-  NearTolerance near;   // adaptive form factors of near pairs
-  Clustering clustering = Clustering::none;  // none: every pair of patches linked first
+  NearTolerance near;                              // adaptive form factors of near pairs
+  Clustering clustering = Clustering::none;        // none: every pair of patches linked first
   double cluster_separation = kClusterSeparation;  // hierarchy/cluster.h
   // Rays a patch casts to find the patches no light can reach (lit_patches, kernels/
   // sampling.h), which stay out of the clusters and of every link; 0 (or rays 0): every patch
@@ -109,25 +109,25 @@ struct RefineParams {
 };
 
 struct HierarchyCounters {
-  uint64_t form_factors = 0;        // link form factors computed (average_point_ff calls)
-  uint64_t reciprocal_factors = 0;  // link factors taken from the other direction's integral
+  uint64_t form_factors = 0;          // link form factors computed (average_point_ff calls)
+  uint64_t reciprocal_factors = 0;    // link factors taken from the other direction's integral
   uint64_t ff_point_evaluations = 0;  // point-to-polygon evaluations inside them
-  uint64_t estimates = 0;           // candidate links the oracle was asked about
-  uint64_t links_created = 0;       // links that were kept after being computed
-  uint64_t occluded_dropped = 0;    // candidates the rays found fully hidden, or clusters whose
-                                    // surfaces all face away from each other (no link)
-  uint64_t splits = 0;              // elements split
-  uint64_t cluster_links = 0;       // links kept with a cluster at one end at least
+  uint64_t estimates = 0;             // candidate links the oracle was asked about
+  uint64_t links_created = 0;         // links that were kept after being computed
+  uint64_t occluded_dropped = 0;      // candidates the rays found fully hidden, or clusters whose
+                                      // surfaces all face away from each other (no link)
+  uint64_t splits = 0;                // elements split
+  uint64_t cluster_links = 0;         // links kept with a cluster at one end at least
   // Cluster links a budget kept before their ends were apart (no far-field factor holds
   // there): they carry nothing, and the light they stand for is lost.
   uint64_t unresolved_cluster_links = 0;
-  uint64_t dark_patches = 0;        // patches no light reaches, left out (RefineParams::dark_rays)
-  double dark_area = 0;             // their area
-  double seconds_clusters = 0;      // building the cluster tree and finding the dark patches
-  double seconds_linking = 0;       // initial patch pairs (without their visibility)
-  double seconds_refinement = 0;    // oracle, splits and form factors
-  double seconds_visibility = 0;    // every visible fraction, initial pairs included
-  double seconds_shares = 0;        // the leaves' shares of their ancestors' links
+  uint64_t dark_patches = 0;      // patches no light reaches, left out (RefineParams::dark_rays)
+  double dark_area = 0;           // their area
+  double seconds_clusters = 0;    // building the cluster tree and finding the dark patches
+  double seconds_linking = 0;     // initial patch pairs (without their visibility)
+  double seconds_refinement = 0;  // oracle, splits and form factors
+  double seconds_visibility = 0;  // every visible fraction, initial pairs included
+  double seconds_shares = 0;      // the leaves' shares of their ancestors' links
   // The budget that stopped refinement: max_links, max_elements, max_memory, time_limit; empty
   // while none has.
   std::string stopped_by;

@@ -23,9 +23,9 @@ namespace {
 
 void check_options(const HierarchicalOptions& o) {
   if (o.solver != "gather-jacobi" && o.solver != "gather-gs" && o.solver != "shoot") {
-    throw input_error("--solver", 0,
-                      "unknown hierarchical solver '" + o.solver +
-                          "'; use gather-jacobi, gather-gs or shoot");
+    throw input_error(
+        "--solver", 0,
+        "unknown hierarchical solver '" + o.solver + "'; use gather-jacobi, gather-gs or shoot");
   }
   if (o.quadrature < 1 || o.quadrature > 64)
     throw input_error("--quadrature", 0, "points a side must be in 1..64");
@@ -48,8 +48,8 @@ void write_links_obj(const std::string& path, const Hierarchy& h) {
   for (size_t i = 0; i < links.size(); ++i) {
     const Vec3& r = el.centroid(links.receiver[i]);
     const Vec3& s = el.centroid(links.source[i]);
-    out << "v " << r.x() << ' ' << r.y() << ' ' << r.z() << "\nv " << s.x() << ' ' << s.y()
-        << ' ' << s.z() << '\n';
+    out << "v " << r.x() << ' ' << r.y() << ' ' << r.z() << "\nv " << s.x() << ' ' << s.y() << ' '
+        << s.z() << '\n';
   }
   for (size_t i = 0; i < links.size(); ++i) out << "l " << 2 * i + 1 << ' ' << 2 * i + 2 << '\n';
   write_text_file(path, out.str());
@@ -215,8 +215,9 @@ const IterationResult& HierarchicalSolver::iterate() {
   HRAD_CHECK(hierarchy_);
   Hierarchy& h = *hierarchy_;
   const int round = solves_++;
-  last_ = options_.solver == "shoot" ? shoot(h, iteration_, state_)
-                                     : gather(h, options_.solver == "gather-gs", iteration_, state_);
+  last_ = options_.solver == "shoot"
+              ? shoot(h, iteration_, state_)
+              : gather(h, options_.solver == "gather-gs", iteration_, state_);
   iterations_ += last_.iterations;
   history_.insert(history_.end(), last_.history.begin(), last_.history.end());
   seconds_solve_ += last_.seconds_solve;
@@ -324,8 +325,7 @@ Solution HierarchicalSolver::solution() const {
   }
   sol.power.escaped = leaving - carried;
   const double emitted = sol.power.emitted.sum();
-  const double imbalance =
-      (sol.power.emitted - sol.power.absorbed - sol.power.escaped).abs().sum();
+  const double imbalance = (sol.power.emitted - sol.power.absorbed - sol.power.escaped).abs().sum();
 
   const HierarchyCounters& c = h.counters();
   const RefineBudget& budget = h.params().budget;
@@ -389,15 +389,15 @@ Solution HierarchicalSolver::solution() const {
     sol.face_escaped[static_cast<size_t>(scene.patches[el.patch[e]].face)] +=
         h.B[e] * el.area(e) * (1 - shoot_sum[e]);
   }
-  st.seconds = {{"clusters", c.seconds_clusters},
-                {"linking", c.seconds_linking},
-                {"refinement", c.seconds_refinement},
-                {"visibility", c.seconds_visibility},
-                {"shares", c.seconds_shares},
-                {"solve", seconds_solve_},
-                {"push_pull", seconds_push_pull_},
-                {"total", std::chrono::duration<double>(std::chrono::steady_clock::now() -
-                                                        start_).count()}};
+  st.seconds = {
+      {"clusters", c.seconds_clusters},
+      {"linking", c.seconds_linking},
+      {"refinement", c.seconds_refinement},
+      {"visibility", c.seconds_visibility},
+      {"shares", c.seconds_shares},
+      {"solve", seconds_solve_},
+      {"push_pull", seconds_push_pull_},
+      {"total", std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count()}};
   st.peak_memory_bytes = peak_memory_bytes();
   sol.stats = std::move(st);
   sol.extra["hierarchical"] = {{"oracle", oracle_->name()},

@@ -25,19 +25,19 @@ bool as_flag(const OptionValue& v) { return std::get<bool>(v); }
 
 OptionSpec integer(std::string name, double lo, double hi, std::string def, unsigned methods,
                    std::string help, void (*set)(SolveOptions&, const OptionValue&)) {
-  return {std::move(name), OptionType::integer, lo, hi, {}, std::move(def), std::move(help),
-          methods, set};
+  return {std::move(name), OptionType::integer, lo,      hi, {},
+          std::move(def),  std::move(help),     methods, set};
 }
 OptionSpec real(std::string name, double lo, double hi, std::string def, unsigned methods,
                 std::string help, void (*set)(SolveOptions&, const OptionValue&)) {
-  return {std::move(name), OptionType::real, lo, hi, {}, std::move(def), std::move(help),
-          methods, set};
+  return {std::move(name), OptionType::real, lo,      hi, {},
+          std::move(def),  std::move(help),  methods, set};
 }
 OptionSpec text(std::string name, std::vector<std::string> choices, std::string def,
                 unsigned methods, std::string help,
                 void (*set)(SolveOptions&, const OptionValue&)) {
-  return {std::move(name), OptionType::text, 0, 0, std::move(choices), std::move(def),
-          std::move(help), methods, set};
+  return {std::move(name), OptionType::text, 0,       0,  std::move(choices),
+          std::move(def),  std::move(help),  methods, set};
 }
 OptionSpec flag(std::string name, unsigned methods, std::string help,
                 void (*set)(SolveOptions&, const OptionValue&)) {
@@ -157,10 +157,14 @@ std::string canonical(const std::string& spelled) {
 
 const char* type_name(OptionType t) {
   switch (t) {
-    case OptionType::integer: return "an integer";
-    case OptionType::real: return "a number";
-    case OptionType::text: return "text";
-    case OptionType::flag: return "a flag (true or false)";
+    case OptionType::integer:
+      return "an integer";
+    case OptionType::real:
+      return "a number";
+    case OptionType::text:
+      return "text";
+    case OptionType::flag:
+      return "a flag (true or false)";
   }
   return "?";
 }
@@ -239,8 +243,7 @@ OptionValue parse_option_text(const std::string& spelled, const std::string& tex
   const OptionSpec* spec = find_option(spelled);
   if (!spec) throw input_error(spelled, 0, "unknown option");
   const auto bad = [&] {
-    return input_error(spelled, 0,
-                       "'" + text + "' is not " + type_name(spec->type));
+    return input_error(spelled, 0, "'" + text + "' is not " + type_name(spec->type));
   };
   switch (spec->type) {
     case OptionType::integer: {
@@ -267,36 +270,39 @@ OptionValue parse_option_text(const std::string& spelled, const std::string& tex
 }
 
 void check_solve_options(const SolveOptions& o) {
-  const unsigned method = o.method == "flat" ? kFlat
+  const unsigned method = o.method == "flat"           ? kFlat
                           : o.method == "hierarchical" ? kHierarchical
                                                        : 0u;
   if (method == 0) {
-    throw input_error("--method", 0, "'" + o.method + "' is not a method: use flat or hierarchical");
+    throw input_error("--method", 0,
+                      "'" + o.method + "' is not a method: use flat or hierarchical");
   }
   for (const auto& [name, spelled] : o.given) {
     const OptionSpec* spec = find_option(name);
     HRAD_CHECK(spec);
     if (!(spec->methods & method)) {
       throw input_error(spelled, 0,
-                        "applies to the " + methods_text(spec->methods) +
-                            " method only, not to " + o.method + ": add --method " +
-                            methods_text(spec->methods) + " or leave it out");
+                        "applies to the " + methods_text(spec->methods) + " method only, not to " +
+                            o.method + ": add --method " + methods_text(spec->methods) +
+                            " or leave it out");
     }
   }
   const std::string solver =
       o.solver.empty() ? (method == kFlat ? "direct" : "gather-gs") : o.solver;
-  const bool flat_solver = solver == "jacobi" || solver == "gauss-seidel" ||
-                           solver == "southwell" || solver == "direct";
+  const bool flat_solver =
+      solver == "jacobi" || solver == "gauss-seidel" || solver == "southwell" || solver == "direct";
   const bool hier_solver = solver == "gather-jacobi" || solver == "gather-gs" || solver == "shoot";
   if (method == kFlat && !flat_solver) {
     throw input_error("--solver", 0,
-                      "'" + solver + "' is not a flat solver: use jacobi, gauss-seidel, "
-                      "southwell or direct");
+                      "'" + solver +
+                          "' is not a flat solver: use jacobi, gauss-seidel, "
+                          "southwell or direct");
   }
   if (method == kHierarchical && !hier_solver) {
     throw input_error("--solver", 0,
-                      "'" + solver + "' is not a hierarchical solver: use gather-jacobi, "
-                      "gather-gs or shoot");
+                      "'" + solver +
+                          "' is not a hierarchical solver: use gather-jacobi, "
+                          "gather-gs or shoot");
   }
 }
 
@@ -362,8 +368,8 @@ std::string options_markdown() {
                        : o.type == OptionType::real  ? "number"
                        : o.type == OptionType::text  ? "text"
                                                      : "flag";
-    out << "| `--" << o.name << "` | " << type << " | " << range << " | " << o.default_text
-        << " | " << methods_text(o.methods) << " | " << o.help << " |\n";
+    out << "| `--" << o.name << "` | " << type << " | " << range << " | " << o.default_text << " | "
+        << methods_text(o.methods) << " | " << o.help << " |\n";
   }
   return out.str();
 }
@@ -378,8 +384,11 @@ nlohmann::json options_json() {
                        : o.type == OptionType::real  ? "real"
                        : o.type == OptionType::text  ? "text"
                                                      : "flag";
-    nlohmann::json row = {{"name", o.name}, {"type", type},     {"default", o.default_text},
-                          {"help", o.help}, {"methods", methods}};
+    nlohmann::json row = {{"name", o.name},
+                          {"type", type},
+                          {"default", o.default_text},
+                          {"help", o.help},
+                          {"methods", methods}};
     if (o.type == OptionType::integer || o.type == OptionType::real) {
       row["min"] = o.min;
       row["max"] = std::isinf(o.max) ? nlohmann::json(nullptr) : nlohmann::json(o.max);

@@ -9,9 +9,9 @@
 #include "hierarchy/cluster.h"
 #include "hierarchy/hierarchy.h"
 #include "kernels/form_factor.h"
-#include "util/check.h"
 #include "scene/scene.h"
 #include "tests/hierarchy/cluster_scenes.h"
+#include "util/check.h"
 
 namespace hrad {
 namespace {
@@ -105,8 +105,10 @@ TEST(Clusters, NoneAndSinglePatchBuildNoClusters) {
 TEST(Clusters, FarFieldFactorMatchesTheExactKernelFarAway) {
   for (double D : {10.0, 30.0}) {
     std::vector<Patch> p;
-    for (int i = 0; i < 4; ++i) p.push_back(patch_of(square(0.5 * (i % 2), 0.5 * (i / 2), 0, 0.5, true), 0.5));
-    for (int i = 0; i < 4; ++i) p.push_back(patch_of(square(0.5 * (i % 2), 0.5 * (i / 2), D, 0.5, false), 0.5));
+    for (int i = 0; i < 4; ++i)
+      p.push_back(patch_of(square(0.5 * (i % 2), 0.5 * (i / 2), 0, 0.5, true), 0.5));
+    for (int i = 0; i < 4; ++i)
+      p.push_back(patch_of(square(0.5 * (i % 2), 0.5 * (i / 2), D, 0.5, false), 0.5));
     const Scene scene = scene_of(std::move(p));
     Elements el;
     build_nodes(scene, Clustering::oriented, el);
@@ -175,7 +177,8 @@ TEST(Clusters, LobesAndSharesAddUp) {
       for (uint32_t k = el.cluster[s].first; k < el.cluster[s].end; ++k) {
         sum += g.share(i, h.ranges().root(el.cluster_patches[k]));
       }
-      EXPECT_NEAR(sum, 1, 1e-9) << clustering_name(mode) << " link " << i << " source " << s << " receiver " << links.receiver[i];
+      EXPECT_NEAR(sum, 1, 1e-9) << clustering_name(mode) << " link " << i << " source " << s
+                                << " receiver " << links.receiver[i];
       ++checked;
     }
     EXPECT_GT(checked, 0u);
