@@ -1,9 +1,13 @@
 #include "hierarchy/cluster.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 
 #include "kernels/random.h"
+#include "kernels/sampling.h"
 #include "util/check.h"
 
 namespace hrad {
@@ -245,16 +249,21 @@ void build_nodes(const Scene& scene, Clustering mode, Elements& el,
     for (uint32_t child : el.cluster[c].child) count[c] += el.is_cluster(child) ? count[child] : 1;
   }
   el.cluster_patches.assign(count[0], 0);  // the lit patches
+  el.cluster_roots.assign(count[0], kNoElement);
+  el.cluster_position.assign(num_patches, kNoElement);
   el.cluster[0].first = 0;
   el.cluster[0].end = count[0];
   for (uint32_t c = 0; c < num_clusters; ++c) {
     uint32_t at = el.cluster[c].first;
+    el.cluster[c].exposed_area = el.cluster[c].axis_area;
     for (uint32_t child : el.cluster[c].child) {
       if (el.is_cluster(child)) {
         el.cluster[child].first = at;
         el.cluster[child].end = at + count[child];
         at += count[child];
       } else {
+        el.cluster_position[el.patch[child]] = at;
+        el.cluster_roots[at] = child;
         el.cluster_patches[at++] = el.patch[child];
       }
     }
@@ -264,6 +273,69 @@ void build_nodes(const Scene& scene, Clustering mode, Elements& el,
     el.cluster_patch_cdf[i + 1] =
         el.cluster_patch_cdf[i] + scene.patches[el.cluster_patches[i]].poly.area;
   }
+}
+
+void compute_cluster_exposure(const Scene& scene, const Visibility& visibility, Elements& el,
+                              int rays, uint64_t seed) {
+  HRAD_CHECK_GT(rays, 0);
+  const uint32_t C = static_cast<uint32_t>(el.num_clusters());
+  if (C == 0) return;
+  uint64_t total = 0;
+  for (uint32_t c = 0; c < C; ++c) {
+    el.cluster[c].exposure = static_cast<uint32_t>(total);
+    total += el.cluster[c].end - el.cluster[c].first;
+    HRAD_CHECK_LT(total, static_cast<uint64_t>(kNoElement));
+  }
+  el.cluster_exposure.assign(static_cast<size_t>(total), 1.0f);
+  const double offset = ray_offset(scene);
+  const int m = std::max(1, static_cast<int>(std::lround(std::sqrt(static_cast<double>(rays)))));
+  const int n = m * m;
+  const size_t P = el.cluster_patches.size();
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, P, 16), [&](const tbb::blocked_range<size_t>& range) {
+        std::vector<Vec3> hits;
+        hits.reserve(static_cast<size_t>(n));
+        for (size_t i = range.begin(); i != range.end(); ++i) {
+          const uint32_t p = el.cluster_patches[i];
+          const Polygon& poly = scene.patches[p].poly;
+          Rng rng(hash_combine(seed, p));
+          hits.clear();
+          for (int k = 0; k < n; ++k) {
+            const Vec3 x =
+                sample_polygon(poly, ((k % m) + rng.uniform()) / m, ((k / m) + rng.uniform()) / m);
+            const Vec3 d = cosine_direction(poly.normal, rng.uniform(), rng.uniform());
+            const auto hit =
+                first_hit_leaving(visibility, x, poly.normal, d, static_cast<int>(p), offset);
+            if (hit) hits.push_back(hit->point);  // a ray that meets nothing leaves every cluster
+          }
+          // A ray starts inside every cluster above the patch, and a box is convex: it is blocked
+          // inside cluster c when what it meets first lies in c's box (to the ray offset: Embree's
+          // hit points are single precision).
+          for (uint32_t c = el.parent[el.cluster_roots[i]]; c != kNoElement; c = el.parent[c]) {
+            const ClusterNode& node = el.cluster[c];
+            const Vec3 tol = Vec3::Constant(std::max(offset, kPlaneTolerance * el.poly[c].size));
+            const Vec3 lo = node.lo - tol, hi = node.hi + tol;
+            int blocked = 0;
+            for (const Vec3& q : hits) {
+              blocked += (q.array() >= lo.array()).all() && (q.array() <= hi.array()).all() ? 1 : 0;
+            }
+            // (k + 1/2) / (n + 1): never 0 or 1, so that no surface is cut off by its sample.
+            el.cluster_exposure[node.exposure + (i - node.first)] =
+                static_cast<float>((n - blocked + 0.5) / (n + 1));
+          }
+        }
+      });
+  tbb::parallel_for(uint32_t(0), C, [&](uint32_t c) {
+    ClusterNode& node = el.cluster[c];
+    std::array<double, 6> a{};
+    for (uint32_t i = node.first; i < node.end; ++i) {
+      const Polygon& poly = scene.patches[el.cluster_patches[i]].poly;
+      const double w = poly.area * el.cluster_exposure[node.exposure + (i - node.first)];
+      const std::array<double, 6> s = normal_shares(poly.normal);
+      for (int k = 0; k < 6; ++k) a[k] += w * s[k];
+    }
+    node.exposed_area = a;
+  });
 }
 
 double projected_area(const Elements& el, Clustering mode, uint32_t e, const Vec3& w) {
@@ -452,7 +524,7 @@ RGB Gatherer::source_B(size_t i, const NodeRadiosity& B) const {
   const double len = d.norm();
   if (!(len > 0)) return B.B[s];
   const std::array<double, 6> lw = lobe_weights(d / len);
-  const std::array<double, 6>& a = el_.cluster[s].axis_area;
+  const std::array<double, 6>& a = el_.cluster[s].exposed_area;
   double P = 0;
   RGB sum = RGB::Zero();
   for (int k = 0; k < 6; ++k) {
@@ -473,13 +545,13 @@ double Gatherer::share(size_t i, uint32_t root) const {
   if (!(len > 0)) return A / el_.poly[s].area;
   const std::array<double, 6> lw = lobe_weights(d / len);
   const std::array<double, 6> ns = normal_shares(el_.poly[root].normal);
-  const std::array<double, 6>& a = el_.cluster[s].axis_area;
+  const std::array<double, 6>& a = el_.cluster[s].exposed_area;
   double P = 0, mine = 0;
   for (int k = 0; k < 6; ++k) {
     P += a[k] * lw[k];
     mine += ns[k] * lw[k];
   }
-  return P > 0 ? A * mine / P : 0;
+  return P > 0 ? A * exposure_in(el_, s, root) * mine / P : 0;
 }
 
 void Gatherer::add_to_lobes(size_t i, const RGB& x, LobeRGB& H) const {
@@ -547,13 +619,27 @@ void push_clusters(const Elements& el, Clustering mode, const std::vector<RGB>& 
 }
 
 RGB handed_down(const Elements& el, Clustering mode, uint32_t root, const std::vector<RGB>& X_total,
-                const std::vector<LobeRGB>& X_lobe_total) {
+                const std::vector<LobeRGB>& X_lobe, const std::vector<LobeRGB>& X_lobe_total) {
   const uint32_t p = el.parent[root];
   if (p == kNoElement) return RGB::Zero();
   if (mode != Clustering::oriented) return X_total[p];
   const std::array<double, 6> s = normal_shares(el.poly[root].normal);
   RGB sum = RGB::Zero();
-  for (int k = 0; k < 6; ++k) sum += s[k] * X_lobe_total[p][k];
+  if (el.cluster_exposure.empty()) {
+    for (int k = 0; k < 6; ++k) sum += s[k] * X_lobe_total[p][k];
+    return sum;
+  }
+  // Each cluster above hands lobe k to its surfaces by exposure, scaled so that the lobe's
+  // power is kept: e a_k / ae_k (ClusterNode::exposed_area).
+  for (uint32_t c = p; c != kNoElement; c = el.parent[c]) {
+    const ClusterNode& node = el.cluster[c];
+    const double e = exposure_in(el, c, root);
+    for (int k = 0; k < 6; ++k) {
+      if (s[k] > 0 && node.exposed_area[k] > 0) {
+        sum += (s[k] * e * node.axis_area[k] / node.exposed_area[k]) * X_lobe[c][k];
+      }
+    }
+  }
   return sum;
 }
 
@@ -581,13 +667,37 @@ void pull_clusters(const Elements& el, Clustering mode, std::vector<RGB>& B,
     }
     const double A = el.poly[c].area;
     B[c] = A > 0 ? RGB(sum / A) : RGB(RGB::Zero());
-    if (oriented) {
+    if (oriented && el.cluster_exposure.empty()) {
       for (int k = 0; k < 6; ++k) {
         const double a = node.axis_area[k];
         B_lobe[c][k] = a > 0 ? RGB(lobe[k] / a) : RGB(RGB::Zero());
       }
     }
   }
+  if (!oriented || el.cluster_exposure.empty()) return;
+  // With exposure a cluster's lobe radiosity weighs each patch inside by its own exposure
+  // there, which differs from level to level: summed over the patches, not the children.
+  tbb::parallel_for(
+      tbb::blocked_range<uint32_t>(0, n, 16), [&](const tbb::blocked_range<uint32_t>& range) {
+        for (uint32_t c = range.begin(); c != range.end(); ++c) {
+          const ClusterNode& node = el.cluster[c];
+          LobeRGB lobe;
+          for (RGB& x : lobe) x = RGB::Zero();
+          for (uint32_t i = node.first; i < node.end; ++i) {
+            const uint32_t root = el.cluster_roots[i];
+            const double w =
+                el.poly[root].area * el.cluster_exposure[node.exposure + (i - node.first)];
+            const std::array<double, 6> s = normal_shares(el.poly[root].normal);
+            for (int k = 0; k < 6; ++k) {
+              if (s[k] > 0) lobe[k] += (w * s[k]) * B[root];
+            }
+          }
+          for (int k = 0; k < 6; ++k) {
+            const double a = node.exposed_area[k];
+            B_lobe[c][k] = a > 0 ? RGB(lobe[k] / a) : RGB(RGB::Zero());
+          }
+        }
+      });
 }
 
 }  // namespace hrad

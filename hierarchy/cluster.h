@@ -65,6 +65,31 @@ std::array<double, 6> normal_shares(const Vec3& n);
 void build_nodes(const Scene& scene, Clustering mode, Elements& elements,
                  const std::vector<uint8_t>* lit = nullptr);
 
+// Exposure (oriented clusters): the fraction of each patch's cosine-weighted view, sampled by
+// `rays` rays from stratified points on its front, that leaves each cluster above it before
+// meeting anything (a ray is blocked in cluster c when its first hit lies in c's box),
+// estimated as (k + 1/2) / (n + 1) of n rays. A cluster's projected area and lobe radiosities
+// treat every surface inside alike, but the surfaces its own parts hide (a box's faces
+// turned to its neighbour, the underside of a table, the back twin of a thin two-sided
+// plate) are darker than the exposed ones and are also the ones a link's rays find hidden:
+// the link's V times the plain average then sends less than the exposed surfaces emit, a
+// loss that grows with the clusters (the 10^5-face hall lost 1.4% of its emission, the
+// two-sided classroom 3.2%). With exposure the lobe radiosity a cluster sends is the
+// exposure-weighted average (exposed_area), its patches' shares of what it sends follow, and
+// what it receives goes to its surfaces by orientation and exposure, each lobe's power kept.
+// This is a statistical form of Sillion's (1995) attenuation inside a cluster, measured once
+// per patch instead of per link; seeded by (seed, patch), the same at any thread count. Fills
+// Elements::cluster_exposure and every ClusterNode's exposure and exposed_area.
+void compute_cluster_exposure(const Scene& scene, const Visibility& visibility, Elements& el,
+                              int rays, uint64_t seed);
+
+// The exposure of patch root `root` in cluster c above it (1 without exposure).
+inline double exposure_in(const Elements& el, uint32_t c, uint32_t root) {
+  if (el.cluster_exposure.empty()) return 1;
+  const ClusterNode& node = el.cluster[c];
+  return el.cluster_exposure[node.exposure + (el.cluster_position[el.patch[root]] - node.first)];
+}
+
 // Projected area of node e towards the unit direction w (leaving e).
 double projected_area(const Elements& el, Clustering mode, uint32_t e, const Vec3& w);
 
@@ -163,14 +188,16 @@ class Gatherer {
 // children, so push runs forward over 0 .. num_clusters() and pull backward.
 //   push: X_total[c] = X[c] + X_total[parent] (the lobes likewise, when oriented).
 //   handed_down: what the clusters above patch root `root` hand to it: X_total of its parent
-//     (isotropic), or its parent's lobes by the root's normal shares (oriented); zero for a
-//     root without a cluster above.
-//   pull: B[c] = area average of its children; when oriented the lobes too.
+//     (isotropic), or its parent's lobes by the root's normal shares (oriented; with exposure
+//     each cluster above's own lobes X_lobe, by normal shares and exposure); zero for a root
+//     without a cluster above.
+//   pull: B[c] = area average of its children; when oriented the lobes too (with exposure,
+//     the exposure-weighted average of the patches inside).
 void push_clusters(const Elements& el, Clustering mode, const std::vector<RGB>& X,
                    std::vector<RGB>& X_total, const std::vector<LobeRGB>& X_lobe,
                    std::vector<LobeRGB>& X_lobe_total);
 RGB handed_down(const Elements& el, Clustering mode, uint32_t root, const std::vector<RGB>& X_total,
-                const std::vector<LobeRGB>& X_lobe_total);
+                const std::vector<LobeRGB>& X_lobe, const std::vector<LobeRGB>& X_lobe_total);
 void pull_clusters(const Elements& el, Clustering mode, std::vector<RGB>& B,
                    std::vector<LobeRGB>& B_lobe);
 

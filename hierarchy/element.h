@@ -35,6 +35,11 @@ struct ClusterNode {
   std::array<double, 6> axis_area{};
   double rho_max = 0;           // largest reflectance channel of its patches
   uint32_t first = 0, end = 0;  // its patches: Elements::cluster_patches[first .. end)
+  // The exposure of its patches (hierarchy/cluster.h, compute_cluster_exposure): patch
+  // cluster_patches[first + j] has Elements::cluster_exposure[exposure + j]; exposed_area is
+  // axis_area with each patch's area weighted by it (axis_area itself without exposure).
+  uint32_t exposure = 0;
+  std::array<double, 6> exposed_area{};
 };
 
 struct Elements {
@@ -52,7 +57,12 @@ struct Elements {
   std::vector<ClusterNode> cluster;
   // The lit patches' ids in tree order (ClusterNode::first/end).
   std::vector<uint32_t> cluster_patches;
-  std::vector<double> cluster_patch_cdf;  // prefix sums of their areas (one more entry)
+  std::vector<double> cluster_patch_cdf;   // prefix sums of their areas (one more entry)
+  std::vector<uint32_t> cluster_roots;     // the root element of each (renumbering carries it)
+  std::vector<uint32_t> cluster_position;  // a patch's index in cluster_patches (kNoElement: none)
+  // The fraction of each patch's view that leaves each cluster above it unblocked
+  // (ClusterNode::exposure); empty: every patch counts as fully exposed.
+  std::vector<float> cluster_exposure;
 
   size_t size() const { return poly.size(); }
   size_t num_clusters() const { return cluster.size(); }

@@ -158,6 +158,10 @@ Hierarchy::Hierarchy(const Scene& scene, const RefineParams& params)
     }
   }
   build_nodes(scene, params_.clustering, elements_, &lit_);
+  if (params_.clustering == Clustering::oriented && params_.exposure_rays > 0 && params_.rays > 0) {
+    compute_cluster_exposure(scene, *visibility_, elements_, params_.exposure_rays,
+                             hash_combine(params_.seed, 0x6578706full));
+  }
   const uint32_t num_clusters = static_cast<uint32_t>(elements_.num_clusters());
   B.assign(elements_.size(), RGB::Zero());
   for (uint32_t p = 0; p < scene.patches.size(); ++p) B[num_clusters + p] = scene.patches[p].E;

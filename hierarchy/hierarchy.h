@@ -102,6 +102,10 @@ struct RefineParams {
   // sampling.h), which stay out of the clusters and of every link; 0 (or rays 0): every patch
   // is kept.
   int dark_rays = 64;
+  // Rays a patch inside oriented clusters casts to measure its exposure in each of them
+  // (compute_cluster_exposure, hierarchy/cluster.h); 0 (or rays 0): every surface in a cluster
+  // counts alike, by orientation alone.
+  int exposure_rays = 16;
   // Each link's transfer divided over its receiver's leaves by their own factors to its source
   // (hierarchy/leaf_shares.h); false: every leaf below a link gets its average.
   bool leaf_shares = true;

@@ -80,7 +80,7 @@ void hand_down_clusters(const Hierarchy& h, GatherState& state) {
   state.H_in.resize(ranges.patches());
   for (uint32_t p = 0; p < ranges.patches(); ++p) {
     state.H_in[p] = handed_down(el, h.clustering(), ranges.root(p), state.H_total,
-                                state.H_lobe_total);
+                                state.H_lobe, state.H_lobe_total);
   }
 }
 

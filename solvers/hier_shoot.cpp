@@ -156,7 +156,7 @@ IterationResult shoot(Hierarchy& h, const IterationParams& params, GatherState& 
       std::vector<RGB> in(num_patches);
       push_clusters(el, mode, dH, dH_total, dH_lobe, dH_lobe_total);
       for (uint32_t p = 0; p < num_patches; ++p) {
-        in[p] = handed_down(el, mode, ranges.root(p), dH_total, dH_lobe_total);
+        in[p] = handed_down(el, mode, ranges.root(p), dH_total, dH_lobe, dH_lobe_total);
       }
       tbb::parallel_for(uint32_t(0), num_patches, [&](uint32_t p) {
         if ((in[p] != 0).any()) receive(p, in[p]);

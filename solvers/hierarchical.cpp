@@ -102,9 +102,18 @@ LeafFactorSums leaf_factor_sums(const Scene& scene, const Hierarchy& h,
       const double len = d.norm();
       const Vec3 w = d / (len > 0 ? len : 1);
       const std::array<double, 6> lw = lobe_weights(w);
-      const double P = projected_area(el, Clustering::oriented, s, w);
+      // Surface p inside gets power sum_k s_pk lw_k e_p / P_e (Gatherer::share), which the
+      // hand-down's e_p a_k / ae_k per lobe (handed_down) gives from these lobes.
+      const ClusterNode& node = el.cluster[s];
+      double P = 0;
+      for (int k = 0; k < 6; ++k) P += node.exposed_area[k] * lw[k];
       if (P > 0) {
-        for (int k = 0; k < 6; ++k) shoot_lobe[s][k] += RGB::Constant(power * lw[k] / P);
+        for (int k = 0; k < 6; ++k) {
+          if (lw[k] > 0 && node.axis_area[k] > 0) {
+            shoot_lobe[s][k] +=
+                RGB::Constant(power * lw[k] * node.exposed_area[k] / (node.axis_area[k] * P));
+          }
+        }
       }
     } else {
       shoot_direct[s] += RGB::Constant(power / el.area(s));
@@ -133,9 +142,9 @@ LeafFactorSums leaf_factor_sums(const Scene& scene, const Hierarchy& h,
   for (uint32_t p = 0; p < scene.patches.size(); ++p) {
     const uint32_t root = h.ranges().root(p);
     push(el, h.ranges(), p, gather, gather_total,
-         handed_down(el, mode, root, gather_total, gather_lobe_total));
+         handed_down(el, mode, root, gather_total, gather_lobe, gather_lobe_total));
     push(el, h.ranges(), p, shoot_direct, shoot_total,
-         handed_down(el, mode, root, shoot_total, shoot_lobe_total));
+         handed_down(el, mode, root, shoot_total, shoot_lobe, shoot_lobe_total));
   }
   const auto summary = [&](const std::vector<RGB>& total) {
     double lo = 0, hi = 0, sum = 0, area = 0;
@@ -182,6 +191,7 @@ HierarchicalSolver::HierarchicalSolver(const Scene& scene, const HierarchicalOpt
   params_.clustering = parse_clustering(options_.clustering);
   params_.cluster_separation = options_.cluster_separation;
   params_.dark_rays = options_.dark_rays;
+  params_.exposure_rays = options_.exposure_rays;
   params_.leaf_shares = options_.leaf_shares;
   // A link the oracle keeps may carry up to eps of transport unrefined (rho_r B_s F <= eps, B_s
   // relative to the scene's radiosity scale), so its factor needs no absolute accuracy beyond
@@ -407,6 +417,7 @@ Solution HierarchicalSolver::solution() const {
                                {"clustering", clustering_name(params.clustering)},
                                {"cluster_separation", params.cluster_separation},
                                {"dark_rays", params.dark_rays},
+                               {"exposure_rays", params.exposure_rays},
                                {"leaf_shares", params.leaf_shares},
                                {"quadrature", params.quadrature},
                                {"rays", params.rays},

@@ -33,6 +33,7 @@ struct HierarchicalOptions {
   std::string clustering = "oriented";  // none, isotropic, oriented (hierarchy/cluster.h)
   double cluster_separation = 3;      // a cluster link's ends this many radii sums apart
   int dark_rays = 64;                 // rays a patch finding the dark patches; 0: keep all
+  int exposure_rays = 16;             // rays a patch measuring its exposure in oriented clusters
   bool leaf_shares = true;            // hierarchy/leaf_shares.h; false: every leaf the average
   std::string dump_links;             // OBJ of link segments, if not empty
   // Budgets (0: none; max_memory 0: the default, half the physical memory and at most 8 GiB).

@@ -119,6 +119,12 @@ std::vector<OptionSpec> make_table() {
               "closed two-sided solids), which stay out of the clusters and the links with "
               "B = 0 (stats.dark_patches, dark_area_fraction); 0 keeps every patch",
               [](SolveOptions& o, const OptionValue& v) { o.hier.dark_rays = int(as_int(v)); }),
+      integer("exposure-rays", 0, 1048576, "16", kHierarchical,
+              "rays each patch in an oriented cluster casts to measure how much of its view "
+              "leaves each cluster above it unblocked; a cluster sends the exposure-weighted "
+              "radiosity of its surfaces and hands what it receives to the exposed ones "
+              "(hierarchy/cluster.h); 0: by orientation alone, as before",
+              [](SolveOptions& o, const OptionValue& v) { o.hier.exposure_rays = int(as_int(v)); }),
       flag("no-leaf-shares", kHierarchical,
            "every leaf below a link gets the link's average irradiance, and every leaf of its "
            "source sends its ancestors' average, as before leaf shares (without them a closed "

@@ -8,7 +8,9 @@
 
 #include "hierarchy/cluster.h"
 #include "hierarchy/hierarchy.h"
+#include "kernels/closed_forms.h"
 #include "kernels/form_factor.h"
+#include "kernels/visibility.h"
 #include "scene/scene.h"
 #include "tests/hierarchy/cluster_scenes.h"
 #include "util/check.h"
@@ -197,6 +199,103 @@ TEST(Clusters, LobesAndSharesAddUp) {
       EXPECT_NEAR((sum / el.area(c) - at).abs().maxCoeff(), 0, 1e-12 * (1 + at.abs().maxCoeff()));
     }
   }
+}
+
+// Exposure (compute_cluster_exposure): a unit square facing up under another at height h, the
+// two in one cluster. A ray from the lower square is blocked inside the cluster's box exactly
+// when it meets the upper square, so its exposure estimates 1 - F (C-11, parallel squares),
+// the upper's is 1; the estimate (k + 1/2) / (n + 1) of k escaping rays of n.
+TEST(Clusters, ExposureOfASquareUnderAnotherIsOneMinusTheirFactor) {
+  for (double h : {0.1, 0.5, 2.0}) {
+    std::vector<Patch> p;
+    p.push_back(test::patch_of(square(0.5, 0.5, 0, 1, true), 0.5, 1));
+    p.push_back(test::patch_of(square(0.5, 0.5, h, 1, true), 0.5, 0));
+    const Scene scene = scene_of(std::move(p));
+    Elements el;
+    build_nodes(scene, Clustering::oriented, el);
+    ASSERT_EQ(el.num_clusters(), 1u);
+    const Visibility vis(scene);
+    const int n = 4096;
+    compute_cluster_exposure(scene, vis, el, n, 7);
+    const uint32_t lower = el.cluster_roots[el.cluster_position[0]];
+    const uint32_t upper = el.cluster_roots[el.cluster_position[1]];
+    const double F = c11_parallel(1, 1, h);
+    const double expected = (n * (1 - F) + 0.5) / (n + 1);
+    // The cosine directions are drawn at random (the points stratified): the escaping count is
+    // at most binomial, sigma <= sqrt(F (1 - F) / n); 4 sigma, a false failure below 1e-4.
+    const double sigma = std::sqrt(F * (1 - F) / n);
+    EXPECT_NEAR(exposure_in(el, 0, lower), expected, 4 * sigma) << "h " << h << " F " << F;
+    EXPECT_NEAR(exposure_in(el, 0, upper), (n + 0.5) / (n + 1), 1e-6);
+    // The exposed lobe area: the upper square's and the lower's exposure times its area.
+    EXPECT_NEAR(el.cluster[0].exposed_area[4],
+                exposure_in(el, 0, lower) + exposure_in(el, 0, upper), 1e-6);
+    EXPECT_EQ(el.cluster[0].exposed_area[5], 0);
+  }
+}
+
+// With exposure every oriented cluster link still carries what its source's patches send
+// (shares add up to 1 and weigh the patches' radiosities into source_B), and what a cluster
+// receives reaches its surfaces whole (the hand-down keeps each lobe's power), while the
+// surfaces its own boxes hide get less than the exposed ones.
+TEST(Clusters, ExposureKeepsEveryClusterLinksPower) {
+  const Scene scene = closed_room(9);
+  std::unique_ptr<Oracle> oracle = make_oracle("bf");
+  RefineParams params;
+  params.oracle = oracle.get();
+  params.eps = 0.05;
+  params.min_area = 1e-3 * scene.total_area();
+  params.clustering = Clustering::oriented;
+  Hierarchy h(scene, params);
+  h.link_and_refine();
+  const Elements& el = h.elements();
+  ASSERT_FALSE(el.cluster_exposure.empty());
+  const Links& links = h.links();
+  const Gatherer g(el, links, Clustering::oriented);
+  std::vector<RGB> B(el.size());
+  for (uint32_t e = 0; e < el.size(); ++e) B[e] = RGB(1 + e % 7, 2, 3 + e % 3);
+  std::vector<LobeRGB> B_lobe;
+  pull_clusters(el, Clustering::oriented, B, B_lobe);
+  const NodeRadiosity R{B, B_lobe};
+  size_t checked = 0;
+  for (size_t i = 0; i < links.size(); ++i) {
+    const uint32_t s = links.source[i];
+    if (!el.is_cluster(s)) continue;
+    RGB sum = RGB::Zero();
+    for (uint32_t k = el.cluster[s].first; k < el.cluster[s].end; ++k) {
+      const uint32_t root = h.ranges().root(el.cluster_patches[k]);
+      sum += g.share(i, root) * B[root];
+    }
+    const RGB sent = g.source_B(i, R);
+    EXPECT_NEAR((sum - sent).abs().maxCoeff(), 0, 1e-9 * sent.abs().maxCoeff()) << "link " << i;
+    ++checked;
+  }
+  EXPECT_GT(checked, 0u);
+  // Hand-down: one cluster at a time holds lobe irradiance 1 + k; its patches get it all.
+  const uint32_t C = static_cast<uint32_t>(el.num_clusters());
+  double ratio = 1;  // the largest, over the clusters, of hi / lo over their up-facing patches
+  for (uint32_t c = 0; c < C; ++c) {
+    double lo = 1e300, hi = 0;
+    std::vector<LobeRGB> X_lobe(C), X_lobe_total;
+    for (LobeRGB& l : X_lobe) l.fill(RGB::Zero());
+    for (int k = 0; k < 6; ++k) X_lobe[c][k] = RGB::Constant(1 + k);
+    std::vector<RGB> X(el.size(), RGB::Zero()), X_total(el.size(), RGB::Zero());
+    push_clusters(el, Clustering::oriented, X, X_total, X_lobe, X_lobe_total);
+    double power = 0, expected = 0;
+    for (int k = 0; k < 6; ++k) expected += el.cluster[c].axis_area[k] * (1 + k);
+    for (uint32_t j = el.cluster[c].first; j < el.cluster[c].end; ++j) {
+      const uint32_t root = h.ranges().root(el.cluster_patches[j]);
+      const RGB in = handed_down(el, Clustering::oriented, root, X_total, X_lobe, X_lobe_total);
+      power += el.area(root) * in[0];
+      if (el.poly[root].normal.z() > 0.5) {  // facing up, the lobe of irradiance 5
+        lo = std::min(lo, in[0]);
+        hi = std::max(hi, in[0]);
+      }
+    }
+    EXPECT_NEAR(power, expected, 1e-9 * expected) << "cluster " << c;
+    if (hi > 0) ratio = std::max(ratio, hi / lo);
+  }
+  // Floor tiles under the floating boxes and the boxes' tops, in one cluster, are not alike.
+  EXPECT_GT(ratio, 1.5);
 }
 
 }  // namespace
