@@ -105,7 +105,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--hrad", required=True, help="the hrad executable")
     ap.add_argument("--out", required=True, help="folder for the figure and the numbers")
-    ap.add_argument("--samples", type=int, default=2048, help="Monte Carlo paths a point")
+    ap.add_argument("--samples", type=int, default=32768, help="Monte Carlo paths a point")
     ap.add_argument("--refs", help="folder to keep (and reuse) the references in "
                     "(default: made anew in a temporary folder)")
     args = ap.parse_args()
