@@ -390,19 +390,27 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
     counters_.estimates += n;
 
     // Splits in candidate order, so element indices follow from the input alone. A budget is
-    // checked before each refinement with the links this pass leaves at the least (the
-    // finished ones, one a candidate, three more for each refined so far); once one is reached
-    // every later candidate is kept, so the budget stops refinement at the same link in every
-    // run (the time limit aside).
-    size_t projected_links = out.size() + n;
+    // checked before each refinement with the links projected from this pass: the finished
+    // ones, one for each candidate, and each split's children in place of its candidate. A
+    // surface pair the rays found wholly hidden (V = 0) is dropped if kept, so its slot is not
+    // counted: at 10^6 faces counting it, and three more links for every split, took the
+    // projection to 18 GiB where the process peaked at 10 GB. Once a budget is reached every
+    // later candidate is kept, so the budget stops refinement at the same link in every run
+    // (the time limit aside).
+    size_t projected_links = out.size();
+    for (size_t i = 0; i < n; ++i) projected_links += candidates[i].V > 0 ? 1 : 0;
     if (stop.empty() && budget.out_of_time()) stop = "time_limit";
     for (size_t i = 0; i < n; ++i) {
       if (action[i] == Refinement::keep) continue;
+      const uint32_t e =
+          action[i] == Refinement::split_receiver ? candidates[i].r : candidates[i].s;
+      // Its children (a cluster's two, a surface's four, four at most for a cluster's link to
+      // itself) in place of its own slot, if that was counted.
+      const size_t num_kids = elements_.is_cluster(e) && candidates[i].r != candidates[i].s ? 2 : 4;
+      const size_t added = num_kids - (candidates[i].V > 0 ? 1 : 0);
       if (stop.empty()) {
-        const uint32_t e =
-            action[i] == Refinement::split_receiver ? candidates[i].r : candidates[i].s;
         const size_t new_elements = elements_.size() + (elements_.is_leaf(e) ? 4 : 0);
-        const size_t links_after = projected_links + 3;
+        const size_t links_after = projected_links + added;
         if (budget.max_links > 0 && links_after > budget.max_links) {
           stop = "max_links";
         } else if (budget.max_elements > 0 && new_elements > budget.max_elements) {
@@ -419,10 +427,8 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
         action[i] = Refinement::keep;
         continue;
       }
-      projected_links += 3;
+      projected_links += added;
       ++refined;
-      const uint32_t e =
-          action[i] == Refinement::split_receiver ? candidates[i].r : candidates[i].s;
       if (!elements_.is_leaf(e)) continue;
       elements_.split(e);
       const RGB parent_B = B[e];  // push_back may move B

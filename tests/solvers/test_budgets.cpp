@@ -47,8 +47,9 @@ TEST(Budgets, MaxLinksBoundsTheLinks) {
   o.max_links = 3000;
   const Solution s = solve_hierarchical(cornell_scene(), o);
   expect_finished_on_a_valid_hierarchy(s, "max_links");
-  // The check counts at least one link a candidate and four for each split, an upper bound of
-  // what a pass leaves (hidden children are dropped), so the bound holds exactly.
+  // The check counts one link for each candidate the rays did not find wholly hidden (those are
+  // dropped) and a split's children but one: an upper bound of what a pass leaves, so the bound
+  // holds exactly.
   EXPECT_LE(s.hierarchical_stats().links, 3000u);
   EXPECT_GT(s.hierarchical_stats().links, 1000u);  // it refined up to near the budget
 }
