@@ -232,6 +232,8 @@ def import_hrad(hrad, build=None):
 # How a curve names the clustering mode of its runs (hrad solve --clustering).
 CLUSTERING_LABELS = {"oriented": "oriented clustering", "isotropic": "isotropic clustering",
                      "none": "no clustering"}
+# A configuration with --exposure-rays 0 (the clusters' surfaces alike): a curve of its own.
+NO_EXPOSURE_LABEL = "no exposure"
 
 
 def curve_label(config):
@@ -246,4 +248,6 @@ def curve_label(config):
     if "clustering" in config:
         mode = str(config["clustering"])
         label += ", " + CLUSTERING_LABELS.get(mode, f"clustering {mode}")
+    if str(config.get("exposure-rays", "")) == "0":
+        label += ", " + NO_EXPOSURE_LABEL
     return label

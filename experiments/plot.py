@@ -75,13 +75,15 @@ CLUSTERING_STYLE = {"oriented": ("tab:red", "^"), "isotropic": ("tab:purple", "v
                     "none": ("tab:blue", "o")}
 CONFIG_KEYS = ["method", "oracle", "clustering", "eps", "min-area", "min-area-abs", "quadrature", "rays",
                "solver", "flat-subdiv", "ff-tol", "flat-quadrature", "seed", "tol", "max-iterations",
-               "max-refinements", "no-visibility"]
+               "max-refinements", "no-visibility", "exposure-rays"]
 
 
 def style_of(label):
     """(colour, marker) of a curve label (common.curve_label)."""
     if label in STYLE:
         return STYLE[label]
+    if label.endswith(", " + common.NO_EXPOSURE_LABEL):
+        return ("tab:orange", "<")
     for mode, words in common.CLUSTERING_LABELS.items():
         if label.endswith(", " + words):
             return CLUSTERING_STYLE[mode]

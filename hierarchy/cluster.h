@@ -14,7 +14,8 @@
 //     orientation kept in six axis lobes, P(w) = sum_k a_k max(0, +-w_k), a_k the area of the
 //     patches inside by the square of each normal component (ClusterNode::axis_area); what it
 //     receives is held per lobe and goes to each surface by its normal's squared components,
-//     and what it sends is the lobe-wise average radiosity of the surfaces facing that way.
+//     and what it sends is the lobe-wise average radiosity of the surfaces facing that way,
+//     both weighted by each surface's exposure in the cluster (compute_cluster_exposure).
 //     Exact for axis-aligned surfaces (most of an interior); a smoothed cosine lobe with the
 //     right mean (A / 4) for the others. One fixed cost a link, not one a surface.
 // Both conserve energy by construction: what a link takes from its source, its receiver's
