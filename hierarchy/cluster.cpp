@@ -275,6 +275,25 @@ void build_nodes(const Scene& scene, Clustering mode, Elements& el,
   }
 }
 
+namespace {
+
+// Every patch inside cluster c with its weight in each lobe k it faces: A e s_k, its area, its
+// exposure in c and its normal's share of the lobe; f(root, k, weight).
+template <class F>
+void for_each_exposed_share(const Elements& el, uint32_t c, F&& f) {
+  const ClusterNode& node = el.cluster[c];
+  for (uint32_t i = node.first; i < node.end; ++i) {
+    const uint32_t root = el.cluster_roots[i];
+    const double w = el.poly[root].area * el.cluster_exposure[node.exposure + (i - node.first)];
+    const std::array<double, 6> s = normal_shares(el.poly[root].normal);
+    for (int k = 0; k < 6; ++k) {
+      if (s[k] > 0) f(root, k, w * s[k]);
+    }
+  }
+}
+
+}  // namespace
+
 void compute_cluster_exposure(const Scene& scene, const Visibility& visibility, Elements& el,
                               int rays, uint64_t seed) {
   HRAD_CHECK_GT(rays, 0);
@@ -326,15 +345,9 @@ void compute_cluster_exposure(const Scene& scene, const Visibility& visibility, 
         }
       });
   tbb::parallel_for(uint32_t(0), C, [&](uint32_t c) {
-    ClusterNode& node = el.cluster[c];
     std::array<double, 6> a{};
-    for (uint32_t i = node.first; i < node.end; ++i) {
-      const Polygon& poly = scene.patches[el.cluster_patches[i]].poly;
-      const double w = poly.area * el.cluster_exposure[node.exposure + (i - node.first)];
-      const std::array<double, 6> s = normal_shares(poly.normal);
-      for (int k = 0; k < 6; ++k) a[k] += w * s[k];
-    }
-    node.exposed_area = a;
+    for_each_exposed_share(el, c, [&](uint32_t, int k, double w) { a[k] += w; });
+    el.cluster[c].exposed_area = a;
   });
 }
 
@@ -604,12 +617,13 @@ void push_clusters(const Elements& el, Clustering mode, const std::vector<RGB>& 
                    std::vector<RGB>& X_total, const std::vector<LobeRGB>& X_lobe,
                    std::vector<LobeRGB>& X_lobe_total) {
   const uint32_t n = static_cast<uint32_t>(el.num_clusters());
-  const bool oriented = mode == Clustering::oriented;
-  if (oriented) X_lobe_total.resize(n);
+  // With exposure each cluster's lobes go down level by level (handed_down): no totals.
+  const bool lobe_totals = mode == Clustering::oriented && el.cluster_exposure.empty();
+  if (lobe_totals) X_lobe_total.resize(n);
   for (uint32_t c = 0; c < n; ++c) {
     const uint32_t p = el.parent[c];
     X_total[c] = p == kNoElement ? X[c] : RGB(X[c] + X_total[p]);
-    if (oriented) {
+    if (lobe_totals) {
       for (int k = 0; k < 6; ++k) {
         X_lobe_total[c][k] =
             p == kNoElement ? X_lobe[c][k] : RGB(X_lobe[c][k] + X_lobe_total[p][k]);
@@ -647,6 +661,9 @@ void pull_clusters(const Elements& el, Clustering mode, std::vector<RGB>& B,
                    std::vector<LobeRGB>& B_lobe) {
   const uint32_t n = static_cast<uint32_t>(el.num_clusters());
   const bool oriented = mode == Clustering::oriented;
+  const bool exposure = !el.cluster_exposure.empty();
+  // Without exposure a cluster's lobes are its children's; with it, below.
+  const bool child_lobes = oriented && !exposure;
   if (oriented) B_lobe.resize(n);
   for (uint32_t c = n; c-- > 0;) {
     const ClusterNode& node = el.cluster[c];
@@ -656,7 +673,7 @@ void pull_clusters(const Elements& el, Clustering mode, std::vector<RGB>& B,
     for (uint32_t child : node.child) {
       const double A = el.poly[child].area;
       sum += A * B[child];
-      if (!oriented) continue;
+      if (!child_lobes) continue;
       if (el.is_cluster(child)) {
         const std::array<double, 6>& a = el.cluster[child].axis_area;
         for (int k = 0; k < 6; ++k) lobe[k] += a[k] * B_lobe[child][k];
@@ -667,33 +684,25 @@ void pull_clusters(const Elements& el, Clustering mode, std::vector<RGB>& B,
     }
     const double A = el.poly[c].area;
     B[c] = A > 0 ? RGB(sum / A) : RGB(RGB::Zero());
-    if (oriented && el.cluster_exposure.empty()) {
+    if (child_lobes) {
       for (int k = 0; k < 6; ++k) {
         const double a = node.axis_area[k];
         B_lobe[c][k] = a > 0 ? RGB(lobe[k] / a) : RGB(RGB::Zero());
       }
     }
   }
-  if (!oriented || el.cluster_exposure.empty()) return;
+  if (!oriented || !exposure) return;
   // With exposure a cluster's lobe radiosity weighs each patch inside by its own exposure
   // there, which differs from level to level: summed over the patches, not the children.
   tbb::parallel_for(
       tbb::blocked_range<uint32_t>(0, n, 16), [&](const tbb::blocked_range<uint32_t>& range) {
         for (uint32_t c = range.begin(); c != range.end(); ++c) {
-          const ClusterNode& node = el.cluster[c];
           LobeRGB lobe;
           for (RGB& x : lobe) x = RGB::Zero();
-          for (uint32_t i = node.first; i < node.end; ++i) {
-            const uint32_t root = el.cluster_roots[i];
-            const double w =
-                el.poly[root].area * el.cluster_exposure[node.exposure + (i - node.first)];
-            const std::array<double, 6> s = normal_shares(el.poly[root].normal);
-            for (int k = 0; k < 6; ++k) {
-              if (s[k] > 0) lobe[k] += (w * s[k]) * B[root];
-            }
-          }
+          for_each_exposed_share(el, c,
+                                 [&](uint32_t root, int k, double w) { lobe[k] += w * B[root]; });
           for (int k = 0; k < 6; ++k) {
-            const double a = node.exposed_area[k];
+            const double a = el.cluster[c].exposed_area[k];
             B_lobe[c][k] = a > 0 ? RGB(lobe[k] / a) : RGB(RGB::Zero());
           }
         }

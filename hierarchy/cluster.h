@@ -187,7 +187,8 @@ class Gatherer {
 
 // Push and pull through the clusters. Clusters come before surfaces and parents before
 // children, so push runs forward over 0 .. num_clusters() and pull backward.
-//   push: X_total[c] = X[c] + X_total[parent] (the lobes likewise, when oriented).
+//   push: X_total[c] = X[c] + X_total[parent] (the lobes likewise, when oriented without
+//     exposure; with it X_lobe_total is left alone, handed_down reading X_lobe).
 //   handed_down: what the clusters above patch root `root` hand to it: X_total of its parent
 //     (isotropic), or its parent's lobes by the root's normal shares (oriented; with exposure
 //     each cluster above's own lobes X_lobe, by normal shares and exposure); zero for a root
