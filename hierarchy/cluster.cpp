@@ -694,19 +694,19 @@ void pull_clusters(const Elements& el, Clustering mode, std::vector<RGB>& B,
   if (!oriented || !exposure) return;
   // With exposure a cluster's lobe radiosity weighs each patch inside by its own exposure
   // there, which differs from level to level: summed over the patches, not the children.
-  tbb::parallel_for(
-      tbb::blocked_range<uint32_t>(0, n, 16), [&](const tbb::blocked_range<uint32_t>& range) {
-        for (uint32_t c = range.begin(); c != range.end(); ++c) {
-          LobeRGB lobe;
-          for (RGB& x : lobe) x = RGB::Zero();
-          for_each_exposed_share(el, c,
-                                 [&](uint32_t root, int k, double w) { lobe[k] += w * B[root]; });
-          for (int k = 0; k < 6; ++k) {
-            const double a = el.cluster[c].exposed_area[k];
-            B_lobe[c][k] = a > 0 ? RGB(lobe[k] / a) : RGB(RGB::Zero());
-          }
-        }
-      });
+  tbb::parallel_for(tbb::blocked_range<uint32_t>(0, n, 16),
+                    [&](const tbb::blocked_range<uint32_t>& range) {
+                      for (uint32_t c = range.begin(); c != range.end(); ++c) {
+                        LobeRGB lobe;
+                        for (RGB& x : lobe) x = RGB::Zero();
+                        for_each_exposed_share(
+                            el, c, [&](uint32_t root, int k, double w) { lobe[k] += w * B[root]; });
+                        for (int k = 0; k < 6; ++k) {
+                          const double a = el.cluster[c].exposed_area[k];
+                          B_lobe[c][k] = a > 0 ? RGB(lobe[k] / a) : RGB(RGB::Zero());
+                        }
+                      }
+                    });
 }
 
 }  // namespace hrad
