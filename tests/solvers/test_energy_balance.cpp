@@ -38,8 +38,10 @@ Solution uniform_solution(const Scene& scene, int n, double escaped) {
     const Polygon& poly = scene.patches[p].poly;
     for (int i = 0; i < n; ++i) {
       for (int j = 0; j < n; ++j) {
-        const double s0 = double(i) / n, s1 = double(i + 1) / n, t0 = double(j) / n, t1 = double(j + 1) / n;
-        s.leaves.add(make_quad(poly.point(s0, t0), poly.point(s1, t0), poly.point(s1, t1), poly.point(s0, t1)),
+        const double s0 = double(i) / n, s1 = double(i + 1) / n, t0 = double(j) / n,
+                     t1 = double(j + 1) / n;
+        s.leaves.add(make_quad(poly.point(s0, t0), poly.point(s1, t0), poly.point(s1, t1),
+                               poly.point(s0, t1)),
                      RGB::Ones(), static_cast<int32_t>(p), 1, i * n + j);
       }
     }
@@ -62,7 +64,8 @@ TEST(EnergyBalance, GeometricEscapeOfFacingSquaresMatchesC11) {
     const double se = b.standard_error[0];
     ASSERT_GT(se, 0);
     EXPECT_LT(se, 0.005 * 2);  // well below the 1% of the emission the check warns at
-    EXPECT_LT(std::abs(b.geometric[0] - exact), 3.66 * se) << c << " " << b.geometric[0] << " " << exact;
+    EXPECT_LT(std::abs(b.geometric[0] - exact), 3.66 * se)
+        << c << " " << b.geometric[0] << " " << exact;
     EXPECT_EQ(b.geometric[0], b.geometric[2]);  // the same rays for every channel
     EXPECT_NEAR((b.face_geometric[0] + b.face_geometric[1])[0], b.geometric[0], 1e-12);
   }
@@ -159,7 +162,6 @@ TEST(EnergyBalance, SameAnswerWithAnyNumberOfThreads) {
   }
   EXPECT_GT(one.geometric.sum(), 0.2 * one.emitted.sum());  // the open front
 }
-
 
 // The faces' parts of the escaped power add up to it: flat (row sums) and hierarchical with
 // and without clusters (the leaves' shooting sums), on the open Cornell Box, to the rounding
