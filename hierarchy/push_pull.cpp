@@ -33,8 +33,8 @@ LeafSums push_pull(const Elements& el, const PatchRanges& ranges, uint32_t patch
   return sums;
 }
 
-void push(const Elements& el, const PatchRanges& ranges, uint32_t patch,
-          const std::vector<RGB>& X, std::vector<RGB>& X_total, const RGB& X_in) {
+void push(const Elements& el, const PatchRanges& ranges, uint32_t patch, const std::vector<RGB>& X,
+          std::vector<RGB>& X_total, const RGB& X_in) {
   const uint32_t begin = ranges.root(patch), end = ranges.end(patch);
   X_total[begin] = X[begin] + X_in;
   for (uint32_t e = begin + 1; e < end; ++e) X_total[e] = X[e] + X_total[el.parent[e]];
@@ -57,14 +57,14 @@ void pull(const Elements& el, const PatchRanges& ranges, uint32_t patch, std::ve
 }
 
 LeafSums push_pull_all(const Scene& scene, const Elements& el, const PatchRanges& ranges,
-                       const std::vector<RGB>& H, std::vector<RGB>& H_total,
-                       std::vector<RGB>& B, const std::vector<RGB>& H_in) {
+                       const std::vector<RGB>& H, std::vector<RGB>& H_total, std::vector<RGB>& B,
+                       const std::vector<RGB>& H_in) {
   const size_t n = ranges.patches();
   std::vector<LeafSums> per_patch(n);
   tbb::parallel_for(size_t(0), n, [&](size_t p) {
     const Patch& patch = scene.patches[p];
-    per_patch[p] = push_pull(el, ranges, static_cast<uint32_t>(p), patch.E, patch.rho, H,
-                             H_total, B, H_in.empty() ? RGB(RGB::Zero()) : H_in[p]);
+    per_patch[p] = push_pull(el, ranges, static_cast<uint32_t>(p), patch.E, patch.rho, H, H_total,
+                             B, H_in.empty() ? RGB(RGB::Zero()) : H_in[p]);
   });
   LeafSums total;
   for (const LeafSums& s : per_patch) {
