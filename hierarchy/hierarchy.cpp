@@ -118,6 +118,7 @@ LinkFF link_form_factor(const Polygon& r, const Polygon& s, int quadrature,
 const size_t kRefineBytesPerElement = sizeof(Polygon) + 3 * sizeof(uint32_t) + sizeof(uint8_t) +
                                       sizeof(uint64_t)         // Elements
                                       + 2 * sizeof(RGB)        // B and its renumbered copy
+                                      + sizeof(float)          // B_peak_
                                       + 2 * sizeof(RGB)        // the solvers' H and H_total
                                       + 2 * sizeof(uint32_t);  // receiver_begin, old_to_new
 // A candidate costs its slot, the oracle's answer, form factor, geometric measure, evaluation
@@ -233,10 +234,48 @@ LinkEstimate Hierarchy::estimate(const Candidate& c) const {
 }
 
 double Hierarchy::rho_B(const Candidate& c) const {
-  const double rho = elements_.is_cluster(c.r)
-                         ? elements_.cluster[c.r].rho_max
-                         : scene_.patches[elements_.patch[c.r]].rho.maxCoeff();
-  return rho * B[c.s].maxCoeff() / B_scale_;
+  // The receiver reflects rho of what it gets and absorbs the rest: weighed by rho alone, the
+  // links into a black receiver were never refined, its radiosity being 0 whatever they carry,
+  // and what they carried wrong went unseen but in the power balance (kMinReceiverWeight).
+  const double rho =
+      std::max(kMinReceiverWeight, elements_.is_cluster(c.r)
+                                       ? elements_.cluster[c.r].rho_max
+                                       : scene_.patches[elements_.patch[c.r]].rho.maxCoeff());
+  // A link sends its source's mean radiosity times one visible fraction, which is right only
+  // while the source's bright and dark parts are hidden alike. Where they are not (the
+  // ceiling above a lamp hung 1 cm below it: the bright spot is the part the lamp hides from
+  // the room), the link sends power its bright leaves do not have, and the mean, which a
+  // small spot hardly moves, never asks for the split that would tell them apart. The error
+  // is bounded by the hidden fraction times the source's peak (bounds by the extreme
+  // radiosity, as in Lischinski, Smits and Greenberg 1994): at most 1 for a link partly
+  // hidden, and for one whose rays all got through the fraction they could have missed
+  // (hidden_visible_bound, 0.17 at 16 rays). Measured: the SPLASH room's departure went from
+  // 1.02% to 0.82% of the emission, the Cornell Box's from 0.086% to 0.025%, for 3% and 1%
+  // more links.
+  double b = B[c.s].maxCoeff();
+  if (!elements_.is_cluster(c.s) && c.s < B_peak_.size()) {
+    const double peak = static_cast<double>(B_peak_[c.s]);
+    const double hidden = c.V < 1 ? 1.0 : hidden_visible_bound(params_.rays);
+    b = std::max(b, hidden * peak);
+  }
+  return rho * b / B_scale_;
+}
+
+void Hierarchy::find_peaks() {
+  // Parents precede their children (renumber_by_patch, and the clusters before the patches'
+  // roots), so one backward pass takes every leaf's value up its path.
+  const size_t n = elements_.size();
+  B_peak_.assign(n, 0.f);
+  for (size_t e = n; e-- > 0;) {
+    if (elements_.is_leaf(static_cast<uint32_t>(e))) {
+      B_peak_[e] = std::max(B_peak_[e], static_cast<float>(B[e].maxCoeff()));
+    }
+    const uint32_t p = elements_.parent[e];
+    if (p != kNoElement) {
+      HRAD_CHECK_LT(static_cast<size_t>(p), e);
+      B_peak_[p] = std::max(B_peak_[p], B_peak_[e]);
+    }
+  }
 }
 
 OracleAnswer Hierarchy::decide(const Candidate& c, float& G) const {
@@ -381,6 +420,7 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
   std::vector<uint32_t> split;  // candidates refined this pass, in candidate order
   std::vector<std::array<Candidate, 4>> children;  // their child pairs, one slot per split
   std::vector<uint8_t> num_children;
+  find_peaks();
   while (!candidates.empty()) {
     Stopwatch refinement;
     const size_t n = candidates.size();
@@ -432,7 +472,9 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
       if (!elements_.is_leaf(e)) continue;
       elements_.split(e);
       const RGB parent_B = B[e];  // push_back may move B
+      const float parent_peak = B_peak_[e];
       for (int k = 0; k < 4; ++k) B.push_back(parent_B);
+      B_peak_.insert(B_peak_.end(), 4, parent_peak);
       ++splits;
     }
 

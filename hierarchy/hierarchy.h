@@ -34,6 +34,16 @@ constexpr double kNearFormFactorTolerance = 1e-5;
 // otherwise take the adaptive rule to its evaluation limit.
 constexpr double kNearFormFactorAbsTolerance = 1e-8;
 
+// The least reflectance the radiosity oracles weigh a receiver by (Hierarchy::rho_B). The
+// oracles bound the error of the radiosity a link gives its receiver, rho_r B_s F; but what a
+// receiver absorbs, (1 - rho_r) of what it gets, is the scene's power balance, and a black
+// receiver's links, never refined by rho_r = 0, carried whatever a coarse link's visible
+// fraction made of them: on RenderPark's cube (a black front wall, a lamp hung 1 cm below the
+// ceiling) the black wall absorbed 1.4% of the emission more than reaches it. At 0.1 the
+// absorbed irradiance is resolved to ten times the radiosity's tolerance: with the source's
+// peak (Hierarchy::rho_B) the cube's balance holds to 0.02%, for 5% more links.
+constexpr double kMinReceiverWeight = 0.1;
+
 // The tolerances of a near pair's adaptive form factor (defaults: the constants above).
 struct NearTolerance {
   double rel = kNearFormFactorTolerance;
@@ -188,7 +198,10 @@ class Hierarchy {
   // candidates as they were and out empty.
   uint64_t refine(std::vector<Candidate>& candidates, Links& out, bool* unchanged = nullptr);
   LinkEstimate estimate(const Candidate& c) const;
+  // rho_r B_s relative to the radiosity scale: B_s the source's mean, or for a partly hidden
+  // surface source its leaves' peak (B_peak_).
   double rho_B(const Candidate& c) const;
+  void find_peaks();
   // The oracle's answer, and in G the link's geometric part for Links::G (-1 if none).
   OracleAnswer decide(const Candidate& c, float& G) const;
   float visible_fraction(const Candidate& c) const;
@@ -205,6 +218,10 @@ class Hierarchy {
   std::unique_ptr<Visibility> visibility_;
   std::vector<uint8_t> lit_;  // per patch: 0 if no light reaches it (left out of every link)
   double B_scale_ = 1;
+  // Per element, the largest radiosity (max over channels) of a leaf below it, set from B at
+  // the start of each refinement (refine) and carried to new children: what a partly hidden
+  // link's oracle weighs (rho_B).
+  std::vector<float> B_peak_;
 };
 
 }  // namespace hrad

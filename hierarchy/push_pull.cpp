@@ -8,6 +8,11 @@
 
 namespace hrad {
 
+namespace {
+// The rounding of a leaf's irradiance, relative to its parts (push_pull).
+constexpr double kShareRounding = 1e-9;
+}  // namespace
+
 LeafSums push_pull(const Elements& el, const PatchRanges& ranges, uint32_t patch, const RGB& E,
                    const RGB& rho, const std::vector<RGB>& H, std::vector<RGB>& H_total,
                    std::vector<RGB>& B, const RGB& H_in) {
@@ -19,6 +24,14 @@ LeafSums push_pull(const Elements& el, const PatchRanges& ranges, uint32_t patch
   for (uint32_t e = begin; e < end; ++e) {
     if (e != begin) H_total[e] = H[e] + H_total[el.parent[e]];
     if (el.is_leaf(e)) {
+      // A leaf's irradiance is >= 0 by construction, but its share of its ancestors' links
+      // (hierarchy/leaf_shares.h) cancels part of what they give: a true 0 can come out as
+      // -1e-18 (the geometry fuzzer found one), which is rounding, and is taken as 0. A
+      // larger negative stays, for check_radiosity and the tests to see.
+      const RGB parts = H[e].abs() + (e != begin ? H_total[el.parent[e]].abs() : H_in.abs());
+      for (int c = 0; c < 3; ++c) {
+        if (H_total[e][c] < 0 && H_total[e][c] >= -kShareRounding * parts[c]) H_total[e][c] = 0;
+      }
       const RGB b = E + rho * H_total[e];
       check_radiosity(el, e, b, "push-pull: E + rho H at a leaf");
       max_B = std::max(max_B, b.maxCoeff());

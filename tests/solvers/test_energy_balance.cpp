@@ -1,10 +1,14 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <array>
 #include <cmath>
+#include <optional>
+#include <string>
 
 #include "kernels/closed_forms.h"
 #include "kernels/conform.h"
+#include "scene/obj_import.h"
 #include "scene/scene.h"
 #include "solvers/energy_balance.h"
 #include "solvers/flat.h"
@@ -184,6 +188,63 @@ TEST(EnergyBalance, FacesEscapedAddUpToTheSolutionsEscaped) {
     for (const RGB& f : s.face_escaped) sum += f;
     EXPECT_NEAR(sum.sum(), s.power.escaped.sum(), 1e-9 * s.power.emitted.sum()) << s.method;
     EXPECT_GT(s.power.escaped.sum(), 0.2 * s.power.emitted.sum()) << s.method;  // the open front
+  }
+}
+
+// RenderPark's cube in miniature: a closed room 10 m on a side with one black wall, lit by a
+// 1 m square lamp hung 1 cm below the ceiling, every face two-sided (as MGF has it), so the
+// lamp's back lights a bright spot on the ceiling that the lamp itself hides from the room.
+// The links from that ceiling into the black wall carry the coarse elements' visible fraction
+// (their rays miss the lamp), and the radiosity oracles, weighing a receiver by its
+// reflectance, never refined links into a black one: its radiosity is 0 whatever they carry.
+// The wall then absorbed more than reached it: 3.7% of the emission was created (the cube
+// itself: 1.42%). Weighed at least by kMinReceiverWeight, the power balance holds to issue
+// 13's 0.5% (measured: 0.15% lost). Deterministic (same seed), so the margin is not a matter
+// of noise.
+Scene room_with_black_wall_and_hung_lamp() {
+  std::string obj = "mtllib m.mtl\n";
+  int vertices = 0;
+  const auto quad = [&](const char* material, const std::array<Vec3, 4>& v) {
+    for (const Vec3& p : v) {
+      obj += "v " + std::to_string(p.x()) + " " + std::to_string(p.y()) + " " +
+             std::to_string(p.z()) + "\n";
+    }
+    obj += std::string("usemtl ") + material + "\nf";
+    for (int i = 1; i <= 4; ++i) obj += " " + std::to_string(vertices + i);
+    obj += "\n";
+    vertices += 4;
+  };
+  const double L = 10;
+  quad("white", {Vec3(0, 0, 0), Vec3(L, 0, 0), Vec3(L, L, 0), Vec3(0, L, 0)});  // floor, up
+  quad("white", {Vec3(0, 0, L), Vec3(0, L, L), Vec3(L, L, L), Vec3(L, 0, L)});  // ceiling, down
+  quad("black", {Vec3(0, 0, 0), Vec3(0, 0, L), Vec3(L, 0, L), Vec3(L, 0, 0)});  // y = 0
+  quad("white", {Vec3(0, L, 0), Vec3(L, L, 0), Vec3(L, L, L), Vec3(0, L, L)});  // y = L
+  quad("white", {Vec3(0, 0, 0), Vec3(0, L, 0), Vec3(0, L, L), Vec3(0, 0, L)});  // x = 0
+  quad("white", {Vec3(L, 0, 0), Vec3(L, 0, L), Vec3(L, L, L), Vec3(L, L, 0)});  // x = L
+  const double a = 4.5, b = 5.5, z = L - 0.01;
+  quad("lamp", {Vec3(a, a, z), Vec3(a, b, z), Vec3(b, b, z), Vec3(b, a, z)});  // faces down
+  const std::string mtl =
+      "newmtl lamp\nKd 0 0 0\nKe 100 100 100\nnewmtl white\nKd 0.6 0.6 0.6\n"
+      "newmtl black\nKd 0 0 0\n";
+  ImportOptions io;
+  io.two_sided = true;
+  return import_obj(
+      NamedText{"hung_lamp.obj", obj},
+      [&](const std::string&, std::string*) {
+        return std::optional<NamedText>(NamedText{"m.mtl", mtl});
+      },
+      io);
+}
+
+TEST(EnergyBalance, BlackReceiversAbsorbNoMoreThanReachesThem) {
+  const Scene scene = room_with_black_wall_and_hung_lamp();
+  for (const char* mode : {"oriented", "none"}) {
+    HierarchicalOptions o;
+    o.clustering = mode;
+    const Solution s = solve_hierarchical(scene, o);
+    const EnergyBalance b = energy_balance(scene, s);
+    EXPECT_EQ(b.geometric.sum(), 0.0) << mode;  // closed
+    EXPECT_LT(std::abs(b.departure), 0.005) << mode;
   }
 }
 
