@@ -476,9 +476,9 @@ void for_each_sample_pair(const Scene& scene, const Elements& el, uint32_t r, ui
 
 }  // namespace
 
-ClusterLinkSamples cluster_link_samples(const Scene& scene, const Elements& el, uint32_t r,
-                                        uint32_t s, int n, const Visibility* visibility, int rays,
-                                        uint64_t key) {
+ClusterLinkSamples cluster_link_samples(const Scene& scene, const Elements& el, Clustering mode,
+                                        uint32_t r, uint32_t s, int n, const Visibility* visibility,
+                                        int rays, uint64_t key) {
   // The visible fraction is weighted by both cosines: a pair facing away (weight 0) cannot
   // change it, so it is traced only when no pair faces the other way (then the plain fraction
   // answers). Pairs to trace are kept on the stack, kMaxClusterRays at most.
@@ -494,7 +494,7 @@ ClusterLinkSamples cluster_link_samples(const Scene& scene, const Elements& el, 
   };
   const bool trace = visibility != nullptr && rays > 0;
   Segments facing, all;  // all: only while no facing pair has been drawn
-  double sum = 0;
+  double sum = 0, transfer = 0;
   int count = 0, drawn = 0;
   for_each_sample_pair(
       scene, el, r, s, std::max(n, trace ? rays : 0), key, [&](const SamplePair& p) {
@@ -503,9 +503,14 @@ ClusterLinkSamples cluster_link_samples(const Scene& scene, const Elements& el, 
         const bool for_rays = trace && drawn < rays;
         ++drawn;
         if (!(d2 > 0)) return;
-        if (drawn <= n) sum += 1 / d2, ++count;
-        if (!for_rays) return;
         const double len = std::sqrt(d2);
+        if (drawn <= n) {
+          const Vec3 w = d / len;
+          sum += 1 / d2;
+          transfer += projected_area(el, mode, s, -w) * projected_area(el, mode, r, w) / d2;
+          ++count;
+        }
+        if (!for_rays) return;
         const double w = std::max(0.0, p.nx.dot(d) / len) * std::max(0.0, -p.ny.dot(d) / len);
         if (w > 0) {
           facing.add(p, w);
@@ -515,6 +520,7 @@ ClusterLinkSamples cluster_link_samples(const Scene& scene, const Elements& el, 
       });
   ClusterLinkSamples out;
   out.inverse_square = count > 0 ? sum / count : 0;
+  out.F = count > 0 && el.poly[r].area > 0 ? transfer / count / (kPi * el.poly[r].area) : 0;
   const Segments& traced = facing.size > 0 ? facing : all;
   if (traced.size == 0) return out;
   uint8_t visible[kMaxClusterRays];

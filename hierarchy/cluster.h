@@ -135,17 +135,28 @@ double cluster_link_factor(const Elements& el, Clustering mode, uint32_t r, uint
 constexpr int kMaxClusterRays = 64;
 
 // What a cluster link's factor needs, from one draw of point pairs by area on the patches of
-// r and of s (the key fixes the draw): the mean of 1 / d^2 over the first n pairs, and the
-// visible fraction over the first `rays` (at most kMaxClusterRays; V = 1 without a visibility
-// or rays), each segment weighted by max(0, cos) at both ends (the fraction of the transfer
-// that gets through), the plain fraction when no drawn pair faces the other end.
+// r and of s (the key fixes the draw): over the first n pairs, the mean of 1 / d^2 and the
+// factor F (below); over the first `rays` (at most kMaxClusterRays; V = 1 without a
+// visibility or rays) the visible fraction, each segment weighted by max(0, cos) at both ends
+// (the fraction of the transfer that gets through), the plain fraction when no drawn pair
+// faces the other end.
+//
+// F is the far-field factor with each pair's own direction w_i and distance d_i,
+//   F_rs = mean_i P_s(-w_i) P_r(w_i) / d_i^2 / (pi A_r),
+// where cluster_link_factor takes every pair along the centroids' direction. The projected
+// areas are convex in w (sums of max(0, n . w)), so the centroids' direction alone is low by
+// Jensen's inequality wherever the ends' surfaces are seen at a slant: a desk's top from
+// across the room, level with it, projects nothing along the centroids' line but does along
+// half of the lines between the two volumes. The 10^4-face scale hall lost 1.01% of the
+// emission with the centroids' line, 0.76% with the pairs' own directions.
 struct ClusterLinkSamples {
   double inverse_square = 0;
+  double F = 0;  // unoccluded; 0 when no pair was drawn
   double V = 1;
 };
-ClusterLinkSamples cluster_link_samples(const Scene& scene, const Elements& el, uint32_t r,
-                                        uint32_t s, int n, const Visibility* visibility, int rays,
-                                        uint64_t key);
+ClusterLinkSamples cluster_link_samples(const Scene& scene, const Elements& el, Clustering mode,
+                                        uint32_t r, uint32_t s, int n, const Visibility* visibility,
+                                        int rays, uint64_t key);
 
 // Radiosity at every node for a solver's gather: B for every node, and for an oriented
 // hierarchy each cluster's lobe radiosities (what the surfaces inside facing each lobe emit,

@@ -540,11 +540,15 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
           f = 0;
         } else {
           const ClusterLinkSamples samples =
-              cluster_link_samples(scene_, elements_, c.r, c.s, kClusterSamples, visibility_.get(),
-                                   std::min(params_.rays, kClusterSamples), key);
+              cluster_link_samples(scene_, elements_, params_.clustering, c.r, c.s, kClusterSamples,
+                                   visibility_.get(), std::min(params_.rays, kClusterSamples), key);
           V = samples.V;
-          f = cluster_link_factor(elements_, params_.clustering, c.r, c.s, samples.inverse_square) *
-              V;
+          // The transport hands a cluster's power to its surfaces, and takes a cluster
+          // source's radiosity, by the lobes facing the centroids' line (Gatherer): where no
+          // surface of an end faces it, nobody could send or take what the pairs' own
+          // directions find, and the link carries nothing, as it did before they were used.
+          const bool faces = cluster_link_factor(elements_, params_.clustering, c.r, c.s) > 0;
+          f = faces ? samples.F * V : 0;
         }
         if (params_.rays > 0) {
           cluster_visibility_ns.fetch_add(

@@ -140,6 +140,49 @@ TEST(Clusters, FarFieldFactorMatchesTheExactKernelFarAway) {
   }
 }
 
+// A horizontal panel (2 x 2 squares, facing up) and a vertical one (facing it, reaching from
+// 0.5 below the first panel's plane to 0.5 above) 3 apart: the line between their centroids
+// grazes the horizontal panel, whose projected area along it is 0, so the factor along that
+// line (cluster_link_factor) is 0, where half the vertical panel is in full view. The factor
+// with each sample pair's own direction (cluster_link_samples) converges to the exact one:
+// for axis-aligned faces the lobes are exact, and each pair is then a Monte Carlo sample of
+// the kernel. At 2^16 pairs the estimate's relative standard deviation is below 1% (the
+// kernel's over pairs, half of them 0, is about 1.5); 5% is over five of them.
+TEST(Clusters, SampledDirectionsFactorHoldsWhereTheCentroidsLineGrazes) {
+  std::vector<Patch> p;
+  for (int i = 0; i < 4; ++i)
+    p.push_back(patch_of(square(0.25 + 0.5 * (i % 2), 0.25 + 0.5 * (i / 2), 0, 0.5, true), 0.5));
+  const double D = 3;
+  for (int i = 0; i < 4; ++i) {
+    const double y0 = 0.5 * (i % 2), z0 = -0.5 + 0.5 * (i / 2);
+    p.push_back(patch_of(make_quad(Vec3(D, y0, z0), Vec3(D, y0, z0 + 0.5),
+                                   Vec3(D, y0 + 0.5, z0 + 0.5), Vec3(D, y0 + 0.5, z0)),
+                         0.5));
+  }
+  const Scene scene = scene_of(std::move(p), {0, 0, 0, 0, 1, 1, 1, 1});
+  Elements el;
+  build_nodes(scene, Clustering::oriented, el);
+  const uint32_t a = el.cluster[0].child[0], b = el.cluster[0].child[1];
+  ASSERT_TRUE(el.is_cluster(a) && el.is_cluster(b));
+  const uint32_t flat = el.cluster[a].axis_area[4] > 0 ? a : b;  // the panel facing +z
+  const uint32_t wall = flat == a ? b : a;
+  double exact = 0;
+  for (uint32_t i = el.cluster[flat].first; i < el.cluster[flat].end; ++i) {
+    for (uint32_t j = el.cluster[wall].first; j < el.cluster[wall].end; ++j) {
+      const Polygon& r = scene.patches[el.cluster_patches[i]].poly;
+      const Polygon& s = scene.patches[el.cluster_patches[j]].poly;
+      exact += r.area * link_form_factor(r, s, 4).F;
+    }
+  }
+  exact /= el.area(flat);
+  ASSERT_GT(exact, 0.002);
+  EXPECT_EQ(cluster_link_factor(el, Clustering::oriented, flat, wall), 0.0);
+  const ClusterLinkSamples samples =
+      cluster_link_samples(scene, el, Clustering::oriented, flat, wall, 1 << 16, nullptr, 0, 7);
+  EXPECT_NEAR(samples.F, exact, 0.05 * exact);
+  EXPECT_EQ(samples.V, 1.0);
+}
+
 TEST(Clusters, LobesAndSharesAddUp) {
   // Lobe weights of a direction and a normal's shares.
   const Vec3 w = Vec3(0.3, -0.5, 0.8).normalized();
