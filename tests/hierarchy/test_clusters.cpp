@@ -102,6 +102,20 @@ TEST(Clusters, NoneAndSinglePatchBuildNoClusters) {
   EXPECT_THROW(parse_clustering("sphere"), InputError);
 }
 
+// The unoccluded factor from cluster a to cluster b: the area-weighted sum over their patches'
+// pairs of each pair's link factor.
+double exact_cluster_factor(const Scene& scene, const Elements& el, uint32_t a, uint32_t b) {
+  double exact = 0;
+  for (uint32_t i = el.cluster[a].first; i < el.cluster[a].end; ++i) {
+    for (uint32_t j = el.cluster[b].first; j < el.cluster[b].end; ++j) {
+      const Polygon& r = scene.patches[el.cluster_patches[i]].poly;
+      const Polygon& s = scene.patches[el.cluster_patches[j]].poly;
+      exact += r.area * link_form_factor(r, s, 4).F;
+    }
+  }
+  return exact / el.area(a);
+}
+
 // Two clusters of four coplanar squares each (a 2 x 2 panel of side 1), facing each other at
 // distance D: the far-field factor against the exact one, summed over the squares.
 TEST(Clusters, FarFieldFactorMatchesTheExactKernelFarAway) {
@@ -117,15 +131,7 @@ TEST(Clusters, FarFieldFactorMatchesTheExactKernelFarAway) {
     // The two panels are the root's children (the split is along z, the widest spread).
     const uint32_t a = el.cluster[0].child[0], b = el.cluster[0].child[1];
     ASSERT_TRUE(el.is_cluster(a) && el.is_cluster(b));
-    double exact = 0;  // F from panel a to panel b: sum over pairs, area-weighted
-    for (uint32_t i = el.cluster[a].first; i < el.cluster[a].end; ++i) {
-      for (uint32_t j = el.cluster[b].first; j < el.cluster[b].end; ++j) {
-        const Polygon& r = scene.patches[el.cluster_patches[i]].poly;
-        const Polygon& s = scene.patches[el.cluster_patches[j]].poly;
-        exact += r.area * link_form_factor(r, s, 4).F;
-      }
-    }
-    exact /= el.area(a);
+    const double exact = exact_cluster_factor(scene, el, a, b);
     // Oriented lobes are exact for axis-aligned faces: the far-field error is of order
     // (size / D)^2 (0.5% at D = 10 for a panel of diagonal 1.4).
     const double oriented = cluster_link_factor(el, Clustering::oriented, a, b);
@@ -166,15 +172,7 @@ TEST(Clusters, SampledDirectionsFactorHoldsWhereTheCentroidsLineGrazes) {
   ASSERT_TRUE(el.is_cluster(a) && el.is_cluster(b));
   const uint32_t flat = el.cluster[a].axis_area[4] > 0 ? a : b;  // the panel facing +z
   const uint32_t wall = flat == a ? b : a;
-  double exact = 0;
-  for (uint32_t i = el.cluster[flat].first; i < el.cluster[flat].end; ++i) {
-    for (uint32_t j = el.cluster[wall].first; j < el.cluster[wall].end; ++j) {
-      const Polygon& r = scene.patches[el.cluster_patches[i]].poly;
-      const Polygon& s = scene.patches[el.cluster_patches[j]].poly;
-      exact += r.area * link_form_factor(r, s, 4).F;
-    }
-  }
-  exact /= el.area(flat);
+  const double exact = exact_cluster_factor(scene, el, flat, wall);
   ASSERT_GT(exact, 0.002);
   EXPECT_EQ(cluster_link_factor(el, Clustering::oriented, flat, wall), 0.0);
   const ClusterLinkSamples samples =
