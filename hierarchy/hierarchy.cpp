@@ -255,7 +255,10 @@ double Hierarchy::rho_B(const Candidate& c) const {
   double b = B[c.s].maxCoeff();
   if (!elements_.is_cluster(c.s) && c.s < B_peak_.size()) {
     const double peak = static_cast<double>(B_peak_[c.s]);
-    const double hidden = c.V < 1 ? 1.0 : hidden_visible_bound(params_.rays);
+    // Without visibility (rays 0) every pair is unoccluded by assumption: nothing is hidden.
+    const double hidden = params_.rays == 0 ? 0.0
+                          : c.V < 1         ? 1.0
+                                            : hidden_visible_bound(params_.rays);
     b = std::max(b, hidden * peak);
   }
   return rho * b / B_scale_;
