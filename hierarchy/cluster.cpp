@@ -419,15 +419,13 @@ ClusterEstimate cluster_estimate(const Elements& el, Clustering mode, uint32_t r
   return e;
 }
 
-double cluster_link_factor(const Elements& el, Clustering mode, uint32_t r, uint32_t s,
-                           double inverse_square) {
+double cluster_link_factor(const Elements& el, Clustering mode, uint32_t r, uint32_t s) {
   const Vec3 d = el.poly[s].centroid - el.poly[r].centroid;
   const double d2 = d.squaredNorm();
   if (!(d2 > 0) || !(el.poly[r].area > 0)) return 0;
   const Vec3 w = d / std::sqrt(d2);
-  const double inv = inverse_square > 0 ? inverse_square : 1 / d2;
-  return projected_area(el, mode, s, -w) * projected_area(el, mode, r, w) * inv /
-         (kPi * el.poly[r].area);
+  return projected_area(el, mode, s, -w) * projected_area(el, mode, r, w) /
+         (kPi * el.poly[r].area * d2);
 }
 
 namespace {
@@ -494,7 +492,7 @@ ClusterLinkSamples cluster_link_samples(const Scene& scene, const Elements& el, 
   };
   const bool trace = visibility != nullptr && rays > 0;
   Segments facing, all;  // all: only while no facing pair has been drawn
-  double sum = 0, transfer = 0;
+  double transfer = 0;
   int count = 0, drawn = 0;
   for_each_sample_pair(
       scene, el, r, s, std::max(n, trace ? rays : 0), key, [&](const SamplePair& p) {
@@ -506,7 +504,6 @@ ClusterLinkSamples cluster_link_samples(const Scene& scene, const Elements& el, 
         const double len = std::sqrt(d2);
         if (drawn <= n) {
           const Vec3 w = d / len;
-          sum += 1 / d2;
           transfer += projected_area(el, mode, s, -w) * projected_area(el, mode, r, w) / d2;
           ++count;
         }
@@ -519,7 +516,6 @@ ClusterLinkSamples cluster_link_samples(const Scene& scene, const Elements& el, 
         }
       });
   ClusterLinkSamples out;
-  out.inverse_square = count > 0 ? sum / count : 0;
   out.F = count > 0 && el.poly[r].area > 0 ? transfer / count / (kPi * el.poly[r].area) : 0;
   const Segments& traced = facing.size > 0 ? facing : all;
   if (traced.size == 0) return out;

@@ -124,19 +124,19 @@ struct ClusterEstimate {
 ClusterEstimate cluster_estimate(const Elements& el, Clustering mode, uint32_t r, uint32_t s,
                                  double separation = kClusterSeparation);
 
-// The unoccluded far-field factor F_rs of a link of which one at least is a cluster, with the
-// mean inverse square distance between its ends (cluster_link_samples; <= 0: 1 / d^2 at the
-// centroids, which by Jensen's inequality only bounds it from below: low by tens of percent
-// for nodes a few radii apart, a loss every such link repeats).
-double cluster_link_factor(const Elements& el, Clustering mode, uint32_t r, uint32_t s,
-                           double inverse_square = 0);
+// The unoccluded far-field factor F_rs of a link of which one at least is a cluster, along the
+// line between the ends' centroids alone: P_s(-w) P_r(w) / (pi A_r d^2). Links take theirs
+// from cluster_link_samples, each pair with its own direction and distance (this one is low by
+// Jensen's inequality); this one says whether any surface of either end faces that line, which
+// is how the transport hands a cluster's power on (Gatherer).
+double cluster_link_factor(const Elements& el, Clustering mode, uint32_t r, uint32_t s);
 
 // Rays a cluster link traces at most (cluster_link_samples).
 constexpr int kMaxClusterRays = 64;
 
 // What a cluster link's factor needs, from one draw of point pairs by area on the patches of
-// r and of s (the key fixes the draw): over the first n pairs, the mean of 1 / d^2 and the
-// factor F (below); over the first `rays` (at most kMaxClusterRays; V = 1 without a
+// r and of s (the key fixes the draw): over the first n pairs the factor F (below); over the
+// first `rays` (at most kMaxClusterRays; V = 1 without a
 // visibility or rays) the visible fraction, each segment weighted by max(0, cos) at both ends
 // (the fraction of the transfer that gets through), the plain fraction when no drawn pair
 // faces the other end.
@@ -150,7 +150,6 @@ constexpr int kMaxClusterRays = 64;
 // half of the lines between the two volumes. The 10^4-face scale hall lost 1.01% of the
 // emission with the centroids' line, 0.76% with the pairs' own directions.
 struct ClusterLinkSamples {
-  double inverse_square = 0;
   double F = 0;  // unoccluded; 0 when no pair was drawn
   double V = 1;
 };

@@ -253,7 +253,8 @@ double Hierarchy::rho_B(const Candidate& c) const {
   // 1.02% to 0.82% of the emission, the Cornell Box's from 0.086% to 0.025%, for 3% and 1%
   // more links.
   double b = B[c.s].maxCoeff();
-  if (!elements_.is_cluster(c.s) && c.s < B_peak_.size()) {
+  if (!elements_.is_cluster(c.s)) {
+    HRAD_CHECK_LT(static_cast<size_t>(c.s), B_peak_.size());  // refine sets it first
     const double peak = static_cast<double>(B_peak_[c.s]);
     // Without visibility (rays 0) every pair is unoccluded by assumption: nothing is hidden.
     const double hidden = params_.rays == 0 ? 0.0
@@ -265,8 +266,9 @@ double Hierarchy::rho_B(const Candidate& c) const {
 }
 
 void Hierarchy::find_peaks() {
-  // Parents precede their children (renumber_by_patch, and the clusters before the patches'
-  // roots), so one backward pass takes every leaf's value up its path.
+  // Parents precede their children within a patch (renumber_by_patch), so one backward pass
+  // takes every leaf's value up its quadtree; clusters, whose own links rho_B weighs by the
+  // mean, are left at 0.
   const size_t n = elements_.size();
   B_peak_.assign(n, 0.f);
   for (size_t e = n; e-- > 0;) {
@@ -274,7 +276,7 @@ void Hierarchy::find_peaks() {
       B_peak_[e] = std::max(B_peak_[e], static_cast<float>(B[e].maxCoeff()));
     }
     const uint32_t p = elements_.parent[e];
-    if (p != kNoElement) {
+    if (p != kNoElement && !elements_.is_cluster(p)) {
       HRAD_CHECK_LT(static_cast<size_t>(p), e);
       B_peak_[p] = std::max(B_peak_[p], B_peak_[e]);
     }

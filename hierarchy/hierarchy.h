@@ -198,9 +198,11 @@ class Hierarchy {
   // candidates as they were and out empty.
   uint64_t refine(std::vector<Candidate>& candidates, Links& out, bool* unchanged = nullptr);
   LinkEstimate estimate(const Candidate& c) const;
-  // rho_r B_s relative to the radiosity scale: B_s the source's mean, or for a partly hidden
-  // surface source its leaves' peak (B_peak_).
+  // rho_r B_s relative to the radiosity scale, rho_r at least kMinReceiverWeight and B_s the
+  // larger of the source's mean and, for a surface source, its leaves' peak (B_peak_) times
+  // the fraction of it the link may hide.
   double rho_B(const Candidate& c) const;
+  // Sets B_peak_ from B.
   void find_peaks();
   // The oracle's answer, and in G the link's geometric part for Links::G (-1 if none).
   OracleAnswer decide(const Candidate& c, float& G) const;
@@ -218,9 +220,9 @@ class Hierarchy {
   std::unique_ptr<Visibility> visibility_;
   std::vector<uint8_t> lit_;  // per patch: 0 if no light reaches it (left out of every link)
   double B_scale_ = 1;
-  // Per element, the largest radiosity (max over channels) of a leaf below it, set from B at
-  // the start of each refinement (refine) and carried to new children: what a partly hidden
-  // link's oracle weighs (rho_B).
+  // Per surface element, the largest radiosity (max over channels) of a leaf below it (0 for
+  // clusters), set from B at the start of each refinement (refine) and carried to new
+  // children: what rho_B weighs a surface source's hidden fraction by.
   std::vector<float> B_peak_;
 };
 

@@ -28,9 +28,11 @@ LeafSums push_pull(const Elements& el, const PatchRanges& ranges, uint32_t patch
       // (hierarchy/leaf_shares.h) cancels part of what they give: a true 0 can come out as
       // -1e-18 (the geometry fuzzer found one), which is rounding, and is taken as 0. A
       // larger negative stays, for check_radiosity and the tests to see.
-      const RGB parts = H[e].abs() + (e != begin ? H_total[el.parent[e]].abs() : H_in.abs());
-      for (int c = 0; c < 3; ++c) {
-        if (H_total[e][c] < 0 && H_total[e][c] >= -kShareRounding * parts[c]) H_total[e][c] = 0;
+      if ((H_total[e] < 0).any()) {
+        const RGB parts = H[e].abs() + (e != begin ? H_total[el.parent[e]].abs() : H_in.abs());
+        for (int c = 0; c < 3; ++c) {
+          if (H_total[e][c] < 0 && H_total[e][c] >= -kShareRounding * parts[c]) H_total[e][c] = 0;
+        }
       }
       const RGB b = E + rho * H_total[e];
       check_radiosity(el, e, b, "push-pull: E + rho H at a leaf");
