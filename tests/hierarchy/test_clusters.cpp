@@ -152,8 +152,9 @@ TEST(Clusters, FarFieldFactorMatchesTheExactKernelFarAway) {
 // line (cluster_link_factor) is 0, where half the vertical panel is in full view. The factor
 // with each sample pair's own direction (cluster_link_samples) converges to the exact one:
 // for axis-aligned faces the lobes are exact, and each pair is then a Monte Carlo sample of
-// the kernel. At 2^16 pairs the estimate's relative standard deviation is below 1% (the
-// kernel's over pairs, half of them 0, is about 1.5); 5% is over five of them.
+// the kernel. At 2^16 pairs the estimate's relative standard deviation is 0.54% and its mean
+// within 0.05% of the exact factor (measured over 200 keys); 2.5% is 4.6 of those deviations,
+// a false failure below 1e-5. (With the 16 pairs a link draws, the deviation is 34%.)
 TEST(Clusters, SampledDirectionsFactorHoldsWhereTheCentroidsLineGrazes) {
   std::vector<Patch> p;
   for (int i = 0; i < 4; ++i)
@@ -177,7 +178,7 @@ TEST(Clusters, SampledDirectionsFactorHoldsWhereTheCentroidsLineGrazes) {
   EXPECT_EQ(cluster_link_factor(el, Clustering::oriented, flat, wall), 0.0);
   const ClusterLinkSamples samples =
       cluster_link_samples(scene, el, Clustering::oriented, flat, wall, 1 << 16, nullptr, 0, 7);
-  EXPECT_NEAR(samples.F, exact, 0.05 * exact);
+  EXPECT_NEAR(samples.F, exact, 0.025 * exact);
   EXPECT_EQ(samples.V, 1.0);
 }
 

@@ -199,8 +199,11 @@ TEST(EnergyBalance, FacesEscapedAddUpToTheSolutionsEscaped) {
 // reflectance, never refined links into a black one: its radiosity is 0 whatever they carry.
 // The wall then absorbed more than reached it: 3.7% of the emission was created (the cube
 // itself: 1.42%). Weighed at least by kMinReceiverWeight, the power balance holds to issue
-// 13's 0.5% (measured: 0.15% lost). Deterministic (same seed), so the margin is not a matter
-// of noise.
+// 13's 0.5%. The spot itself, where the oracles weighed a source by its mean alone and not
+// also by its peak times the fraction a link may hide (Hierarchy::rho_B), still created
+// 0.36-0.42% of the emission over seeds 1-6; with it the room loses 0.14-0.23% and creates
+// none, so creating more than 0.1% fails too. Deterministic (same seed), so the margins are
+// not a matter of noise.
 Scene room_with_black_wall_and_hung_lamp() {
   std::string obj = "mtllib m.mtl\n";
   int vertices = 0;
@@ -245,6 +248,7 @@ TEST(EnergyBalance, BlackReceiversAbsorbNoMoreThanReachesThem) {
     const EnergyBalance b = energy_balance(scene, s);
     EXPECT_EQ(b.geometric.sum(), 0.0) << mode;  // closed
     EXPECT_LT(std::abs(b.departure), 0.005) << mode;
+    EXPECT_GT(b.departure, -0.001) << mode;  // creates at most 0.1%
   }
 }
 
