@@ -37,6 +37,12 @@ void parallel_over(size_t n, const Body& body) {
 }
 }  // namespace
 
+namespace {
+// Links::F's marker, inside refine, of a kept link its rays found wholly hidden that goes to
+// Hierarchy::hidden_ (the first round's, where an end can still split).
+constexpr float kHiddenKept = -3.f;
+}  // namespace
+
 double hidden_visible_bound(int rays) { return 1 - std::pow(0.05, 1.0 / std::max(1, rays)); }
 
 namespace {
@@ -384,17 +390,52 @@ uint64_t Hierarchy::link_and_refine() {
                 [&](size_t i) { candidates[i].V = visible_fraction(candidates[i]); });
   counters_.seconds_visibility += visibility.seconds();
   Links out;
+  keep_hidden_ = true;
   const uint64_t refined = refine(candidates, out);
+  keep_hidden_ = false;
   links_ = std::move(out);
   finish_round();
   return refined;
 }
 
 uint64_t Hierarchy::refine_again() {
-  std::vector<Candidate> candidates(links_.size());
-  for (size_t i = 0; i < links_.size(); ++i) {
-    candidates[i] = {links_.receiver[i], links_.source[i], links_.V[i], links_.F[i], links_.G[i]};
+  // The first round judged every link by the emission alone (B = E), so it kept the links of
+  // every source that does not emit, however coarse; those its 16 rays found wholly hidden
+  // then carried nothing and were dropped for good, while their visible neighbours were
+  // judged again by the solved radiosity and split. So a hidden relation's light was lost with
+  // the first rays that missed: the fraction a link's rays see is unbiased, but keeping only
+  // its zeros is not. On RenderPark's two-sided classroom, clustered, 2.8% of the emission was
+  // lost so (the lamps in their housings see the floor through a narrow opening), and 0.76%
+  // of the 10^4-face scale hall's. Judged again here, each stays hidden (dropped now) or is
+  // split as the oracle asks, its parts traced anew (after the links, in their order).
+  std::vector<uint8_t> hidden_splits(hidden_.size(), 0);
+  size_t num_hidden_split = 0;
+  if (hidden_.size() > 0) {
+    find_peaks();  // decide weighs a source by its peak, as refine will
+    parallel_over(hidden_.size(), [&](size_t i) {
+      float g = -1.f;
+      const Candidate c{hidden_.receiver[i], hidden_.source[i], 0.f, -1.f, hidden_.G[i]};
+      hidden_splits[i] = decide(c, g).action != Refinement::keep ? 1 : 0;
+    });
+    for (uint8_t k : hidden_splits) num_hidden_split += k;
+    counters_.hidden_revisited += hidden_.size();
+    counters_.hidden_split += num_hidden_split;
+    counters_.occluded_dropped += hidden_.size() - num_hidden_split;
   }
+  const size_t num_links = links_.size();
+  std::vector<Candidate> candidates;
+  candidates.reserve(num_links + num_hidden_split);
+  for (size_t i = 0; i < num_links; ++i) {
+    candidates.push_back(
+        {links_.receiver[i], links_.source[i], links_.V[i], links_.F[i], links_.G[i]});
+  }
+  for (size_t i = 0; i < hidden_splits.size(); ++i) {
+    if (hidden_splits[i]) {
+      candidates.push_back({hidden_.receiver[i], hidden_.source[i], 0.f, -1.f, hidden_.G[i]});
+    }
+  }
+  hidden_ = HiddenLinks();
+  hidden_splits = std::vector<uint8_t>();
   // The candidates hold every link now: the old arrays go (a fifth of a round's peak).
   std::vector<uint32_t> receiver_begin = std::move(links_.receiver_begin);
   links_ = Links();
@@ -403,9 +444,13 @@ uint64_t Hierarchy::refine_again() {
   bool unchanged = false;
   const uint64_t refined = refine(candidates, out, &unchanged);
   if (unchanged) {
-    // The oracle kept every link as it was: the links stand, in their order and grouping.
-    links_.reserve(candidates.size());
-    for (const Candidate& c : candidates) links_.add(c.r, c.s, c.F, c.V, c.G);
+    // The oracle kept every link as it was: the links stand, in their order and grouping
+    // (the hidden ones after them, which a budget kept from splitting, stay dropped).
+    links_.reserve(num_links);
+    for (size_t i = 0; i < num_links; ++i) {
+      const Candidate& c = candidates[i];
+      links_.add(c.r, c.s, c.F, c.V, c.G);
+    }
     links_.receiver_begin = std::move(receiver_begin);
     return 0;
   }
@@ -461,7 +506,8 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
         } else if (budget.max_elements > 0 && new_elements > budget.max_elements) {
           stop = "max_elements";
         } else if (budget.max_memory > 0 &&
-                   refinement_memory_bytes(new_elements, std::max(links_after, links_.size())) >
+                   refinement_memory_bytes(new_elements, std::max(links_after, links_.size())) +
+                           hidden_.bytes() >
                        budget.max_memory) {
           stop = "max_memory";
         } else if ((i & 1023) == 1023 && budget.out_of_time()) {
@@ -526,7 +572,12 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
     parallel_over(n, [&](size_t i) {
       const Candidate& c = candidates[i];
       if (action[i] != Refinement::keep) return;
-      if (c.V <= 0) return;                               // fully hidden: carries nothing
+      if (c.V <= 0) {
+        // Fully hidden as far as its rays tell: it carries nothing (kept for the next round
+        // in the first, where an end can still split: refine_again).
+        if (keep_hidden_ && (splittable(c.r) || splittable(c.s))) F[i] = kHiddenKept;
+        return;
+      }
       if (partner[i] != kNoElement && c.r > c.s) return;  // its partner computes it
       if (c.F >= 0) {
         F[i] = c.F;
@@ -537,6 +588,7 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
         const uint64_t key = pair_key(params_.seed, elements_.key(c.r), elements_.key(c.s));
         const auto t0 = std::chrono::steady_clock::now();
         double f = 0, V = 1;
+        bool hidden = false;
         if (unresolved) {
           // A budget kept a link the far field does not hold for: it carries nothing (the
           // light it stands for is lost, counted and warned about). Sampled factors were
@@ -554,6 +606,8 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
           // directions find, and the link carries nothing, as it did before they were used.
           const bool faces = cluster_link_factor(elements_, params_.clustering, c.r, c.s) > 0;
           f = faces ? samples.F * V : 0;
+          // Facing, but every ray blocked: hidden as a surface pair can be (a cluster splits).
+          hidden = keep_hidden_ && faces && !(V > 0);
         }
         if (params_.rays > 0) {
           cluster_visibility_ns.fetch_add(
@@ -565,7 +619,7 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
         V_traced[i] = static_cast<float>(V);
         check_link_factor(elements_, c.r, c.s, f);
         // No surface of one end faces the other (an oriented cluster's lobes): nothing to carry.
-        F[i] = unresolved ? -2.f : f > 0 ? static_cast<float>(f) : -1.f;
+        F[i] = unresolved ? -2.f : f > 0 ? static_cast<float>(f) : hidden ? kHiddenKept : -1.f;
         evaluations[i] = 1;
       } else {
         const LinkFF ff =
@@ -640,6 +694,12 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
           ++counters_.unresolved_cluster_links;
           continue;
         }
+        if (F[i] == kHiddenKept) {
+          hidden_.receiver.push_back(c.r);
+          hidden_.source.push_back(c.s);
+          hidden_.G.push_back(G[i]);
+          continue;
+        }
         if (F[i] < 0) {
           ++counters_.occluded_dropped;
           continue;
@@ -684,6 +744,8 @@ void Hierarchy::finish_round() {
   B.swap(B_new);
   pull_clusters();
   links_.renumber(old_to_new);
+  for (uint32_t& e : hidden_.receiver) e = old_to_new[e];
+  for (uint32_t& e : hidden_.source) e = old_to_new[e];
   links_.group_by_receiver(elements_.size());
   counters_.seconds_refinement += refinement.seconds();
   if (params_.leaf_shares) {

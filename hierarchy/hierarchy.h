@@ -132,6 +132,10 @@ struct HierarchyCounters {
                                       // surfaces all face away from each other (no link)
   uint64_t splits = 0;                // elements split
   uint64_t cluster_links = 0;         // links kept with a cluster at one end at least
+  // Links the first round kept but its rays found wholly hidden, where an end can still split:
+  // judged again after the first solve (Hierarchy::refine_again), and of those, split then.
+  uint64_t hidden_revisited = 0;
+  uint64_t hidden_split = 0;
   // Cluster links a budget kept before their ends were apart (no far-field factor holds
   // there): they carry nothing, and the light they stand for is lost.
   uint64_t unresolved_cluster_links = 0;
@@ -220,6 +224,19 @@ class Hierarchy {
   std::unique_ptr<Visibility> visibility_;
   std::vector<uint8_t> lit_;  // per patch: 0 if no light reaches it (left out of every link)
   double B_scale_ = 1;
+  // The first round's links that its rays found wholly hidden, where an end can still split:
+  // receiver, source and geometric part (Links::G). They carry nothing; the next round
+  // (refine_again) judges them again by the solved radiosity, as it judges the links, and
+  // splits those the oracle now asks to, instead of their being lost with the 16 rays that
+  // missed (see refine_again). Element indices follow each renumbering.
+  struct HiddenLinks {
+    std::vector<uint32_t> receiver, source;
+    std::vector<float> G;
+    size_t size() const { return receiver.size(); }
+    size_t bytes() const { return size() * (2 * sizeof(uint32_t) + sizeof(float)); }
+  };
+  HiddenLinks hidden_;
+  bool keep_hidden_ = false;  // refine keeps them in hidden_ (the first round only)
   // Per surface element, the largest radiosity (max over channels) of a leaf below it (0 for
   // clusters), set from B at the start of each refinement (refine) and carried to new
   // children: what rho_B weighs a surface source's hidden fraction by.

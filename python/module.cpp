@@ -342,6 +342,8 @@ PYBIND11_MODULE(hrad, m) {
       .def_readonly("reciprocal_factors", &hrad::HierarchicalStats::reciprocal_factors)
       .def_readonly("oracle_estimates", &hrad::HierarchicalStats::oracle_estimates)
       .def_readonly("occluded_pairs_dropped", &hrad::HierarchicalStats::occluded_pairs_dropped)
+      .def_readonly("hidden_links_revisited", &hrad::HierarchicalStats::hidden_links_revisited)
+      .def_readonly("hidden_links_split", &hrad::HierarchicalStats::hidden_links_split)
       .def_readonly("bytes_per_link", &hrad::HierarchicalStats::bytes_per_link)
       .def_readonly("link_bytes", &hrad::HierarchicalStats::link_bytes)
       .def_readonly("residual_history", &hrad::HierarchicalStats::residual_history)

@@ -370,6 +370,8 @@ Solution HierarchicalSolver::solution() const {
   st.kernel_evaluations = c.ff_point_evaluations + st.leaf_shares.point_evaluations;
   st.oracle_estimates = c.estimates;
   st.occluded_pairs_dropped = c.occluded_dropped;
+  st.hidden_links_revisited = c.hidden_revisited;
+  st.hidden_links_split = c.hidden_split;
   st.rays = h.visibility().rays();
   st.bytes_per_link = Links::kBytesPerLink;
   st.link_bytes = links.bytes();

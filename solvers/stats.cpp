@@ -105,6 +105,8 @@ nlohmann::json to_json(const HierarchicalStats& s) {
   j["reciprocal_factors"] = s.reciprocal_factors;
   j["oracle_estimates"] = s.oracle_estimates;
   j["occluded_pairs_dropped"] = s.occluded_pairs_dropped;
+  j["hidden_links_revisited"] = s.hidden_links_revisited;
+  j["hidden_links_split"] = s.hidden_links_split;
   j["bytes_per_link"] = s.bytes_per_link;
   j["link_bytes"] = s.link_bytes;
   j["residual_history"] = s.residual_history;

@@ -105,6 +105,10 @@ struct HierarchicalStats : CoreStats {
   uint64_t reciprocal_factors = 0;
   uint64_t oracle_estimates = 0;
   uint64_t occluded_pairs_dropped = 0;
+  // The first round's links found wholly hidden where an end could split, judged again after
+  // the first solve, and how many of them were split then (hierarchy/hierarchy.h).
+  uint64_t hidden_links_revisited = 0;
+  uint64_t hidden_links_split = 0;
   uint64_t bytes_per_link = 0;
   uint64_t link_bytes = 0;
   std::vector<double> residual_history;  // every sweep's, over all solves

@@ -191,6 +191,32 @@ TEST(EnergyBalance, FacesEscapedAddUpToTheSolutionsEscaped) {
   }
 }
 
+// A scene written as OBJ text quad by quad and imported from memory with its MTL.
+struct ObjText {
+  std::string obj = "mtllib m.mtl\n";
+  int vertices = 0;
+  void quad(const char* material, const std::array<Vec3, 4>& v) {
+    for (const Vec3& p : v) {
+      obj += "v " + std::to_string(p.x()) + " " + std::to_string(p.y()) + " " +
+             std::to_string(p.z()) + "\n";
+    }
+    obj += std::string("usemtl ") + material + "\nf";
+    for (int i = 1; i <= 4; ++i) obj += " " + std::to_string(vertices + i);
+    obj += "\n";
+    vertices += 4;
+  }
+  Scene import(const char* name, const std::string& mtl, bool two_sided) const {
+    ImportOptions io;
+    io.two_sided = two_sided;
+    return import_obj(
+        NamedText{name, obj},
+        [&](const std::string&, std::string*) {
+          return std::optional<NamedText>(NamedText{"m.mtl", mtl});
+        },
+        io);
+  }
+};
+
 // RenderPark's cube in miniature: a closed room 10 m on a side with one black wall, lit by a
 // 1 m square lamp hung 1 cm below the ceiling, every face two-sided (as MGF has it), so the
 // lamp's back lights a bright spot on the ceiling that the lamp itself hides from the room.
@@ -205,17 +231,9 @@ TEST(EnergyBalance, FacesEscapedAddUpToTheSolutionsEscaped) {
 // none, so creating more than 0.1% fails too. Deterministic (same seed), so the margins are
 // not a matter of noise.
 Scene room_with_black_wall_and_hung_lamp() {
-  std::string obj = "mtllib m.mtl\n";
-  int vertices = 0;
+  ObjText text;
   const auto quad = [&](const char* material, const std::array<Vec3, 4>& v) {
-    for (const Vec3& p : v) {
-      obj += "v " + std::to_string(p.x()) + " " + std::to_string(p.y()) + " " +
-             std::to_string(p.z()) + "\n";
-    }
-    obj += std::string("usemtl ") + material + "\nf";
-    for (int i = 1; i <= 4; ++i) obj += " " + std::to_string(vertices + i);
-    obj += "\n";
-    vertices += 4;
+    text.quad(material, v);
   };
   const double L = 10;
   quad("white", {Vec3(0, 0, 0), Vec3(L, 0, 0), Vec3(L, L, 0), Vec3(0, L, 0)});  // floor, up
@@ -229,14 +247,7 @@ Scene room_with_black_wall_and_hung_lamp() {
   const std::string mtl =
       "newmtl lamp\nKd 0 0 0\nKe 100 100 100\nnewmtl white\nKd 0.6 0.6 0.6\n"
       "newmtl black\nKd 0 0 0\n";
-  ImportOptions io;
-  io.two_sided = true;
-  return import_obj(
-      NamedText{"hung_lamp.obj", obj},
-      [&](const std::string&, std::string*) {
-        return std::optional<NamedText>(NamedText{"m.mtl", mtl});
-      },
-      io);
+  return text.import("hung_lamp.obj", mtl, true);
 }
 
 TEST(EnergyBalance, BlackReceiversAbsorbNoMoreThanReachesThem) {
@@ -252,15 +263,85 @@ TEST(EnergyBalance, BlackReceiversAbsorbNoMoreThanReachesThem) {
   }
 }
 
+// Lamps in housings under a ceiling, RenderPark's classroom in miniature: a closed room 10 m
+// on a side and 4 m high, 16 housings 1.2 x 0.4 x 0.3 m open at the bottom (reflecting inner
+// faces, a shell 1 cm outside them), each with a 1 m tube facing down 5 cm below its top,
+// every face two-sided. The housings' inner faces, lit by the tubes, see the floor only
+// through the openings. The first round judges every link by the emission alone, so it keeps
+// the coarse links of the inner faces (they emit nothing); those whose 16 rays were all
+// blocked carried nothing and were dropped for good, while the ones their rays found partly
+// visible were judged again by the solved radiosity and split. The room lost 2.24% of the
+// emission so (the classroom, two-sided: 2.8%; the same room written to an OBJ file, over
+// seeds 1-3 of `hrad solve --two-sided`: 1.35-2.36%). Judged again after the first solve
+// (Hierarchy::refine_again), those links are split where the oracle asks: the room loses
+// 0.39% (the OBJ, seeds 1-3: 0.54%, 0.00%, -0.29%). Deterministic (same seed), so the margin
+// is not a matter of noise.
+Scene room_with_lamps_in_housings() {
+  ObjText text;
+  const auto quad = [&](const char* material, std::array<Vec3, 4> v, const Vec3& facing) {
+    // Turned so that the normal (right-handed in the vertex order) points along facing.
+    if ((v[1] - v[0]).cross(v[2] - v[0]).dot(facing) < 0) std::swap(v[1], v[3]);
+    text.quad(material, v);
+  };
+  // The five faces of a box open at the bottom, their normals inward or outward.
+  const auto open_box = [&](const char* material, const Vec3& lo, const Vec3& hi, bool inward) {
+    const double s = inward ? -1 : 1;
+    const double x0 = lo.x(), y0 = lo.y(), z0 = lo.z(), x1 = hi.x(), y1 = hi.y(), z1 = hi.z();
+    quad(material, {Vec3(x0, y0, z1), Vec3(x1, y0, z1), Vec3(x1, y1, z1), Vec3(x0, y1, z1)},
+         Vec3(0, 0, s));
+    quad(material, {Vec3(x0, y0, z0), Vec3(x1, y0, z0), Vec3(x1, y0, z1), Vec3(x0, y0, z1)},
+         Vec3(0, -s, 0));
+    quad(material, {Vec3(x0, y1, z0), Vec3(x1, y1, z0), Vec3(x1, y1, z1), Vec3(x0, y1, z1)},
+         Vec3(0, s, 0));
+    quad(material, {Vec3(x0, y0, z0), Vec3(x0, y1, z0), Vec3(x0, y1, z1), Vec3(x0, y0, z1)},
+         Vec3(-s, 0, 0));
+    quad(material, {Vec3(x1, y0, z0), Vec3(x1, y1, z0), Vec3(x1, y1, z1), Vec3(x1, y0, z1)},
+         Vec3(s, 0, 0));
+  };
+  const double L = 10, H = 4, t = 0.01;
+  open_box("wall", Vec3(0, 0, 0), Vec3(L, L, H), true);  // walls and ceiling, facing in
+  quad("wall", {Vec3(0, 0, 0), Vec3(L, 0, 0), Vec3(L, L, 0), Vec3(0, L, 0)}, Vec3(0, 0, 1));
+  const int n = 4;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      const Vec3 c(L * (i + 0.5) / n, L * (j + 0.5) / n, H - 0.05);
+      const Vec3 half(0.6, 0.2, 0);
+      open_box("reflector", c - half - Vec3(0, 0, 0.3), c + half, true);
+      open_box("shell", c - half - Vec3(t, t, 0.3), c + half + Vec3(t, t, t), false);
+      const double z = c.z() - 0.05;
+      quad("lamp",
+           {Vec3(c.x() - 0.5, c.y() - 0.03, z), Vec3(c.x() + 0.5, c.y() - 0.03, z),
+            Vec3(c.x() + 0.5, c.y() + 0.03, z), Vec3(c.x() - 0.5, c.y() + 0.03, z)},
+           Vec3(0, 0, -1));
+    }
+  }
+  const std::string mtl =
+      "newmtl wall\nKd 0.6 0.6 0.6\nnewmtl reflector\nKd 0.8 0.8 0.8\n"
+      "newmtl shell\nKd 0.5 0.5 0.5\nnewmtl lamp\nKd 0 0 0\nKe 50 50 50\n";
+  return text.import("housings.obj", mtl, true);
+}
+
+TEST(EnergyBalance, HiddenLinksOfTheFirstRoundAreJudgedAgain) {
+  const Scene scene = room_with_lamps_in_housings();
+  const Solution s = solve_hierarchical(scene, HierarchicalOptions{});
+  const EnergyBalance b = energy_balance(scene, s);
+  EXPECT_EQ(b.geometric.sum(), 0.0);  // closed
+  EXPECT_LT(std::abs(b.departure), 0.01);
+  const HierarchicalStats& st = s.hierarchical_stats();
+  EXPECT_GT(st.hidden_links_split, 0u);
+  EXPECT_LE(st.hidden_links_split, st.hidden_links_revisited);
+}
+
 // Issue 11's target on the two furnished scenes of study f, closed boxes the geometry lets
 // nothing escape from: at the defaults, conditioned, the hierarchical solution loses less than
-// 1% of the emission (measured 0.88% on the hall, 0.96% on the partition at 538fdb0);
-// without conditioning it loses several times that (8.4%, 3.5%), which shows the check can
-// tell. Part of what is lost reaches the backs of one-sided faces (the walls of the hall's
-// boxes, from the floor under them, where the uncut floor's elements carry light): the check
-// counts that apart (2.9% and 2.0% as given; 0 and 0.50% conditioned), so the loss asserted
-// is the departure and the backs' share together. Deterministic (same seed), so the margin
-// is not a matter of noise.
+// 1% of the emission (measured 0.45% on the hall, 0.60% on the partition since the first
+// round's hidden links are judged again; 0.88% and 0.96% at 538fdb0); without conditioning
+// it loses several times that (4.4%, 2.8%; 8.4% and 3.5% at 538fdb0), which shows the check
+// can tell. Part of what is lost reaches the backs of one-sided faces (the walls of the
+// hall's boxes, from the floor under them, where the uncut floor's elements carry light): the
+// check counts that apart (3.0% and 2.0% as given; 0 and 0.51% conditioned), so the loss
+// asserted is the departure and the backs' share together, against twice the conditioned
+// bound as given. Deterministic (same seed), so the margins are not a matter of noise.
 TEST(EnergyBalance, FurnishedScenesKeepTheirPowerWhenConditioned) {
   for (const char* name : {"scenes/hall.obj", "scenes/studies/leak_t_junction.obj"}) {
     const Scene uncut = load_scene(std::string(HRAD_SOURCE_DIR) + "/" + name);
@@ -276,7 +357,7 @@ TEST(EnergyBalance, FurnishedScenesKeepTheirPowerWhenConditioned) {
       departure[k] = b.departure + b.back.sum() / b.emitted.sum();
     }
     EXPECT_LT(std::abs(departure[0]), 0.01) << name << " conditioned";
-    EXPECT_GT(departure[1], 0.03) << name << " as given";
+    EXPECT_GT(departure[1], 0.02) << name << " as given";
   }
 }
 
