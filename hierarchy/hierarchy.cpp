@@ -390,7 +390,8 @@ uint64_t Hierarchy::link_and_refine() {
                 [&](size_t i) { candidates[i].V = visible_fraction(candidates[i]); });
   counters_.seconds_visibility += visibility.seconds();
   Links out;
-  keep_hidden_ = true;
+  // Only an oracle that weighs the radiosity can judge a link differently once it is solved.
+  keep_hidden_ = params_.oracle->uses_radiosity();
   const uint64_t refined = refine(candidates, out);
   keep_hidden_ = false;
   links_ = std::move(out);
