@@ -429,19 +429,20 @@ namespace {
 
 // int_0^L ln|x - (q0 + t u)| dt for a unit u: with a the projection of x - q0 on u and h its
 // distance from the line, the primitive of ln sqrt(tau^2 + h^2) in tau = t - a is
-// tau ln sqrt(tau^2 + h^2) - tau + h atan(tau / h) (tau ln |tau| - tau on the line).
+// tau ln sqrt(tau^2 + h^2) - tau + h atan(tau / h) (tau ln |tau| - tau on the line). The two
+// arctangents are taken as one: for tau1 > tau0 and h > 0, atan(tau1 / h) - atan(tau0 / h)
+// lies in (0, pi) and is the angle of (h (tau1 - tau0), h^2 + tau0 tau1).
 inline double log_distance_integral(const Vec3& x, const Vec3& q0, const Vec3& u, double L) {
   const Vec3 w = x - q0;
   const double a = w.dot(u);
   const double h = w.cross(u).norm();  // not sqrt(|w|^2 - a^2): no cancellation near the line
   const auto G = [h](double tau) {
     const double r2 = tau * tau + h * h;
-    double g = -tau;
-    if (r2 > 0) g += 0.5 * tau * std::log(r2);
-    if (h > 0) g += h * std::atan(tau / h);
-    return g;
+    return r2 > 0 ? 0.5 * tau * std::log(r2) - tau : -tau;
   };
-  return G(L - a) - G(-a);
+  const double t1 = L - a, t0 = -a;
+  const double angle = h > 0 ? h * std::atan2(h * (t1 - t0), h * h + t0 * t1) : 0.0;
+  return G(t1) - G(t0) + angle;
 }
 
 // |Q(interval) - Q(halves)| bounds the halves' error once the interval resolves the integrand,
@@ -453,8 +454,32 @@ inline double log_distance_integral(const Vec3& x, const Vec3& q0, const Vec3& u
 // a pair touching at a vertex with F = 4.4e-8 came out at 3.4e-5 (its edge pairs' integrals,
 // of order 1, cancel to 1e-7 of themselves, and one interval each missed that by chance); with
 // four, neither (tests/kernels/test_form_factor.cpp), for 15% more time on the classroom.
+// Four are needed only where the edges pass closer than the interval is wide: an edge farther
+// from the other than its own length starts in one interval, one farther than half of it in
+// two (EdgePair::first_intervals). On RenderPark's two-sided classroom that took the near
+// pairs' evaluations from 370 M to 149 M, its face luminances unchanged to 1e-6.
 constexpr int kContourFirstIntervals = 4;
 constexpr double kContourSafety = 2;
+
+// The distance between the segments p0 + s up (0 <= s <= Lp) and q0 + t uq (0 <= t <= Lq), up
+// and uq unit: the closest points by the clamped solution of the two-line problem (Ericson
+// 2005, "Real-Time Collision Detection", 5.1.9).
+double segment_distance(const Vec3& p0, const Vec3& up, double Lp, const Vec3& q0, const Vec3& uq,
+                        double Lq) {
+  const Vec3 r = p0 - q0;
+  const double b = up.dot(uq), c = up.dot(r), f = uq.dot(r);
+  const double denom = 1 - b * b;  // |up|^2 |uq|^2 - (up . uq)^2
+  double s = denom > 1e-12 ? std::clamp((b * f - c) / denom, 0.0, Lp) : 0.0;
+  double t = b * s + f;
+  if (t < 0) {
+    t = 0;
+    s = std::clamp(-c, 0.0, Lp);
+  } else if (t > Lq) {
+    t = Lq;
+    s = std::clamp(b * Lq - c, 0.0, Lp);
+  }
+  return (r + s * up - t * uq).norm();
+}
 
 struct Interval {
   double a, b, q;  // its ends along the edge and its rule's value
@@ -463,6 +488,7 @@ struct Interval {
 struct EdgePair {
   Vec3 p0, up, q0, uq;
   double Lp = 0, Lq = 0, dot = 0;
+  int first_intervals = kContourFirstIntervals;
 };
 
 // int_a^b of the inner integral along p, by the 5-point Gauss-Legendre rule.
@@ -500,6 +526,10 @@ void edge_pairs(const FrontPieces& rp, const FrontPieces& sp, std::vector<EdgePa
           e.Lp = Lp;
           e.Lq = Lq;
           e.dot = e.up.dot(e.uq);
+          // The rule's nodes need intervals narrower than the distance at which the edges
+          // pass each other (above); edges farther apart than that start in fewer.
+          const double gap = segment_distance(e.p0, e.up, Lp, e.q0, e.uq, Lq);
+          e.first_intervals = gap >= Lp ? 1 : gap >= 0.5 * Lp ? 2 : kContourFirstIntervals;
           if (e.dot != 0) out.push_back(e);
         }
       }
@@ -530,9 +560,10 @@ AreaFF contour_form_factor(const Polygon& r, const Polygon& s, double rel_tol, d
   double F0 = 0;
   for (size_t k = 0; k < pairs.size(); ++k) {
     const EdgePair& e = pairs[k];
-    for (int j = 0; j < kContourFirstIntervals; ++j) {
-      const double a = e.Lp * j / kContourFirstIntervals;
-      const double b = e.Lp * (j + 1) / kContourFirstIntervals;
+    const int m = e.first_intervals;
+    for (int j = 0; j < m; ++j) {
+      const double a = e.Lp * j / m;
+      const double b = e.Lp * (j + 1) / m;
       const double q = outer_rule(e, a, b, evaluations);
       first[k * kContourFirstIntervals + static_cast<size_t>(j)] = {a, b, q};
       F0 += scale * e.dot * q;
@@ -548,8 +579,10 @@ AreaFF contour_form_factor(const Polygon& r, const Polygon& s, double rel_tol, d
     const EdgePair& e = pairs[k];
     const double per_length = share / (std::abs(e.dot) * e.Lp);
     double value = 0;
-    stack.assign(first.begin() + static_cast<std::ptrdiff_t>(k * kContourFirstIntervals),
-                 first.begin() + static_cast<std::ptrdiff_t>((k + 1) * kContourFirstIntervals));
+    stack.assign(
+        first.begin() + static_cast<std::ptrdiff_t>(k * kContourFirstIntervals),
+        first.begin() + static_cast<std::ptrdiff_t>(k * kContourFirstIntervals +
+                                                    static_cast<size_t>(e.first_intervals)));
     while (!stack.empty()) {
       const Interval iv = stack.back();
       stack.pop_back();
