@@ -457,7 +457,7 @@ inline double log_distance_integral(const Vec3& x, const Vec3& q0, const Vec3& u
 // Four are needed only where the edges pass closer than the interval is wide: an edge farther
 // from the other than its own length starts in one interval, one farther than half of it in
 // two (EdgePair::first_intervals). On RenderPark's two-sided classroom that took the near
-// pairs' evaluations from 370 M to 149 M, its face luminances unchanged to 1e-6.
+// pairs' evaluations from 370 M to 149 M, its face luminances within 5e-11 of what they were.
 constexpr int kContourFirstIntervals = 4;
 constexpr double kContourSafety = 2;
 
@@ -526,11 +526,12 @@ void edge_pairs(const FrontPieces& rp, const FrontPieces& sp, std::vector<EdgePa
           e.Lp = Lp;
           e.Lq = Lq;
           e.dot = e.up.dot(e.uq);
+          if (e.dot == 0) continue;  // contributes nothing
           // The rule's nodes need intervals narrower than the distance at which the edges
           // pass each other (above); edges farther apart than that start in fewer.
           const double gap = segment_distance(e.p0, e.up, Lp, e.q0, e.uq, Lq);
           e.first_intervals = gap >= Lp ? 1 : gap >= 0.5 * Lp ? 2 : kContourFirstIntervals;
-          if (e.dot != 0) out.push_back(e);
+          out.push_back(e);
         }
       }
     }

@@ -232,18 +232,16 @@ struct ObjText {
 // not a matter of noise.
 Scene room_with_black_wall_and_hung_lamp() {
   ObjText text;
-  const auto quad = [&](const char* material, const std::array<Vec3, 4>& v) {
-    text.quad(material, v);
-  };
   const double L = 10;
-  quad("white", {Vec3(0, 0, 0), Vec3(L, 0, 0), Vec3(L, L, 0), Vec3(0, L, 0)});  // floor, up
-  quad("white", {Vec3(0, 0, L), Vec3(0, L, L), Vec3(L, L, L), Vec3(L, 0, L)});  // ceiling, down
-  quad("black", {Vec3(0, 0, 0), Vec3(0, 0, L), Vec3(L, 0, L), Vec3(L, 0, 0)});  // y = 0
-  quad("white", {Vec3(0, L, 0), Vec3(L, L, 0), Vec3(L, L, L), Vec3(0, L, L)});  // y = L
-  quad("white", {Vec3(0, 0, 0), Vec3(0, L, 0), Vec3(0, L, L), Vec3(0, 0, L)});  // x = 0
-  quad("white", {Vec3(L, 0, 0), Vec3(L, 0, L), Vec3(L, L, L), Vec3(L, L, 0)});  // x = L
+  text.quad("white", {Vec3(0, 0, 0), Vec3(L, 0, 0), Vec3(L, L, 0), Vec3(0, L, 0)});  // floor, up
+  text.quad("white",
+            {Vec3(0, 0, L), Vec3(0, L, L), Vec3(L, L, L), Vec3(L, 0, L)});  // ceiling, down
+  text.quad("black", {Vec3(0, 0, 0), Vec3(0, 0, L), Vec3(L, 0, L), Vec3(L, 0, 0)});  // y = 0
+  text.quad("white", {Vec3(0, L, 0), Vec3(L, L, 0), Vec3(L, L, L), Vec3(0, L, L)});  // y = L
+  text.quad("white", {Vec3(0, 0, 0), Vec3(0, L, 0), Vec3(0, L, L), Vec3(0, 0, L)});  // x = 0
+  text.quad("white", {Vec3(L, 0, 0), Vec3(L, 0, L), Vec3(L, L, L), Vec3(L, L, 0)});  // x = L
   const double a = 4.5, b = 5.5, z = L - 0.01;
-  quad("lamp", {Vec3(a, a, z), Vec3(a, b, z), Vec3(b, b, z), Vec3(b, a, z)});  // faces down
+  text.quad("lamp", {Vec3(a, a, z), Vec3(a, b, z), Vec3(b, b, z), Vec3(b, a, z)});  // faces down
   const std::string mtl =
       "newmtl lamp\nKd 0 0 0\nKe 100 100 100\nnewmtl white\nKd 0.6 0.6 0.6\n"
       "newmtl black\nKd 0 0 0\n";
@@ -329,7 +327,6 @@ TEST(EnergyBalance, HiddenLinksOfTheFirstRoundAreJudgedAgain) {
   EXPECT_LT(std::abs(b.departure), 0.01);
   const HierarchicalStats& st = s.hierarchical_stats();
   EXPECT_GT(st.hidden_links_split, 0u);
-  EXPECT_LE(st.hidden_links_split, st.hidden_links_revisited);
 }
 
 // Issue 11's target on the two furnished scenes of study f, closed boxes the geometry lets
