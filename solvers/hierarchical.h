@@ -30,6 +30,8 @@ struct HierarchicalOptions {
   double tol = 1e-6;                  // relative change of B that stops an iteration
   int max_iterations = 1000;          // per solve
   int max_refinements = 12;           // multigridding rounds
+  double refine_tol = 1e-4;           // a round refining fewer than this fraction of its
+                                      // links is the last (its solve still runs)
   std::string clustering = "oriented";  // none, isotropic, oriented (hierarchy/cluster.h)
   double cluster_separation = 3;      // a cluster link's ends this many radii sums apart
   int dark_rays = 64;                 // rays a patch finding the dark patches; 0: keep all
@@ -67,7 +69,9 @@ uint64_t default_memory_budget();
 //   Solution result = s.solution();   // leaves, per-face B, power, stats
 //
 // done() says why refinement stopped (refinement_stopped_by), by the rules of
-// Hanrahan et al. 1991, section 5, and the budgets.
+// Hanrahan et al. 1991, section 5 (no link refined, or max_refinements rounds), the budgets,
+// and refine_tol: after a round that refined fewer than refine_tol times its links, its solve
+// is the last ("refine_tol").
 class HierarchicalSolver {
  public:
   HierarchicalSolver(const Scene& scene, const HierarchicalOptions& options,
@@ -107,6 +111,7 @@ class HierarchicalSolver {
   int iterations_ = 0;
   int solves_ = 0;   // iterate() calls so far
   int rounds_ = 0;   // refinement rounds that refined something
+  bool last_round_ = false;  // the last refine() refined below refine_tol: one more solve
   double seconds_solve_ = 0, seconds_push_pull_ = 0;
   std::string refinement_stopped_by_;
 };

@@ -133,6 +133,11 @@ std::vector<OptionSpec> make_table() {
       integer(
           "max-refinements", 0, 1000, "12", kHierarchical, "multigridding rounds at most",
           [](SolveOptions& o, const OptionValue& v) { o.hier.max_refinements = int(as_int(v)); }),
+      real("refine-tol", 0, 0.999, "1e-4", kHierarchical,
+           "refinement ends after the solve of a round that refined fewer than this fraction "
+           "of its links (stats.refinement_stopped_by refine_tol); 0 refines until the oracle "
+           "splits none",
+           [](SolveOptions& o, const OptionValue& v) { o.hier.refine_tol = as_real(v); }),
       text("dump-links", {}, "none", kHierarchical, "write the links as OBJ line segments to FILE",
            [](SolveOptions& o, const OptionValue& v) { o.hier.dump_links = as_text(v); }),
       integer(

@@ -229,6 +229,53 @@ TEST(Hierarchical, CornellDefaultsBalancePowerAndConverge) {
   }
 }
 
+// refine_tol ends refinement after the solve of the first round that refines fewer than that
+// fraction of its links: the hierarchy the full run has after that round, solved once more.
+TEST(Hierarchical, RefineTolEndsAfterTheSolveOfAQuietRound) {
+  static const Scene scene = load_scene("cornell");
+  HierarchicalOptions o;  // bf at its defaults
+  o.refine_tol = 0;
+  HierarchicalSolver full(scene, o);
+  full.build();
+  std::vector<double> fraction;     // what each refine() refined, over the links it started from
+  std::vector<size_t> links_after;  // and the links it left
+  for (;;) {
+    full.iterate();
+    if (full.done()) break;
+    const size_t before = full.hierarchy().links().size();
+    const uint64_t refined = full.refine();
+    fraction.push_back(static_cast<double>(refined) / static_cast<double>(before));
+    links_after.push_back(full.hierarchy().links().size());
+    if (full.done()) break;
+  }
+  EXPECT_EQ(full.refinement_stopped_by(), "oracle_satisfied");
+  // The second round refines less than the first, and something.
+  ASSERT_GE(fraction.size(), 3u);
+  ASSERT_GT(fraction[1], 0);
+  ASSERT_LT(fraction[1], fraction[0]);
+
+  o.refine_tol = 0.5 * (fraction[0] + fraction[1]);
+  HierarchicalSolver cut(scene, o);
+  cut.run();
+  EXPECT_EQ(cut.refinement_stopped_by(), "refine_tol");
+  EXPECT_EQ(cut.hierarchy().links().size(), links_after[1]);
+
+  // Its last step was the solve over the second round's links: the same steps by hand.
+  o.refine_tol = 0;
+  HierarchicalSolver steps(scene, o);
+  steps.build();
+  steps.iterate();
+  steps.refine();
+  steps.iterate();
+  steps.refine();
+  steps.iterate();
+  const Solution a = cut.solution(), b = steps.solution();
+  ASSERT_EQ(a.leaves.size(), b.leaves.size());
+  for (size_t i = 0; i < a.leaves.size(); ++i) {
+    ASSERT_TRUE((a.leaves.B[i] == b.leaves.B[i]).all()) << "leaf " << i;
+  }
+}
+
 TEST(Hierarchical, IterationLimitIsReportedNotHidden) {
   const Scene scene = load_scene("furnace:0.9");
   HierarchicalOptions o;
