@@ -21,6 +21,9 @@ namespace hrad {
 
 namespace {
 
+// The relative change of B that ends a solve a refinement round follows (iterate()).
+constexpr double kRoundSolveTol = 1e-3;
+
 void check_options(const HierarchicalOptions& o) {
   if (o.solver != "gather-jacobi" && o.solver != "gather-gs" && o.solver != "shoot") {
     throw input_error(
@@ -227,6 +230,15 @@ const IterationResult& HierarchicalSolver::iterate() {
   HRAD_CHECK(hierarchy_);
   Hierarchy& h = *hierarchy_;
   const int round = solves_++;
+  // A solve that a refinement round follows only has to rank links against eps: its B to
+  // kRoundSolveTol, where the oracle's thresholds are 10^-2 and more of a link's share. The
+  // last solve goes to tol. It is known before it runs (the f oracle's only solve, a round
+  // under refine_tol, a budget reached, max_refinements), except after a round that refined
+  // nothing: then that round's B is solved on to tol (oracle_done_).
+  const bool last = !oracle_->uses_radiosity() || last_round_ || oracle_done_ ||
+                    !h.counters().stopped_by.empty() || round >= options_.max_refinements;
+  iteration_.tol = last ? options_.tol : std::max(options_.tol, kRoundSolveTol);
+  last_solve_at_tol_ = last;
   last_ = options_.solver == "shoot"
               ? shoot(h, iteration_, state_)
               : gather(h, options_.solver == "gather-gs", iteration_, state_);
@@ -249,7 +261,7 @@ const IterationResult& HierarchicalSolver::iterate() {
     refinement_stopped_by_ = h.counters().stopped_by;
   } else if (last_.stopped_by == "time_limit") {
     refinement_stopped_by_ = "time_limit";
-  } else if (!oracle_->uses_radiosity()) {
+  } else if (!oracle_->uses_radiosity() || oracle_done_) {
     refinement_stopped_by_ = "oracle_satisfied";
   } else if (last_round_) {
     refinement_stopped_by_ = "refine_tol";
@@ -274,7 +286,11 @@ uint64_t HierarchicalSolver::refine() {
     progress_(line);
   }
   if (refined == 0) {
-    refinement_stopped_by_ = "oracle_satisfied";
+    if (last_solve_at_tol_) {
+      refinement_stopped_by_ = "oracle_satisfied";
+    } else {
+      oracle_done_ = true;  // the next solve, to tol, is the last
+    }
   } else {
     ++rounds_;
     // The rounds converge to the oracle's fixed point: after the second, a few links in 10^4

@@ -260,20 +260,49 @@ TEST(Hierarchical, RefineTolEndsAfterTheSolveOfAQuietRound) {
   EXPECT_EQ(cut.refinement_stopped_by(), "refine_tol");
   EXPECT_EQ(cut.hierarchy().links().size(), links_after[1]);
 
-  // Its last step was the solve over the second round's links: the same steps by hand.
+  // Its last step was the solve, to tol, over the second round's links: as when
+  // max_refinements stops the rounds there.
   o.refine_tol = 0;
+  o.max_refinements = 2;
   HierarchicalSolver steps(scene, o);
-  steps.build();
-  steps.iterate();
-  steps.refine();
-  steps.iterate();
-  steps.refine();
-  steps.iterate();
+  steps.run();
+  EXPECT_EQ(steps.refinement_stopped_by(), "max_refinements");
   const Solution a = cut.solution(), b = steps.solution();
   ASSERT_EQ(a.leaves.size(), b.leaves.size());
   for (size_t i = 0; i < a.leaves.size(); ++i) {
     ASSERT_TRUE((a.leaves.B[i] == b.leaves.B[i]).all()) << "leaf " << i;
   }
+}
+
+// A solve a refinement round follows stops at a relative change of 1e-3 (its B only ranks
+// links against eps); the last goes to tol, including the one after a round that refined
+// nothing, which continues that round's B.
+TEST(Hierarchical, RoundSolvesStopEarlyAndTheLastGoesToTol) {
+  static const Scene scene = load_scene("cornell");
+  HierarchicalOptions o;  // bf at its defaults, tol 1e-6
+  o.refine_tol = 0;       // so that the rounds end when the oracle refines nothing
+  HierarchicalSolver s(scene, o);
+  s.build();
+  std::vector<double> residuals;
+  std::vector<uint64_t> refined;
+  for (;;) {
+    residuals.push_back(s.iterate().residual);
+    if (s.done()) break;
+    refined.push_back(s.refine());
+    if (s.done()) break;
+  }
+  EXPECT_EQ(s.refinement_stopped_by(), "oracle_satisfied");
+  ASSERT_GE(residuals.size(), 3u);
+  // Every solve but the last: to 1e-3. The first, from B = E, stops there and not at tol:
+  // Gauss-Seidel contracts the change about 2 times a sweep here, so the sweep that crosses
+  // 1e-3 lands above 1e-4 (later rounds start near their answer and may land lower).
+  EXPECT_GT(residuals[0], 1e-4);
+  for (size_t k = 0; k + 1 < residuals.size(); ++k) EXPECT_LE(residuals[k], 1e-3) << k;
+  EXPECT_LE(residuals.back(), o.tol);
+  // The last round refined nothing: the last solve continued its B, on the same links.
+  ASSERT_EQ(refined.size(), residuals.size() - 1);
+  EXPECT_EQ(refined.back(), 0u);
+  EXPECT_TRUE(s.solution().hierarchical_stats().converged);
 }
 
 TEST(Hierarchical, IterationLimitIsReportedNotHidden) {
