@@ -129,18 +129,18 @@ const size_t kRefineBytesPerElement = sizeof(Polygon) + 3 * sizeof(uint32_t) + s
                                       + 2 * sizeof(uint32_t);  // receiver_begin, old_to_new
 // A candidate costs its slot, the oracle's answer, form factor, geometric measure, evaluation
 // count, its slot in the next pass, and the reciprocity pass's partner, pair key, unoccluded factor
-// and traced visible fraction; a split costs its four child pairs, its index and child count,
-// and adds three links to the projection, so a link carries a third of that. It holds a link's
+// and traced visible fraction; a split costs its index and its child pairs' mask, and adds three
+// links to the projection, so a link carries a third of that. It holds a link's
 // old and new arrays both, so the budget charges it once a link, at the larger of a round's
 // old and new counts (charging the sum, as it did, counted the arrays twice: the 10^5-face
 // hall stopped at max_memory with an estimate of 8 GiB and a measured peak of 3.2 GB; charging
 // every candidate four child pairs stopped it again once candidates grew by a float).
 constexpr size_t kRefineBytesPerCandidate = 2 * sizeof(uint32_t) + 3 * sizeof(float);
-const size_t kRefineBytesPerLink =
-    2 * Links::kBytesPerLink + 2 * kRefineBytesPerCandidate + sizeof(Refinement) +
-    2 * sizeof(float) + sizeof(long) + sizeof(uint32_t) + sizeof(std::pair<uint64_t, uint32_t>) +
-    sizeof(double) + sizeof(float) +
-    (4 * kRefineBytesPerCandidate + sizeof(uint32_t) + sizeof(uint8_t) + 2) / 3;
+const size_t kRefineBytesPerLink = 2 * Links::kBytesPerLink + 2 * kRefineBytesPerCandidate +
+                                   sizeof(Refinement) + 2 * sizeof(float) + sizeof(uint32_t) +
+                                   sizeof(uint32_t) + sizeof(std::pair<uint64_t, uint32_t>) +
+                                   sizeof(float) + sizeof(float) +
+                                   (sizeof(uint32_t) + sizeof(uint8_t) + 2) / 3;
 
 size_t refinement_memory_bytes(size_t elements, size_t links) {
   return elements * kRefineBytesPerElement + links * kRefineBytesPerLink;
@@ -467,10 +467,9 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
   uint64_t refined = 0, splits = 0;
   std::vector<Refinement> action;  // the oracle's answer per candidate
   std::vector<float> F, G;
-  std::vector<long> evaluations;
+  std::vector<uint32_t> evaluations;
   std::vector<uint32_t> split;  // candidates refined this pass, in candidate order
-  std::vector<std::array<Candidate, 4>> children;  // their child pairs, one slot per split
-  std::vector<uint8_t> num_children;
+  std::vector<uint8_t> child_mask;  // which of each split's child pairs face each other
   find_peaks();
   while (!candidates.empty()) {
     Stopwatch refinement;
@@ -542,8 +541,7 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
     for (size_t i = 0; i < n; ++i) {
       if (action[i] != Refinement::keep) split.push_back(static_cast<uint32_t>(i));
     }
-    children.resize(split.size());
-    num_children.assign(split.size(), 0);
+    child_mask.assign(split.size(), 0);
     const int q = params_.quadrature;
     // Reciprocity, A_r F_rs = A_s F_sr: where both directions of a surface pair are kept in
     // this pass, one integral serves both (near pairs cost thousands of evaluations each).
@@ -567,7 +565,7 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
     }
     // The unoccluded factor of every candidate computed here (the one with r < s of a pair),
     // and the visible fraction of the cluster links kept.
-    std::vector<double> F_open(n, -1);
+    std::vector<float> F_open(n, -1.f);
     std::vector<float> V_traced(n, -1.f);
     std::atomic<uint64_t> cluster_visibility_ns{0};
     parallel_over(n, [&](size_t i) {
@@ -627,8 +625,9 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
             link_form_factor(elements_.poly[c.r], elements_.poly[c.s], q, params_.near);
         check_link_factor(elements_, c.r, c.s, ff.F * c.V);
         F[i] = static_cast<float>(ff.F * c.V);
-        F_open[i] = ff.F;
-        evaluations[i] = ff.evaluations;
+        F_open[i] = static_cast<float>(ff.F);
+        evaluations[i] = static_cast<uint32_t>(
+            std::min<long>(ff.evaluations, std::numeric_limits<uint32_t>::max()));
       }
     });
     // Thread seconds, over the threads' count: what the pass spent waiting on rays.
@@ -639,54 +638,62 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
     parallel_over(n, [&](size_t i) {
       const Candidate& c = candidates[i];
       if (partner[i] == kNoElement || c.r < c.s) return;
-      const double f = F_open[partner[i]] * elements_.area(c.s) / elements_.area(c.r) * c.V;
+      const double f =
+          static_cast<double>(F_open[partner[i]]) * elements_.area(c.s) / elements_.area(c.r) * c.V;
       check_link_factor(elements_, c.r, c.s, f);
       F[i] = static_cast<float>(f);
     });
-    parallel_over(split.size(), [&](size_t k_split) {
-      const size_t i = split[k_split];
-      const Candidate& c = candidates[i];
-      const bool split_r = action[i] == Refinement::split_receiver;
-      // The split node's children: a surface's four, a cluster's two. A cluster's link to
-      // itself splits at both ends (its children's links to each other and to themselves; a
-      // patch's root has no link to itself).
-      const auto children_of = [&](uint32_t e, std::array<uint32_t, 4>& kids_out) {
-        if (elements_.is_cluster(e)) {
-          kids_out[0] = elements_.cluster[e].child[0];
-          kids_out[1] = elements_.cluster[e].child[1];
-          return 2;
-        }
-        for (uint32_t k = 0; k < 4; ++k) kids_out[k] = elements_.first_child[e] + k;
-        return 4;
-      };
-      uint8_t m = 0;
+    // The split node's children: a surface's four, a cluster's two. A cluster's link to itself
+    // splits at both ends (its children's links to each other and to themselves; a patch's
+    // root has no link to itself). f(bit, r, s, self) for each child pair, in a fixed order,
+    // bit its index in that order (four at most).
+    const auto children_of = [&](uint32_t e, std::array<uint32_t, 4>& kids_out) {
+      if (elements_.is_cluster(e)) {
+        kids_out[0] = elements_.cluster[e].child[0];
+        kids_out[1] = elements_.cluster[e].child[1];
+        return 2;
+      }
+      for (uint32_t k = 0; k < 4; ++k) kids_out[k] = elements_.first_child[e] + k;
+      return 4;
+    };
+    const auto for_each_child_pair = [&](const Candidate& c, bool split_r, auto&& f) {
       std::array<uint32_t, 4> kids{};
       if (c.r == c.s) {
+        HRAD_CHECK(elements_.is_cluster(c.r));
         const int nk = children_of(c.r, kids);
         for (int a = 0; a < nk; ++a) {
           for (int b = 0; b < nk; ++b) {
             const uint32_t r = kids[a], s = kids[b];
             if (r == s && !elements_.is_cluster(r)) continue;
-            if (r == s || nodes_face_each_other(elements_, r, s)) {
-              children[k_split][m++] = Candidate{r, s, 0.f, -1.f};
-            }
+            f(a * nk + b, r, s, r == s);
           }
         }
       } else {
         const int nk = children_of(split_r ? c.r : c.s, kids);
         for (int k = 0; k < nk; ++k) {
-          const uint32_t r = split_r ? kids[k] : c.r;
-          const uint32_t s = split_r ? c.s : kids[k];
-          if (nodes_face_each_other(elements_, r, s)) {
-            children[k_split][m++] = Candidate{r, s, 0.f, -1.f};
-          }
+          f(k, split_r ? kids[k] : c.r, split_r ? c.s : kids[k], false);
         }
       }
-      num_children[k_split] = m;
+    };
+    // Which child pairs face each other, a bit each: the pairs themselves are made in the
+    // assembly below (a byte a split here, where four candidates, 80 bytes, were a tenth of the
+    // 10^5-face hall's peak resident size).
+    parallel_over(split.size(), [&](size_t k_split) {
+      const size_t i = split[k_split];
+      uint8_t mask = 0;
+      for_each_child_pair(candidates[i], action[i] == Refinement::split_receiver,
+                          [&](int bit, uint32_t r, uint32_t s, bool self) {
+                            if (self || nodes_face_each_other(elements_, r, s)) {
+                              mask = static_cast<uint8_t>(mask | (1u << bit));
+                            }
+                          });
+      child_mask[k_split] = mask;
     });
 
+    size_t num_next = 0;
+    for (const uint8_t mask : child_mask) num_next += static_cast<size_t>(__builtin_popcount(mask));
     std::vector<Candidate> next;
-    next.reserve(4 * split.size());
+    next.reserve(num_next);
     size_t k_split = 0;
     for (size_t i = 0; i < n; ++i) {
       const Candidate& c = candidates[i];
@@ -721,8 +728,11 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
         }
         out.add(c.r, c.s, F[i], c.V, G[i]);
       } else {
-        for (int k = 0; k < num_children[k_split]; ++k) next.push_back(children[k_split][k]);
-        ++k_split;
+        const uint8_t mask = child_mask[k_split++];
+        for_each_child_pair(c, action[i] == Refinement::split_receiver,
+                            [&](int bit, uint32_t r, uint32_t s, bool) {
+                              if (mask & (1u << bit)) next.push_back(Candidate{r, s, 0.f, -1.f});
+                            });
       }
     }
     counters_.seconds_refinement += refinement.seconds();
