@@ -676,8 +676,9 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
       }
     };
     // Which child pairs face each other, a bit each: the pairs themselves are made in the
-    // assembly below (a byte a split here, where four candidates, 80 bytes, were a tenth of the
-    // 10^5-face hall's peak resident size).
+    // assembly below (a byte a split here, where a buffer of four candidates, 80 bytes, was
+    // filled and copied; with the 4-byte counts and factors above, the 10^5-face hall's peak
+    // resident size went from 4.01 to 3.02 x 10^9 bytes).
     parallel_over(split.size(), [&](size_t k_split) {
       const size_t i = split[k_split];
       uint8_t mask = 0;

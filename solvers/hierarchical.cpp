@@ -230,15 +230,23 @@ const IterationResult& HierarchicalSolver::iterate() {
   HRAD_CHECK(hierarchy_);
   Hierarchy& h = *hierarchy_;
   const int round = solves_++;
-  // A solve that a refinement round follows only has to rank links against eps: its B to
-  // kRoundSolveTol, where the oracle's thresholds are 10^-2 and more of a link's share. The
-  // last solve goes to tol. It is known before it runs (the f oracle's only solve, a round
-  // under refine_tol, a budget reached, max_refinements), except after a round that refined
-  // nothing: then that round's B is solved on to tol (oracle_done_).
-  const bool last = !oracle_->uses_radiosity() || last_round_ || oracle_done_ ||
-                    !h.counters().stopped_by.empty() || round >= options_.max_refinements;
-  iteration_.tol = last ? options_.tol : std::max(options_.tol, kRoundSolveTol);
-  last_solve_at_tol_ = last;
+  // Why refinement ends after this solve, where that is known before it runs: a budget
+  // reached, the f oracle's only solve, a round that refined nothing (oracle_done_: the
+  // radiosity of the round before is solved on), a round under refine_tol, max_refinements.
+  std::string planned_stop;
+  if (!h.counters().stopped_by.empty()) {
+    planned_stop = h.counters().stopped_by;
+  } else if (!oracle_->uses_radiosity() || oracle_done_) {
+    planned_stop = "oracle_satisfied";
+  } else if (last_round_) {
+    planned_stop = "refine_tol";
+  } else if (round >= options_.max_refinements) {
+    planned_stop = "max_refinements";
+  }
+  // The last solve goes to tol. One that a refinement round follows only has to rank links
+  // against eps (the oracles' defaults are 0.01 to 0.015), and the round changes the links
+  // anyway: its B to kRoundSolveTol.
+  iteration_.tol = planned_stop.empty() ? std::max(options_.tol, kRoundSolveTol) : options_.tol;
   last_ = options_.solver == "shoot"
               ? shoot(h, iteration_, state_)
               : gather(h, options_.solver == "gather-gs", iteration_, state_);
@@ -257,16 +265,11 @@ const IterationResult& HierarchicalSolver::iterate() {
       return last_;
     }
   }
-  if (!h.counters().stopped_by.empty()) {
-    refinement_stopped_by_ = h.counters().stopped_by;
-  } else if (last_.stopped_by == "time_limit") {
+  // A budget's stop comes first, then the time limit the solve may have reached.
+  if (last_.stopped_by == "time_limit" && h.counters().stopped_by.empty()) {
     refinement_stopped_by_ = "time_limit";
-  } else if (!oracle_->uses_radiosity() || oracle_done_) {
-    refinement_stopped_by_ = "oracle_satisfied";
-  } else if (last_round_) {
-    refinement_stopped_by_ = "refine_tol";
-  } else if (round >= options_.max_refinements) {
-    refinement_stopped_by_ = "max_refinements";
+  } else if (!planned_stop.empty()) {
+    refinement_stopped_by_ = planned_stop;
   }
   return last_;
 }
@@ -286,11 +289,9 @@ uint64_t HierarchicalSolver::refine() {
     progress_(line);
   }
   if (refined == 0) {
-    if (last_solve_at_tol_) {
-      refinement_stopped_by_ = "oracle_satisfied";
-    } else {
-      oracle_done_ = true;  // the next solve, to tol, is the last
-    }
+    // The solve before stopped at kRoundSolveTol (a solve to tol ends refinement, and refine
+    // runs only before the end): the next, to tol, is the last.
+    oracle_done_ = true;
   } else {
     ++rounds_;
     // The rounds converge to the oracle's fixed point: after the second, a few links in 10^4

@@ -112,8 +112,7 @@ class HierarchicalSolver {
   int solves_ = 0;   // iterate() calls so far
   int rounds_ = 0;   // refinement rounds that refined something
   bool last_round_ = false;         // the last refine() refined below refine_tol: one more solve
-  bool oracle_done_ = false;        // the last refine() refined nothing after a round's solve
-  bool last_solve_at_tol_ = false;  // the last iterate() solved to tol, not kRoundSolveTol
+  bool oracle_done_ = false;        // the last refine() refined nothing: one more solve, to tol
   double seconds_solve_ = 0, seconds_push_pull_ = 0;
   std::string refinement_stopped_by_;
 };
