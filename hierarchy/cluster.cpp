@@ -351,14 +351,43 @@ void compute_cluster_exposure(const Scene& scene, const Visibility& visibility, 
   });
 }
 
+namespace {
+
+// Node e's projected area P(w) (projected_area), its store looked up once for the many
+// directions of a link's sample pairs.
+class Projection {
+ public:
+  Projection(const Elements& el, Clustering mode, uint32_t e) {
+    if (!el.is_cluster(e)) {
+      area_ = el.poly[e].area;
+      normal_ = el.poly[e].normal;
+    } else if (mode != Clustering::oriented) {
+      constant_ = true;
+      area_ = 0.25 * el.poly[e].area;
+    } else {
+      axis_ = &el.cluster[e].axis_area;
+    }
+  }
+  double operator()(const Vec3& w) const {
+    if (constant_) return area_;
+    if (axis_ == nullptr) return area_ * std::max(0.0, normal_.dot(w));
+    const std::array<double, 6> lw = lobe_weights(w);
+    double P = 0;
+    for (int k = 0; k < 6; ++k) P += (*axis_)[k] * lw[k];
+    return P;
+  }
+
+ private:
+  const std::array<double, 6>* axis_ = nullptr;  // an oriented cluster's lobe areas
+  bool constant_ = false;                        // an isotropic cluster's A / 4
+  double area_ = 0;
+  Vec3 normal_ = Vec3::Zero();
+};
+
+}  // namespace
+
 double projected_area(const Elements& el, Clustering mode, uint32_t e, const Vec3& w) {
-  if (!el.is_cluster(e)) return el.poly[e].area * std::max(0.0, el.poly[e].normal.dot(w));
-  if (mode != Clustering::oriented) return 0.25 * el.poly[e].area;
-  const std::array<double, 6> lw = lobe_weights(w);
-  const std::array<double, 6>& a = el.cluster[e].axis_area;
-  double P = 0;
-  for (int k = 0; k < 6; ++k) P += a[k] * lw[k];
-  return P;
+  return Projection(el, mode, e)(w);
 }
 
 namespace {
@@ -430,25 +459,45 @@ double cluster_link_factor(const Elements& el, Clustering mode, uint32_t r, uint
 
 namespace {
 
-// A point on node e drawn by area (u, v, t uniform), with the normal there.
-void sample_node(const Scene& scene, const Elements& el, uint32_t e, double u, double v, double t,
-                 Vec3& x, Vec3& n) {
-  if (!el.is_cluster(e)) {
-    x = el.poly[e].point(u, v);
-    n = el.poly[e].normal;
-    return;
+// Points on node e drawn by area (u, v, t uniform), with the normal there; the node's patch
+// range is looked up once for the many draws of a link.
+class NodeSampler {
+ public:
+  NodeSampler(const Scene& scene, const Elements& el, uint32_t e) : scene_(scene), el_(el) {
+    if (!el.is_cluster(e)) {
+      poly_ = &el.poly[e];
+      return;
+    }
+    const ClusterNode& c = el.cluster[e];
+    first_ = c.first;
+    end_ = c.end;
+    lo_ = el.cluster_patch_cdf[c.first];
+    hi_ = el.cluster_patch_cdf[c.end];
   }
-  const ClusterNode& c = el.cluster[e];
-  const double lo = el.cluster_patch_cdf[c.first], hi = el.cluster_patch_cdf[c.end];
-  const double target = lo + t * (hi - lo);
-  auto first = el.cluster_patch_cdf.begin() + c.first + 1;
-  auto last = el.cluster_patch_cdf.begin() + c.end;
-  const size_t i =
-      static_cast<size_t>(std::upper_bound(first, last, target) - el.cluster_patch_cdf.begin()) - 1;
-  const Polygon& p = scene.patches[el.cluster_patches[std::min<size_t>(i, c.end - 1)]].poly;
-  x = p.point(u, v);
-  n = p.normal;
-}
+  void operator()(double u, double v, double t, Vec3& x, Vec3& n) const {
+    if (poly_ != nullptr) {
+      x = poly_->point(u, v);
+      n = poly_->normal;
+      return;
+    }
+    const double target = lo_ + t * (hi_ - lo_);
+    auto first = el_.cluster_patch_cdf.begin() + first_ + 1;
+    auto last = el_.cluster_patch_cdf.begin() + end_;
+    const size_t i =
+        static_cast<size_t>(std::upper_bound(first, last, target) - el_.cluster_patch_cdf.begin()) -
+        1;
+    const Polygon& p = scene_.patches[el_.cluster_patches[std::min<size_t>(i, end_ - 1)]].poly;
+    x = p.point(u, v);
+    n = p.normal;
+  }
+
+ private:
+  const Scene& scene_;
+  const Elements& el_;
+  const Polygon* poly_ = nullptr;  // a surface element
+  size_t first_ = 0, end_ = 0;     // a cluster's range of cluster_patches
+  double lo_ = 0, hi_ = 0;
+};
 
 }  // namespace
 
@@ -462,12 +511,13 @@ template <class F>
 void for_each_sample_pair(const Scene& scene, const Elements& el, uint32_t r, uint32_t s, int n,
                           uint64_t key, F&& f) {
   Rng rng(key);
+  const NodeSampler sample_r(scene, el, r), sample_s(scene, el, s);
   for (int i = 0; i < n; ++i) {
     SamplePair p;
     const double a0 = rng.uniform(), a1 = rng.uniform(), a2 = rng.uniform();
     const double b0 = rng.uniform(), b1 = rng.uniform(), b2 = rng.uniform();
-    sample_node(scene, el, r, a0, a1, a2, p.x, p.nx);
-    sample_node(scene, el, s, b0, b1, b2, p.y, p.ny);
+    sample_r(a0, a1, a2, p.x, p.nx);
+    sample_s(b0, b1, b2, p.y, p.ny);
     f(p);
   }
 }
@@ -492,6 +542,7 @@ ClusterLinkSamples cluster_link_samples(const Scene& scene, const Elements& el, 
   };
   const bool trace = visibility != nullptr && rays > 0;
   Segments facing, all;  // all: only while no facing pair has been drawn
+  const Projection P_r(el, mode, r), P_s(el, mode, s);
   double transfer = 0;
   int count = 0, drawn = 0;
   for_each_sample_pair(
@@ -504,7 +555,7 @@ ClusterLinkSamples cluster_link_samples(const Scene& scene, const Elements& el, 
         const double len = std::sqrt(d2);
         if (drawn <= n) {
           const Vec3 w = d / len;
-          transfer += projected_area(el, mode, s, -w) * projected_area(el, mode, r, w) / d2;
+          transfer += P_s(-w) * P_r(w) / d2;
           ++count;
         }
         if (!for_rays) return;
