@@ -38,8 +38,13 @@ void parallel_over(size_t n, const Body& body) {
 }  // namespace
 
 namespace {
-// Links::F's marker, inside refine, of a kept link its rays found wholly hidden that goes to
-// Hierarchy::hidden_ (the first round's, where an end can still split).
+// refine's markers in a candidate's factor slot, for a kept candidate that becomes no link:
+// nothing to carry (its rays all blocked, or no surface of one end facing the other: dropped);
+// a cluster link the far field does not hold for, kept by a budget (counted, carries nothing);
+// wholly hidden to its rays where an end can still split, which goes to Hierarchy::hidden_
+// for the next round (the first round's, refine_again).
+constexpr float kNothingCarried = -1.f;
+constexpr float kUnresolved = -2.f;
 constexpr float kHiddenKept = -3.f;
 }  // namespace
 
@@ -535,7 +540,7 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
       return 0;
     }
     unchanged = nullptr;  // only the first pass can leave them so
-    F.assign(n, -1.f);
+    F.assign(n, kNothingCarried);
     evaluations.assign(n, 0);
     split.clear();
     for (size_t i = 0; i < n; ++i) {
@@ -618,7 +623,10 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
         V_traced[i] = static_cast<float>(V);
         check_link_factor(elements_, c.r, c.s, f);
         // No surface of one end faces the other (an oriented cluster's lobes): nothing to carry.
-        F[i] = unresolved ? -2.f : f > 0 ? static_cast<float>(f) : hidden ? kHiddenKept : -1.f;
+        F[i] = unresolved ? kUnresolved
+               : f > 0    ? static_cast<float>(f)
+               : hidden   ? kHiddenKept
+                          : kNothingCarried;
         evaluations[i] = 1;
       } else {
         const LinkFF ff =
@@ -699,7 +707,7 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
     for (size_t i = 0; i < n; ++i) {
       const Candidate& c = candidates[i];
       if (action[i] == Refinement::keep) {
-        if (F[i] == -2.f) {
+        if (F[i] == kUnresolved) {
           ++counters_.unresolved_cluster_links;
           continue;
         }
@@ -709,7 +717,7 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
           hidden_.G.push_back(G[i]);
           continue;
         }
-        if (F[i] < 0) {
+        if (F[i] == kNothingCarried) {
           ++counters_.occluded_dropped;
           continue;
         }

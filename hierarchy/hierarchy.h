@@ -133,7 +133,9 @@ struct HierarchyCounters {
   uint64_t splits = 0;                // elements split
   uint64_t cluster_links = 0;         // links kept with a cluster at one end at least
   // Links the first round kept but its rays found wholly hidden, where an end can still split:
-  // judged again after the first solve (Hierarchy::refine_again), and of those, split then.
+  // judged again after the first solve (Hierarchy::refine_again), and of those, the ones the
+  // oracle asked to split then. A budget reached in that round keeps the rest of them from
+  // splitting: they are dropped, and counted in occluded_dropped as well.
   uint64_t hidden_revisited = 0;
   uint64_t hidden_split = 0;
   // Cluster links a budget kept before their ends were apart (no far-field factor holds
