@@ -461,9 +461,10 @@ inline double log_distance_integral(const Vec3& x, const Vec3& q0, const Vec3& u
 constexpr int kContourFirstIntervals = 4;
 constexpr double kContourSafety = 2;
 
-// The distance between the segments p0 + s up (0 <= s <= Lp) and q0 + t uq (0 <= t <= Lq), up
-// and uq unit: the closest points by the clamped solution of the two-line problem (Ericson
-// 2005, "Real-Time Collision Detection", 5.1.9).
+}  // namespace
+
+// The closest points by the clamped solution of the two-line problem (Ericson 2005,
+// "Real-Time Collision Detection", 5.1.9).
 double segment_distance(const Vec3& p0, const Vec3& up, double Lp, const Vec3& q0, const Vec3& uq,
                         double Lq) {
   const Vec3 r = p0 - q0;
@@ -480,6 +481,8 @@ double segment_distance(const Vec3& p0, const Vec3& up, double Lp, const Vec3& q
   }
   return (r + s * up - t * uq).norm();
 }
+
+namespace {
 
 struct Interval {
   double a, b, q;  // its ends along the edge and its rule's value

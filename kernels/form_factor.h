@@ -67,6 +67,11 @@ AreaFF area_form_factor(const Polygon& r, const Polygon& s, double rel_tol = 1e-
 AreaFF contour_form_factor(const Polygon& r, const Polygon& s, double rel_tol = 1e-6,
                            double abs_tol = 1e-14, long max_evaluations = kMaxFFEvaluations);
 
+// The distance between the segments p0 + s up (0 <= s <= Lp) and q0 + t uq (0 <= t <= Lq), up
+// and uq unit vectors; parallel segments included. (The contour rule's intervals follow it.)
+double segment_distance(const Vec3& p0, const Vec3& up, double Lp, const Vec3& q0, const Vec3& uq,
+                        double Lq);
+
 // Fixed-rule receiver average: the point factor averaged over an n x n grid of points of r
 // (Gauss-Legendre in the parameter square, area-weighted). n*n evaluations.
 double average_point_ff(const Polygon& r, const Polygon& s, int n);

@@ -1,9 +1,8 @@
 // Tests of the form-factor kernels against the analytic references (tests/data/form_factors.json,
 // Howell's catalog) and against the same closed forms at random sizes and placements.
-#include "kernels/form_factor.h"
-
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -11,6 +10,7 @@
 #include <vector>
 
 #include "kernels/closed_forms.h"
+#include "kernels/form_factor.h"
 #include "kernels/random.h"
 #include "scene/geometry.h"
 
@@ -753,6 +753,71 @@ TEST(PointFFUpperBound, BoundsThePointFactor) {
               2 * (1 - std::sqrt(1 - R * R / (D * D))), 1e-14);
   // Spheres that overlap (a shared edge).
   EXPECT_EQ(point_ff_upper_bound(c14_receiver(1, 1), c14_source(1, 1)), 1.0);
+}
+
+// The distance from x to the segment q0 + t uq, 0 <= t <= Lq (projection, clamped).
+double point_segment_distance(const Vec3& x, const Vec3& q0, const Vec3& uq, double Lq) {
+  const double t = std::clamp(uq.dot(x - q0), 0.0, Lq);
+  return (x - q0 - t * uq).norm();
+}
+
+// The reference: the point-to-segment distance from p0 + s up is convex in s, so a ternary
+// search over [0, Lp] finds its minimum (to 1e-13 of the segments' size after 200 steps).
+double segment_distance_by_search(const Vec3& p0, const Vec3& up, double Lp, const Vec3& q0,
+                                  const Vec3& uq, double Lq) {
+  double a = 0, b = Lp;
+  for (int step = 0; step < 200; ++step) {
+    const double m1 = a + (b - a) / 3, m2 = b - (b - a) / 3;
+    if (point_segment_distance(p0 + m1 * up, q0, uq, Lq) <
+        point_segment_distance(p0 + m2 * up, q0, uq, Lq)) {
+      b = m2;
+    } else {
+      a = m1;
+    }
+  }
+  return point_segment_distance(p0 + 0.5 * (a + b) * up, q0, uq, Lq);
+}
+
+TEST(SegmentDistance, AgreesWithASearchOverOneSegment) {
+  Rng rng(43);
+  const auto unit = [&] {
+    Vec3 v;
+    do {
+      v = Vec3(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -1, 1));
+    } while (!(v.norm() > 0.1 && v.norm() < 1));
+    return Vec3(v.normalized());
+  };
+  // Tolerance: both are exact to rounding; the search's minimum sits on a kink where the
+  // closest point meets an end, where it is known to about 1e-13 relative.
+  const auto check = [](const Vec3& p0, const Vec3& up, double Lp, const Vec3& q0, const Vec3& uq,
+                        double Lq) {
+    const double d = segment_distance(p0, up, Lp, q0, uq, Lq);
+    const double ref = segment_distance_by_search(p0, up, Lp, q0, uq, Lq);
+    EXPECT_NEAR(d, ref, 1e-9 * (1 + Lp + Lq)) << p0.transpose() << " " << q0.transpose();
+    // Symmetric in the two segments.
+    EXPECT_NEAR(segment_distance(q0, uq, Lq, p0, up, Lp), d, 1e-9 * (1 + Lp + Lq));
+  };
+  for (int trial = 0; trial < 500; ++trial) {
+    const Vec3 p0(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -1, 1));
+    const Vec3 q0(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -1, 1));
+    const Vec3 up = unit(), uq = unit();
+    const double Lp = uniform(rng, 0.01, 2), Lq = uniform(rng, 0.01, 2);
+    check(p0, up, Lp, q0, uq, Lq);                             // general position
+    check(p0, up, Lp, q0, up, Lq);                             // parallel
+    check(p0, up, Lp, q0, -up, Lq);                            // antiparallel
+    check(p0, up, Lp, p0 + uniform(rng, -1, 1) * up, up, Lq);  // collinear
+  }
+  const Vec3 x(1, 0, 0), y(0, 1, 0), z(0, 0, 1), o(0, 0, 0);
+  // Crossing: distance 0; one above the other: their gap; end to end; end to middle.
+  EXPECT_NEAR(segment_distance(-x, x, 2, -y, y, 2), 0.0, 1e-15);
+  EXPECT_NEAR(segment_distance(-x, x, 2, 0.25 * z - y, y, 2), 0.25, 1e-15);
+  EXPECT_NEAR(segment_distance(o, x, 1, 3 * x, x, 1), 2.0, 1e-15);
+  EXPECT_NEAR(segment_distance(o, x, 1, 2 * x + 0.5 * y - y, y, 2), 1.0, 1e-15);
+  // Collinear and overlapping, and touching at an end (a shared vertex): 0.
+  EXPECT_NEAR(segment_distance(o, x, 2, x, x, 2), 0.0, 1e-15);
+  EXPECT_NEAR(segment_distance(o, x, 1, x, y, 1), 0.0, 1e-15);
+  // Parallel, side by side, overlapping in their projection: the gap between the lines.
+  EXPECT_NEAR(segment_distance(o, x, 2, 0.5 * x + 0.3 * y, -x, 1), 0.3, 1e-15);
 }
 
 }  // namespace
