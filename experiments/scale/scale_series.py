@@ -57,7 +57,13 @@ FITTED = ["wall_seconds", "cpu_seconds", "hrad_seconds", "links", "elements",
           "peak_memory_bytes", "max_rss_bytes"]
 STYLES = ["-", "--", ":", "-."]
 PHASE_COLOURS = {"total": "black", "linking": "C0", "refinement": "C1", "visibility": "C2",
-                 "solve": "C3", "push_pull": "C4"}
+                 "solve": "C3", "push_pull": "C4", "clusters": "C5", "shares": "C6"}
+
+
+def phase_colour(phase, i):
+    """A phase's colour: its own, else one of the three the table leaves (matplotlib's
+    cycle has ten, so C{5 + i} repeated the first phases' colours from the sixth on)."""
+    return PHASE_COLOURS.get(phase, f"C{7 + i % 3}")
 
 
 # Linux keeps a process's peak resident size across exec, and a child starts with its parent's
@@ -355,14 +361,14 @@ def plot(rows, modes, slopes, out, settings):
         line(ax, m, "wall_seconds", "grey", lw=1.5)
         line(ax, m, "hrad_seconds", PHASE_COLOURS["total"])
         for i, p in enumerate(phases):
-            line(ax, m, f"{p}_seconds", PHASE_COLOURS.get(p, f"C{5 + i}"), lw=1)
+            line(ax, m, f"{p}_seconds", phase_colour(p, i), lw=1)
     for r in bad:
         ax.plot(r["faces"], r["wall_seconds"], "x", color="red" if r["status"] == "failed"
                 else "black", ms=9, mew=2)
     first = modes[0]
     handles = [Line2D([], [], color="grey", lw=1.5, label="wall: import, solve, output"),
                Line2D([], [], color="black", label="hrad total")]
-    handles += [Line2D([], [], color=PHASE_COLOURS.get(p, f"C{5 + i}"), lw=1, label=p)
+    handles += [Line2D([], [], color=phase_colour(p, i), lw=1, label=p)
                 for i, p in enumerate(phases)]
     handles += [Line2D([], [], color="black", ls=style[m],
                        label=f"{m}: wall {slope_text(slopes[m]['wall_seconds'])}") for m in modes]
