@@ -212,7 +212,12 @@ class Hierarchy {
   void find_peaks();
   // The oracle's answer, and in G the link's geometric part for Links::G (-1 if none).
   OracleAnswer decide(const Candidate& c, float& G) const;
+  // The visible fraction of a candidate's two ends, a function of the unordered pair: traced
+  // from the end of the smaller key, so r <- s and s <- r get the same value.
   float visible_fraction(const Candidate& c) const;
+  // Sets every candidate's V, tracing each surface pair once where both of its directions are
+  // among the candidates.
+  void trace_visibility(std::vector<Candidate>& candidates) const;
   bool splittable(uint32_t e) const;
   void finish_round();
 
