@@ -587,15 +587,15 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
     }
     child_mask.assign(split.size(), 0);
     const int q = params_.quadrature;
-    // Reciprocity, A_r F_rs = A_s F_sr: where both directions of a surface pair are kept in
-    // this pass, one integral serves both (near pairs cost thousands of evaluations each).
+    // Reciprocity, A_r F_rs = A_s F_sr: where both directions of a pair are kept in this pass,
+    // one integral serves both (near pairs cost thousands of evaluations each), and one draw of
+    // a cluster link's point pairs (its factor and visibility are those of the unordered pair).
     std::vector<uint32_t> partner(n, kNoElement);
     {
       std::vector<std::pair<uint64_t, uint32_t>> pairs;
       for (size_t i = 0; i < n; ++i) {
         const Candidate& c = candidates[i];
         if (action[i] != Refinement::keep || c.V <= 0 || c.F >= 0) continue;
-        if (elements_.is_cluster(c.r) || elements_.is_cluster(c.s)) continue;
         const uint64_t lo = std::min(c.r, c.s), hi = std::max(c.r, c.s);
         pairs.push_back({(lo << 32) | hi, static_cast<uint32_t>(i)});
       }
@@ -607,8 +607,9 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
         ++k;
       }
     }
-    // The unoccluded factor of every candidate computed here (the one with r < s of a pair),
-    // and the visible fraction of the cluster links kept.
+    // The factor of every candidate computed here (the one with r < s of a pair): a surface
+    // pair's unoccluded, a cluster link's occluded; and the visible fraction of the cluster
+    // links kept.
     std::vector<float> F_open(n, -1.f);
     std::vector<float> V_traced(n, -1.f);
     std::atomic<uint64_t> cluster_visibility_ns{0};
@@ -628,7 +629,11 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
         const bool unresolved =
             cluster_estimate(elements_, params_.clustering, c.r, c.s, params_.cluster_separation)
                 .must_split;
-        const uint64_t key = pair_key(params_.seed, elements_.key(c.r), elements_.key(c.s));
+        // Drawn from the end of the smaller key, as a surface pair's rays (visible_fraction):
+        // the factor of the other direction follows by reciprocity.
+        const bool forward = elements_.key(c.r) <= elements_.key(c.s);
+        const uint32_t a = forward ? c.r : c.s, b = forward ? c.s : c.r;
+        const uint64_t key = pair_key(params_.seed, elements_.key(a), elements_.key(b));
         const auto t0 = std::chrono::steady_clock::now();
         double f = 0, V = 1;
         bool hidden = false;
@@ -640,15 +645,17 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
           f = 0;
         } else {
           const ClusterLinkSamples samples =
-              cluster_link_samples(scene_, elements_, params_.clustering, c.r, c.s, kClusterSamples,
+              cluster_link_samples(scene_, elements_, params_.clustering, a, b, kClusterSamples,
                                    visibility_.get(), std::min(params_.rays, kClusterSamples), key);
           V = samples.V;
+          const double F_rs =
+              forward ? samples.F : samples.F * elements_.area(a) / elements_.area(b);
           // The transport hands a cluster's power to its surfaces, and takes a cluster
           // source's radiosity, by the lobes facing the centroids' line (Gatherer): where no
           // surface of an end faces it, nobody could send or take what the pairs' own
           // directions find, and the link carries nothing, as it did before they were used.
-          const bool faces = cluster_link_factor(elements_, params_.clustering, c.r, c.s) > 0;
-          f = faces ? samples.F * V : 0;
+          const bool faces = cluster_link_factor(elements_, params_.clustering, a, b) > 0;
+          f = faces ? F_rs * V : 0;
           // Facing, but every ray blocked: hidden as a surface pair can be (a cluster splits).
           hidden = keep_hidden_ && faces && !(V > 0);
         }
@@ -666,6 +673,7 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
                : f > 0    ? static_cast<float>(f)
                : hidden   ? kHiddenKept
                           : kNothingCarried;
+        F_open[i] = static_cast<float>(f);
         evaluations[i] = 1;
       } else {
         const LinkFF ff =
@@ -685,6 +693,19 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
     parallel_over(n, [&](size_t i) {
       const Candidate& c = candidates[i];
       if (partner[i] == kNoElement || c.r < c.s) return;
+      if (elements_.is_cluster(c.r) || elements_.is_cluster(c.s)) {
+        const uint32_t p = partner[i];
+        V_traced[i] = V_traced[p];
+        evaluations[i] = 1;
+        if (F[p] < 0) {
+          F[i] = F[p];  // the pair's marker: nothing to carry either way, hidden, unresolved
+          return;
+        }
+        const double f = static_cast<double>(F_open[p]) * elements_.area(c.s) / elements_.area(c.r);
+        check_link_factor(elements_, c.r, c.s, f);
+        F[i] = static_cast<float>(f);
+        return;
+      }
       const double f =
           static_cast<double>(F_open[partner[i]]) * elements_.area(c.s) / elements_.area(c.r) * c.V;
       check_link_factor(elements_, c.r, c.s, f);

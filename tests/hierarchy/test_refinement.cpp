@@ -10,6 +10,7 @@
 #include "kernels/closed_forms.h"
 #include "kernels/form_factor.h"
 #include "scene/scene.h"
+#include "tests/hierarchy/cluster_scenes.h"
 
 namespace hrad {
 namespace {
@@ -171,12 +172,15 @@ TEST(Refinement, LinkVisibilityIsExactInsideAConvexEnclosure) {
 
 // A pair's two links (r <- s and s <- r) carry one visible fraction, traced once for both,
 // so their occluded factors keep reciprocity as the unoccluded ones do: A_r F_rs = A_s F_sr
-// to the float rounding of the stored factors (where the two directions' integrals were
-// computed apart, in different passes, to the 4 x 4 rule's 1e-6). On the Cornell Box, whose
+// to the float rounding of the stored factors (where two surfaces' integrals were computed
+// apart, in different passes, to the 4 x 4 rule's 1e-6); a cluster link's factor and
+// visibility come from one draw of point pairs for both directions. On the Cornell Box, whose
 // blocks hide parts of most pairs, clustered and not.
 TEST(Refinement, BothDirectionsOfAPairCarryOneVisibleFraction) {
-  const Scene scene = load_scene("cornell");
-  for (const Clustering mode : {Clustering::none, Clustering::oriented}) {
+  const Scene cornell = load_scene("cornell"), room = test::closed_room(12);
+  for (const auto& [scene, mode] : {std::pair<const Scene&, Clustering>{cornell, Clustering::none},
+                                    {cornell, Clustering::oriented},
+                                    {room, Clustering::oriented}}) {
     const auto oracle = make_oracle("bf");
     RefineParams p;
     p.oracle = oracle.get();
@@ -188,24 +192,24 @@ TEST(Refinement, BothDirectionsOfAPairCarryOneVisibleFraction) {
     const Elements& el = h.elements();
     const Links& links = h.links();
     std::map<std::pair<uint32_t, uint32_t>, size_t> index;
-    for (size_t i = 0; i < links.size(); ++i) {
-      if (!el.is_cluster(links.receiver[i]) && !el.is_cluster(links.source[i])) {
-        index[{links.receiver[i], links.source[i]}] = i;
-      }
-    }
-    size_t pairs = 0, partial = 0;
+    for (size_t i = 0; i < links.size(); ++i) index[{links.receiver[i], links.source[i]}] = i;
+    size_t pairs = 0, partial = 0, cluster_pairs = 0;
     for (const auto& [rs, i] : index) {
       const auto it = index.find({rs.second, rs.first});
       if (it == index.end() || rs.first > rs.second) continue;
       const size_t j = it->second;
       ++pairs;
       if (links.V[i] > 0 && links.V[i] < 1) ++partial;
+      if (el.is_cluster(rs.first) || el.is_cluster(rs.second)) ++cluster_pairs;
       EXPECT_EQ(links.V[i], links.V[j]) << rs.first << " " << rs.second;
       const double a = el.area(rs.first) * links.F[i], b = el.area(rs.second) * links.F[j];
       EXPECT_NEAR(a, b, 1e-5 * std::max(a, b)) << rs.first << " " << rs.second;
     }
     EXPECT_GT(pairs, 50u);
-    EXPECT_GT(partial, 15u);  // the blocks' shadows: the test has something to compare
+    if (&scene == &cornell)
+      EXPECT_GT(partial, 15u);  // the blocks' shadows: the test has something to compare
+    // The Cornell Box is too small for a cluster link to keep (its nodes are all near).
+    if (&scene == &room) EXPECT_GT(cluster_pairs, 50u);
   }
 }
 
