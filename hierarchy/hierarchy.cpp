@@ -134,18 +134,19 @@ const size_t kRefineBytesPerElement = sizeof(Polygon) + 3 * sizeof(uint32_t) + s
                                       + 2 * sizeof(RGB)        // the solvers' H and H_total
                                       + 2 * sizeof(uint32_t);  // receiver_begin, old_to_new
 // A candidate costs its slot, the oracle's answer, form factor, geometric measure, evaluation
-// count, its slot in the next pass, and the reciprocity pass's partner, pair key, unoccluded factor
-// and traced visible fraction; a split costs its index and its child pairs' mask, and adds three
-// links to the projection, so a link carries a third of that. It holds a link's
-// old and new arrays both, so the budget charges it once a link, at the larger of a round's
-// old and new counts (charging the sum, as it did, counted the arrays twice: the 10^5-face
-// hall stopped at max_memory with an estimate of 8 GiB and a measured peak of 3.2 GB; charging
-// every candidate four child pairs stopped it again once candidates grew by a float).
+// count, its slot in the next pass, the reciprocity pass's partner, pair key, unoccluded factor
+// and traced visible fraction, and its index in the visibility pass's order (trace_visibility,
+// while the pass's arrays still stand); a split costs its index and its child pairs' mask, and adds
+// three links to the projection, so a link carries a third of that. It holds a link's old and new
+// arrays both, so the budget charges it once a link, at the larger of a round's old and new counts
+// (charging the sum, as it did, counted the arrays twice: the 10^5-face hall stopped at max_memory
+// with an estimate of 8 GiB and a measured peak of 3.2 GB; charging every candidate four child
+// pairs stopped it again once candidates grew by a float).
 constexpr size_t kRefineBytesPerCandidate = 2 * sizeof(uint32_t) + 3 * sizeof(float);
 const size_t kRefineBytesPerLink = 2 * Links::kBytesPerLink + 2 * kRefineBytesPerCandidate +
                                    sizeof(Refinement) + 2 * sizeof(float) + sizeof(uint32_t) +
                                    sizeof(uint32_t) + sizeof(std::pair<uint64_t, uint32_t>) +
-                                   sizeof(float) + sizeof(float) +
+                                   sizeof(float) + sizeof(float) + sizeof(uint32_t) +
                                    (sizeof(uint32_t) + sizeof(uint8_t) + 2) / 3;
 
 size_t refinement_memory_bytes(size_t elements, size_t links) {
