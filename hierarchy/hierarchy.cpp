@@ -47,6 +47,25 @@ namespace {
 constexpr float kNothingCarried = -1.f;
 constexpr float kUnresolved = -2.f;
 constexpr float kHiddenKept = -3.f;
+
+// The two ends of r <- s in the order a pair's draws take them, the end of the smaller element
+// key first, and the draws' key, so that both directions of a pair draw the same rays and
+// points; forward: r first.
+struct KeyOrdered {
+  uint32_t a, b;
+  bool forward;
+  uint64_t key;
+};
+KeyOrdered key_ordered(const Elements& el, uint64_t seed, uint32_t r, uint32_t s) {
+  const bool forward = el.key(r) <= el.key(s);
+  const uint32_t a = forward ? r : s, b = forward ? s : r;
+  return {a, b, forward, pair_key(seed, el.key(a), el.key(b))};
+}
+
+// The same for r <- s and s <- r: a pair's key in the sorts that find both directions.
+uint64_t unordered_pair(uint32_t r, uint32_t s) {
+  return (static_cast<uint64_t>(std::min(r, s)) << 32) | std::max(r, s);
+}
 }  // namespace
 
 double hidden_visible_bound(int rays) { return 1 - std::pow(0.05, 1.0 / std::max(1, rays)); }
@@ -360,11 +379,9 @@ float Hierarchy::visible_fraction(const Candidate& c) const {
   // Visibility between two surfaces does not depend on which receives: traced one way for
   // both directions, so that the pair's two links carry one V (reciprocity A_r F_rs = A_s F_sr
   // holds for their occluded factors too) and trace_visibility can share it.
-  const bool forward = elements_.key(c.r) <= elements_.key(c.s);
-  const uint32_t a = forward ? c.r : c.s, b = forward ? c.s : c.r;
-  const uint64_t key = pair_key(params_.seed, elements_.key(a), elements_.key(b));
+  const KeyOrdered e = key_ordered(elements_, params_.seed, c.r, c.s);
   return static_cast<float>(
-      link_visibility(*visibility_, elements_.poly[a], elements_.poly[b], params_.rays, key));
+      link_visibility(*visibility_, elements_.poly[e.a], elements_.poly[e.b], params_.rays, e.key));
 }
 
 void Hierarchy::trace_visibility(std::vector<Candidate>& candidates) const {
@@ -382,11 +399,7 @@ void Hierarchy::trace_visibility(std::vector<Candidate>& candidates) const {
       candidates[i].V = visible_fraction(c);  // 1 without tracing
     }
   }
-  const auto pair_of = [&](uint32_t i) {
-    const Candidate& c = candidates[i];
-    const uint64_t lo = std::min(c.r, c.s), hi = std::max(c.r, c.s);
-    return (lo << 32) | hi;
-  };
+  const auto pair_of = [&](uint32_t i) { return unordered_pair(candidates[i].r, candidates[i].s); };
   tbb::parallel_sort(order.begin(), order.end(), [&](uint32_t x, uint32_t y) {
     const uint64_t px = pair_of(x), py = pair_of(y);
     return px < py || (px == py && x < y);
@@ -597,8 +610,7 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
       for (size_t i = 0; i < n; ++i) {
         const Candidate& c = candidates[i];
         if (action[i] != Refinement::keep || c.V <= 0 || c.F >= 0) continue;
-        const uint64_t lo = std::min(c.r, c.s), hi = std::max(c.r, c.s);
-        pairs.push_back({(lo << 32) | hi, static_cast<uint32_t>(i)});
+        pairs.push_back({unordered_pair(c.r, c.s), static_cast<uint32_t>(i)});
       }
       std::sort(pairs.begin(), pairs.end());
       for (size_t k = 0; k + 1 < pairs.size(); ++k) {
@@ -632,9 +644,7 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
                 .must_split;
         // Drawn from the end of the smaller key, as a surface pair's rays (visible_fraction):
         // the factor of the other direction follows by reciprocity.
-        const bool forward = elements_.key(c.r) <= elements_.key(c.s);
-        const uint32_t a = forward ? c.r : c.s, b = forward ? c.s : c.r;
-        const uint64_t key = pair_key(params_.seed, elements_.key(a), elements_.key(b));
+        const KeyOrdered e = key_ordered(elements_, params_.seed, c.r, c.s);
         const auto t0 = std::chrono::steady_clock::now();
         double f = 0, V = 1;
         bool hidden = false;
@@ -645,17 +655,17 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
           // leaves' factor sums exceed 1 and the iteration diverged.
           f = 0;
         } else {
-          const ClusterLinkSamples samples =
-              cluster_link_samples(scene_, elements_, params_.clustering, a, b, kClusterSamples,
-                                   visibility_.get(), std::min(params_.rays, kClusterSamples), key);
+          const ClusterLinkSamples samples = cluster_link_samples(
+              scene_, elements_, params_.clustering, e.a, e.b, kClusterSamples, visibility_.get(),
+              std::min(params_.rays, kClusterSamples), e.key);
           V = samples.V;
           const double F_rs =
-              forward ? samples.F : samples.F * elements_.area(a) / elements_.area(b);
+              e.forward ? samples.F : samples.F * elements_.area(e.a) / elements_.area(e.b);
           // The transport hands a cluster's power to its surfaces, and takes a cluster
           // source's radiosity, by the lobes facing the centroids' line (Gatherer): where no
           // surface of an end faces it, nobody could send or take what the pairs' own
           // directions find, and the link carries nothing, as it did before they were used.
-          const bool faces = cluster_link_factor(elements_, params_.clustering, a, b) > 0;
+          const bool faces = cluster_link_factor(elements_, params_.clustering, e.a, e.b) > 0;
           f = faces ? F_rs * V : 0;
           // Facing, but every ray blocked: hidden as a surface pair can be (a cluster splits).
           hidden = keep_hidden_ && faces && !(V > 0);

@@ -175,19 +175,25 @@ TEST(Refinement, LinkVisibilityIsExactInsideAConvexEnclosure) {
 // to the float rounding of the stored factors (where two surfaces' integrals were computed
 // apart, in different passes, to the 4 x 4 rule's 1e-6); a cluster link's factor and
 // visibility come from one draw of point pairs for both directions. On the Cornell Box, whose
-// blocks hide parts of most pairs, clustered and not.
+// blocks hide parts of most pairs, clustered and not, and on a closed room with floating boxes
+// (the Cornell Box is too small to keep a cluster link: its nodes are all near).
 TEST(Refinement, BothDirectionsOfAPairCarryOneVisibleFraction) {
   const Scene cornell = load_scene("cornell"), room = test::closed_room(12);
-  for (const auto& [scene, mode] : {std::pair<const Scene&, Clustering>{cornell, Clustering::none},
-                                    {cornell, Clustering::oriented},
-                                    {room, Clustering::oriented}}) {
+  struct Case {
+    const Scene& scene;
+    Clustering mode;
+    size_t min_partial, min_cluster_pairs;  // what the case must have to compare
+  };
+  for (const Case& t :
+       {Case{cornell, Clustering::none, 15, 0}, Case{cornell, Clustering::oriented, 15, 0},
+        Case{room, Clustering::oriented, 0, 50}}) {
     const auto oracle = make_oracle("bf");
     RefineParams p;
     p.oracle = oracle.get();
     p.eps = oracle->default_eps();
-    p.min_area = 2e-4 * scene.total_area();
-    p.clustering = mode;
-    Hierarchy h(scene, p);
+    p.min_area = 2e-4 * t.scene.total_area();
+    p.clustering = t.mode;
+    Hierarchy h(t.scene, p);
     h.link_and_refine();
     const Elements& el = h.elements();
     const Links& links = h.links();
@@ -206,10 +212,8 @@ TEST(Refinement, BothDirectionsOfAPairCarryOneVisibleFraction) {
       EXPECT_NEAR(a, b, 1e-5 * std::max(a, b)) << rs.first << " " << rs.second;
     }
     EXPECT_GT(pairs, 50u);
-    if (&scene == &cornell)
-      EXPECT_GT(partial, 15u);  // the blocks' shadows: the test has something to compare
-    // The Cornell Box is too small for a cluster link to keep (its nodes are all near).
-    if (&scene == &room) EXPECT_GT(cluster_pairs, 50u);
+    EXPECT_GE(partial, t.min_partial);  // the blocks' shadows
+    EXPECT_GE(cluster_pairs, t.min_cluster_pairs);
   }
 }
 

@@ -1,5 +1,7 @@
 // Tests of the form-factor kernels against the analytic references (tests/data/form_factors.json,
 // Howell's catalog) and against the same closed forms at random sizes and placements.
+#include "kernels/form_factor.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,7 +12,6 @@
 #include <vector>
 
 #include "kernels/closed_forms.h"
-#include "kernels/form_factor.h"
 #include "kernels/random.h"
 #include "scene/geometry.h"
 
@@ -787,15 +788,16 @@ TEST(SegmentDistance, AgreesWithASearchOverOneSegment) {
     } while (!(v.norm() > 0.1 && v.norm() < 1));
     return Vec3(v.normalized());
   };
-  // Tolerance: both are exact to rounding; the search's minimum sits on a kink where the
-  // closest point meets an end, where it is known to about 1e-13 relative.
+  // Tolerance: both are exact but for rounding, a few dozen operations on coordinates of order
+  // 1 (the search's distance is flat about a smooth minimum, so its parameter's 1e-8 costs
+  // nothing in the value); measured, at most 1.3e-15 apart, and the two orders 4.4e-16.
   const auto check = [](const Vec3& p0, const Vec3& up, double Lp, const Vec3& q0, const Vec3& uq,
                         double Lq) {
     const double d = segment_distance(p0, up, Lp, q0, uq, Lq);
     const double ref = segment_distance_by_search(p0, up, Lp, q0, uq, Lq);
-    EXPECT_NEAR(d, ref, 1e-9 * (1 + Lp + Lq)) << p0.transpose() << " " << q0.transpose();
+    EXPECT_NEAR(d, ref, 1e-14 * (1 + Lp + Lq)) << p0.transpose() << " " << q0.transpose();
     // Symmetric in the two segments.
-    EXPECT_NEAR(segment_distance(q0, uq, Lq, p0, up, Lp), d, 1e-9 * (1 + Lp + Lq));
+    EXPECT_NEAR(segment_distance(q0, uq, Lq, p0, up, Lp), d, 1e-14 * (1 + Lp + Lq));
   };
   for (int trial = 0; trial < 500; ++trial) {
     const Vec3 p0(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -1, 1));
