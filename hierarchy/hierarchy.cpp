@@ -612,7 +612,8 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
         if (action[i] != Refinement::keep || c.V <= 0 || c.F >= 0) continue;
         pairs.push_back({unordered_pair(c.r, c.s), static_cast<uint32_t>(i)});
       }
-      std::sort(pairs.begin(), pairs.end());
+      // Each (pair, candidate) is unique, so the order is total at any thread count.
+      tbb::parallel_sort(pairs.begin(), pairs.end());
       for (size_t k = 0; k + 1 < pairs.size(); ++k) {
         if (pairs[k].first != pairs[k + 1].first) continue;
         partner[pairs[k].second] = pairs[k + 1].second;
@@ -770,51 +771,134 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
       child_mask[k_split] = mask;
     });
 
-    size_t num_next = 0;
-    for (const uint8_t mask : child_mask) num_next += static_cast<size_t>(__builtin_popcount(mask));
-    std::vector<Candidate> next;
-    next.reserve(num_next);
-    size_t k_split = 0;
-    for (size_t i = 0; i < n; ++i) {
+    // The assembly, in candidate order: a kept candidate becomes a link, a hidden link for
+    // the next round or nothing (counted); a split one its facing child pairs. Blocks of
+    // candidates of a fixed size count what they add, a scan places them, and they write in
+    // parallel; the same links in the same order at any thread count.
+    enum Becomes : uint8_t {
+      kChildren,
+      kUnresolvedLink,
+      kHidden,
+      kDropped,
+      kClusterLink,
+      kReciprocalLink,
+      kComputedLink,
+      kKeptLink
+    };
+    const auto becomes = [&](size_t i) {
       const Candidate& c = candidates[i];
-      if (action[i] == Refinement::keep) {
-        if (F[i] == kUnresolved) {
-          ++counters_.unresolved_cluster_links;
-          continue;
+      if (action[i] != Refinement::keep) return kChildren;
+      if (F[i] == kUnresolved) return kUnresolvedLink;
+      if (F[i] == kHiddenKept) return kHidden;
+      if (F[i] == kNothingCarried) return kDropped;
+      if (c.F >= 0) return kKeptLink;
+      if (elements_.is_cluster(c.r) || elements_.is_cluster(c.s)) return kClusterLink;
+      return evaluations[i] == 0 ? kReciprocalLink : kComputedLink;
+    };
+    struct Block {
+      size_t links = 0, hidden = 0, next = 0;  // counts; after the scan, the block's first slots
+      uint64_t unresolved = 0, dropped = 0, cluster = 0, reciprocal = 0, computed = 0,
+               evaluations = 0;
+    };
+    constexpr size_t kBlock = size_t{1} << 14;
+    std::vector<Block> blocks((n + kBlock - 1) / kBlock);
+    // The index in split (and child_mask) of block b's first split.
+    const auto first_split = [&](size_t b) {
+      return static_cast<size_t>(
+          std::lower_bound(split.begin(), split.end(), static_cast<uint32_t>(b * kBlock)) -
+          split.begin());
+    };
+    parallel_over(blocks.size(), [&](size_t b) {
+      Block& k = blocks[b];
+      size_t k_split = first_split(b);
+      for (size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
+        switch (becomes(i)) {
+          case kChildren:
+            k.next += static_cast<size_t>(__builtin_popcount(child_mask[k_split++]));
+            break;
+          case kUnresolvedLink:
+            ++k.unresolved;
+            break;
+          case kHidden:
+            ++k.hidden;
+            break;
+          case kDropped:
+            ++k.dropped;
+            break;
+          case kClusterLink:
+            ++k.cluster, ++k.links;
+            break;
+          case kReciprocalLink:
+            ++k.reciprocal, ++k.links;
+            break;
+          case kComputedLink:
+            ++k.computed, ++k.links;
+            k.evaluations += evaluations[i];
+            break;
+          case kKeptLink:
+            ++k.links;
+            break;
         }
-        if (F[i] == kHiddenKept) {
-          hidden_.receiver.push_back(c.r);
-          hidden_.source.push_back(c.s);
-          hidden_.G.push_back(G[i]);
-          continue;
-        }
-        if (F[i] == kNothingCarried) {
-          ++counters_.occluded_dropped;
-          continue;
-        }
-        if (c.F < 0 && (elements_.is_cluster(c.r) || elements_.is_cluster(c.s))) {
-          ++counters_.cluster_links;
-          ++counters_.links_created;
-          out.add(c.r, c.s, F[i], V_traced[i], G[i]);
-          continue;
-        }
-        if (c.F < 0 && evaluations[i] == 0) {
-          ++counters_.reciprocal_factors;
-          ++counters_.links_created;
-        } else if (c.F < 0) {
-          ++counters_.form_factors;
-          counters_.ff_point_evaluations += static_cast<uint64_t>(evaluations[i]);
-          ++counters_.links_created;
-        }
-        out.add(c.r, c.s, F[i], c.V, G[i]);
-      } else {
-        const uint8_t mask = child_mask[k_split++];
-        for_each_child_pair(c, action[i] == Refinement::split_receiver,
-                            [&](int bit, uint32_t r, uint32_t s, bool) {
-                              if (mask & (1u << bit)) next.push_back(Candidate{r, s, 0.f, -1.f});
-                            });
       }
+    });
+    Block total;
+    total.links = out.size();
+    total.hidden = hidden_.size();
+    for (Block& k : blocks) {
+      total.unresolved += k.unresolved;
+      total.dropped += k.dropped;
+      total.cluster += k.cluster;
+      total.reciprocal += k.reciprocal;
+      total.computed += k.computed;
+      total.evaluations += k.evaluations;
+      const Block counts = k;
+      k.links = total.links, k.hidden = total.hidden, k.next = total.next;
+      total.links += counts.links, total.hidden += counts.hidden, total.next += counts.next;
     }
+    counters_.unresolved_cluster_links += total.unresolved;
+    counters_.occluded_dropped += total.dropped;
+    counters_.cluster_links += total.cluster;
+    counters_.reciprocal_factors += total.reciprocal;
+    counters_.form_factors += total.computed;
+    counters_.ff_point_evaluations += total.evaluations;
+    counters_.links_created += total.cluster + total.reciprocal + total.computed;
+    out.resize(total.links);
+    hidden_.resize(total.hidden);
+    std::vector<Candidate> next(total.next);
+    parallel_over(blocks.size(), [&](size_t b) {
+      Block k = blocks[b];
+      size_t k_split = first_split(b);
+      for (size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
+        const Candidate& c = candidates[i];
+        switch (becomes(i)) {
+          case kChildren: {
+            const uint8_t mask = child_mask[k_split++];
+            for_each_child_pair(c, action[i] == Refinement::split_receiver,
+                                [&](int bit, uint32_t r, uint32_t s, bool) {
+                                  if (mask & (1u << bit))
+                                    next[k.next++] = Candidate{r, s, 0.f, -1.f};
+                                });
+            break;
+          }
+          case kHidden:
+            hidden_.receiver[k.hidden] = c.r;
+            hidden_.source[k.hidden] = c.s;
+            hidden_.G[k.hidden++] = G[i];
+            break;
+          case kUnresolvedLink:
+          case kDropped:
+            break;
+          case kClusterLink:
+            out.set(k.links++, c.r, c.s, F[i], V_traced[i], G[i]);
+            break;
+          case kReciprocalLink:
+          case kComputedLink:
+          case kKeptLink:
+            out.set(k.links++, c.r, c.s, F[i], c.V, G[i]);
+            break;
+        }
+      }
+    });
     counters_.seconds_refinement += refinement.seconds();
 
     Stopwatch visibility;

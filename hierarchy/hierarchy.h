@@ -240,6 +240,11 @@ class Hierarchy {
     std::vector<uint32_t> receiver, source;
     std::vector<float> G;
     size_t size() const { return receiver.size(); }
+    void resize(size_t n) {
+      receiver.resize(n);
+      source.resize(n);
+      G.resize(n);
+    }
     size_t bytes() const { return size() * (2 * sizeof(uint32_t) + sizeof(float)); }
   };
   HiddenLinks hidden_;

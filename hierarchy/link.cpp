@@ -1,6 +1,9 @@
 #include "hierarchy/link.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
+#include <limits>
 
 #include "util/check.h"
 
@@ -23,14 +26,58 @@ void Links::reserve(size_t n) {
   G.reserve(n);
 }
 
+void Links::resize(size_t n) {
+  receiver.resize(n);
+  source.resize(n);
+  F.resize(n);
+  V.resize(n);
+  G.resize(n);
+}
+
 void Links::renumber(const std::vector<uint32_t>& old_to_new) {
   for (auto& r : receiver) r = old_to_new[r];
   for (auto& s : source) s = old_to_new[s];
   receiver_begin.clear();
 }
 
+namespace {
+
+// Puts in(0..n-1) into out stably by key[in(i)] < num_keys, in parallel over fixed blocks of
+// the input: each block counts its keys, a scan in key-then-block order gives each block its
+// first slot for every key, and the blocks scatter. The order is that of a serial counting
+// sort at any thread count. Leaves in start (num_keys + 1) the first slot of each key.
+template <class In>
+void stable_by(const std::vector<uint32_t>& key, size_t num_keys, size_t n, const In& in,
+               std::vector<uint32_t>& out, std::vector<uint32_t>& start) {
+  const size_t num_blocks = std::clamp<size_t>(n >> 16, 1, 16);
+  const size_t per_block = (n + num_blocks - 1) / num_blocks;
+  std::vector<uint32_t> slot(num_blocks * num_keys, 0u);  // slot[b * num_keys + k]
+  const auto over_blocks = [&](const auto& body) {
+    tbb::parallel_for(size_t{0}, num_blocks, [&](size_t b) {
+      uint32_t* block_slot = slot.data() + b * num_keys;
+      for (size_t i = b * per_block; i < std::min(n, (b + 1) * per_block); ++i) body(block_slot, i);
+    });
+  };
+  over_blocks([&](uint32_t* block_slot, size_t i) { ++block_slot[key[in(i)]]; });
+  start.assign(num_keys + 1, 0u);
+  uint32_t sum = 0;
+  for (size_t k = 0; k < num_keys; ++k) {
+    start[k] = sum;
+    for (size_t b = 0; b < num_blocks; ++b) {
+      const uint32_t count = slot[b * num_keys + k];
+      slot[b * num_keys + k] = sum;
+      sum += count;
+    }
+  }
+  start[num_keys] = sum;
+  over_blocks([&](uint32_t* block_slot, size_t i) { out[block_slot[key[in(i)]]++] = in(i); });
+}
+
+}  // namespace
+
 void Links::group_by_receiver(size_t num_elements) {
   const size_t n = size();
+  HRAD_CHECK_LE(n, static_cast<size_t>(std::numeric_limits<uint32_t>::max()));
   for (size_t i = 0; i < n; ++i) {
     HRAD_CHECK_LT(static_cast<size_t>(receiver[i]), num_elements);
     HRAD_CHECK_LT(static_cast<size_t>(source[i]), num_elements);
@@ -38,23 +85,19 @@ void Links::group_by_receiver(size_t num_elements) {
   // Sorted by (receiver, source), unique per link, so the order is total and does not depend
   // on the threads: two stable counting sorts (by source, then by receiver), linear in links
   // and elements where a comparison sort took 9% of a refinement-heavy run.
-  // stable_by(key, in, out) puts the links in(0..n-1) into out by key; it leaves in `start`
-  // the offset of each key's first link, which for the receivers is receiver_begin.
-  std::vector<uint32_t> start(num_elements + 1);
-  const auto stable_by = [&](const std::vector<uint32_t>& key, const auto& in,
-                             std::vector<uint32_t>& out) {
-    std::fill(start.begin(), start.end(), 0u);
-    for (size_t i = 0; i < n; ++i) ++start[key[in(i)] + 1];
-    for (size_t e = 0; e < num_elements; ++e) start[e + 1] += start[e];
-    std::vector<uint32_t> next(start.begin(), start.end() - 1);
-    for (size_t i = 0; i < n; ++i) out[next[key[in(i)]]++] = in(i);
-  };
+  std::vector<uint32_t> start;
   std::vector<uint32_t> by_source(n), order(n);
-  stable_by(source, [](size_t i) { return static_cast<uint32_t>(i); }, by_source);
-  stable_by(receiver, [&](size_t i) { return by_source[i]; }, order);
+  stable_by(
+      source, num_elements, n, [](size_t i) { return static_cast<uint32_t>(i); }, by_source, start);
+  stable_by(
+      receiver, num_elements, n, [&](size_t i) { return by_source[i]; }, order, start);
+  by_source = std::vector<uint32_t>();
   auto permute = [&](auto& v) {
     auto out = v;
-    for (size_t i = 0; i < n; ++i) out[i] = v[order[i]];
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, size_t{1} << 12),
+                      [&](const tbb::blocked_range<size_t>& range) {
+                        for (size_t i = range.begin(); i != range.end(); ++i) out[i] = v[order[i]];
+                      });
     v.swap(out);
   };
   permute(receiver);

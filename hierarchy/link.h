@@ -31,6 +31,15 @@ struct Links {
   size_t size() const { return receiver.size(); }
   void clear();
   void reserve(size_t n);
+  // Sized to n links (new ones zero), for set() to fill in parallel.
+  void resize(size_t n);
+  void set(size_t i, uint32_t r, uint32_t s, float f, float v, float g) {
+    receiver[i] = r;
+    source[i] = s;
+    F[i] = f;
+    V[i] = v;
+    G[i] = g;
+  }
   void add(uint32_t r, uint32_t s, float f, float v, float g = -1.f) {
     receiver.push_back(r);
     source.push_back(s);

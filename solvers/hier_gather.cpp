@@ -1,9 +1,11 @@
 // Gathering over links with push-pull (Hanrahan, Salzman and Aupperle 1991, section 5).
 // Jacobi: every element gathers from the previous sweep's radiosity, then every patch
 // pushes and pulls. With clusters, they gather first, push down through the cluster tree and
-// hand each patch's root its part; after the patches, the clusters pull their radiosity up. Gauss-Seidel: patch by patch in index order, each gathering from the
-// latest radiosity (its elements in parallel: a planar patch never links to itself, so they
-// read only other patches) and pushing and pulling before the next patch gathers.
+// hand each patch's root its part; after the patches, the clusters pull their radiosity up.
+// Gauss-Seidel: patch by patch in index order, each gathering from the latest radiosity (its
+// elements in parallel: a planar patch never links to itself, so they read only other
+// patches) and pushing and pulling before the next patch gathers; runs of patches that do not
+// read each other gather together (gauss_seidel_blocks).
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -16,6 +18,46 @@
 #include "util/timer.h"
 
 namespace hrad {
+
+namespace {
+// Gauss-Seidel goes patch by patch, each patch's elements in parallel; at 10^5 faces most
+// patches have a few elements each, and one at a time left the second core idle for most of
+// the solve. So consecutive patches gather together while none of them links to an element
+// of an earlier one in the run: each then reads exactly the radiosity it would read alone
+// (a leaf's shares are of its own ancestors' links, clusters gather before the sweep), and
+// the sweep is the serial one to the bit. A run ends there, or at kGaussSeidelRun elements.
+// Returns the runs' first patches, and the number of patches last.
+constexpr size_t kGaussSeidelRun = 1024;
+std::vector<uint32_t> gauss_seidel_blocks(const Links& links, const PatchRanges& ranges) {
+  std::vector<uint32_t> starts;
+  const uint32_t P = static_cast<uint32_t>(ranges.patches());
+  uint32_t p0 = 0;
+  for (uint32_t p = 0; p < P; ++p) {
+    bool depends = false;
+    if (p > p0) {
+      if (ranges.end(p) - ranges.root(p0) > kGaussSeidelRun) {
+        depends = true;
+      } else {
+        for (uint32_t r = ranges.root(p); r < ranges.end(p) && !depends; ++r) {
+          for (uint32_t i = links.receiver_begin[r]; i < links.receiver_begin[r + 1]; ++i) {
+            const uint32_t s = links.source[i];
+            if (s >= ranges.root(p0) && s < ranges.root(p)) {
+              depends = true;
+              break;
+            }
+          }
+        }
+      }
+    }
+    if (p == 0 || depends) {
+      starts.push_back(p);
+      p0 = p;
+    }
+  }
+  starts.push_back(P);
+  return starts;
+}
+}  // namespace
 
 std::string ConvergenceMonitor::add(double residual, double size) {
   history_.push_back(residual);
@@ -124,6 +166,9 @@ IterationResult gather(Hierarchy& h, bool gauss_seidel, const IterationParams& p
   // ancestors' links.
   const auto at = [&](uint32_t r) { return RGB(g.at(r, R) + shares.at(r, B)); };
 
+  const std::vector<uint32_t> gs_blocks =
+      gauss_seidel ? gauss_seidel_blocks(links, ranges) : std::vector<uint32_t>();
+
   IterationResult result;
   ConvergenceMonitor monitor(params.tol, params.max_iterations, params.budget);
   const double B_bound = radiosity_bound(scene);
@@ -137,20 +182,24 @@ IterationResult gather(Hierarchy& h, bool gauss_seidel, const IterationParams& p
       result.seconds_solve += solve.seconds();
     }
     if (gauss_seidel) {
-      for (uint32_t p = 0; p < ranges.patches(); ++p) {
+      for (size_t b = 0; b + 1 < gs_blocks.size(); ++b) {
+        const uint32_t p0 = gs_blocks[b], p1 = gs_blocks[b + 1];
         Stopwatch solve;
-        tbb::parallel_for(
-            tbb::blocked_range<uint32_t>(ranges.root(p), ranges.end(p), 64),
-            [&](const tbb::blocked_range<uint32_t>& range) {
-              for (uint32_t r = range.begin(); r != range.end(); ++r) state.H[r] = at(r);
-            });
+        // The patches' element ranges follow each other (PatchRanges).
+        tbb::parallel_for(tbb::blocked_range<uint32_t>(ranges.root(p0), ranges.end(p1 - 1), 64),
+                          [&](const tbb::blocked_range<uint32_t>& range) {
+                            for (uint32_t r = range.begin(); r != range.end(); ++r)
+                              state.H[r] = at(r);
+                          });
         result.seconds_solve += solve.seconds();
         Stopwatch push_pull_time;
-        const LeafSums s = push_pull(el, ranges, p, scene.patches[p].E, scene.patches[p].rho,
-                                     state.H, state.H_total, B, state.H_in[p]);
-        sums.area_B += s.area_B;
-        sums.area_change += s.area_change;
-        sums.max_B = std::max(sums.max_B, s.max_B);
+        for (uint32_t p = p0; p < p1; ++p) {
+          const LeafSums s = push_pull(el, ranges, p, scene.patches[p].E, scene.patches[p].rho,
+                                       state.H, state.H_total, B, state.H_in[p]);
+          sums.area_B += s.area_B;
+          sums.area_change += s.area_change;
+          sums.max_B = std::max(sums.max_B, s.max_B);
+        }
         result.seconds_push_pull += push_pull_time.seconds();
       }
     } else {
