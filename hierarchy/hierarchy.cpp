@@ -1,11 +1,11 @@
 #include "hierarchy/hierarchy.h"
 
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -626,7 +626,11 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
     // links kept.
     std::vector<float> F_open(n, -1.f);
     std::vector<float> V_traced(n, -1.f);
-    std::atomic<uint64_t> cluster_visibility_ns{0};
+    // Per thread, each on a cache line of its own (a shared atomic is contended a link).
+    struct alignas(64) Nanoseconds {
+      uint64_t n = 0;
+    };
+    tbb::enumerable_thread_specific<Nanoseconds> cluster_visibility_ns;
     parallel_over(n, [&](size_t i) {
       const Candidate& c = candidates[i];
       if (action[i] != Refinement::keep) return;
@@ -672,11 +676,10 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
           hidden = keep_hidden_ && faces && !(V > 0);
         }
         if (params_.rays > 0) {
-          cluster_visibility_ns.fetch_add(
+          cluster_visibility_ns.local().n +=
               static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
                                         std::chrono::steady_clock::now() - t0)
-                                        .count()),
-              std::memory_order_relaxed);
+                                        .count());
         }
         V_traced[i] = static_cast<float>(V);
         check_link_factor(elements_, c.r, c.s, f);
@@ -698,7 +701,9 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
       }
     });
     // Thread seconds, over the threads' count: what the pass spent waiting on rays.
-    const double cluster_rays_seconds = 1e-9 * static_cast<double>(cluster_visibility_ns.load()) /
+    uint64_t cluster_ns = 0;
+    for (const Nanoseconds& t : cluster_visibility_ns) cluster_ns += t.n;
+    const double cluster_rays_seconds = 1e-9 * static_cast<double>(cluster_ns) /
                                         std::max(1, tbb::this_task_arena::max_concurrency());
     counters_.seconds_visibility += cluster_rays_seconds;
     counters_.seconds_refinement -= cluster_rays_seconds;

@@ -9,6 +9,7 @@
 #include "kernels/visibility.h"
 
 #include <embree3/rtcore.h>
+#include <tbb/enumerable_thread_specific.h>
 
 #if defined(__SSE__) || defined(_M_X64)
 #include <pmmintrin.h>
@@ -128,6 +129,13 @@ struct Visibility::Impl {
   // that of the scene's own size wherever the scene lies.
   Vec3 center = Vec3::Zero();
   double extent = 0;  // largest coordinate magnitude of the patches about center
+
+  // Each thread's count of rays on a cache line of its own: one shared atomic, next to impl_
+  // on one line, took a sixth of visible_share's time on two threads.
+  struct alignas(64) RayCount {
+    uint64_t n = 0;
+  };
+  tbb::enumerable_thread_specific<RayCount> rays;
 
   std::mutex error_mutex;
   std::string first_error;  // from the error callback, which may run on Embree's threads
@@ -363,7 +371,7 @@ double Visibility::visible_share(const Polygon& a, const Polygon& b, int n, uint
   const int N = kernel ? impl_->for_each_segment<true>(a, b, n, key, add, &untraced)
                        : impl_->for_each_segment<false>(a, b, n, key, add, &untraced);
   if (packet.size() > 0) trace();
-  rays_.fetch_add(static_cast<uint64_t>(cast), std::memory_order_relaxed);
+  count_rays(static_cast<uint64_t>(cast));
   seen += untraced;
   total += untraced;
   // No pair in front of both ends (a grazing pair): the plain fraction. (With unit weights
@@ -437,7 +445,7 @@ Visibility::KernelShare Visibility::kernel_sampled_share(const Polygon& a, const
     }
   }
   if (packet.size() > 0) trace();
-  rays_.fetch_add(static_cast<uint64_t>(cast), std::memory_order_relaxed);
+  count_rays(static_cast<uint64_t>(cast));
   out.share = total > 0 ? std::min(1.0, seen / total) : 0.0;
   return out;
 }
@@ -471,7 +479,7 @@ void Visibility::segments_visible(const Vec3* p, const Vec3* q, const Vec3* n_p,
     if (packet.size() == 16) trace();
   }
   if (packet.size() > 0) trace();
-  rays_.fetch_add(static_cast<uint64_t>(cast), std::memory_order_relaxed);
+  count_rays(static_cast<uint64_t>(cast));
 }
 
 std::vector<std::array<Vec3, 2>> Visibility::segments(const Polygon& a, const Polygon& b, int n,
@@ -491,7 +499,7 @@ bool Visibility::segment_visible(const Vec3& p, const Vec3& q, const Vec3& n_p,
   ensure_ftz_daz();
   Vec3 p_short, q_short;
   if (!impl_->shorten(p, q, n_p, n_q, p_short, q_short)) return true;
-  rays_.fetch_add(1, std::memory_order_relaxed);
+  count_rays(1);
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   return !impl_->occluded(context, p_short, q_short);
@@ -509,13 +517,21 @@ std::optional<RayHit> Visibility::intersect(const Vec3& origin, const Vec3& dir,
   rayhit.hit.primID = RTC_INVALID_GEOMETRY_ID;
   rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(impl_->scene, &context, &rayhit);
-  rays_.fetch_add(1, std::memory_order_relaxed);
+  count_rays(1);
   if (rayhit.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
   RayHit hit;
   hit.patch = static_cast<int>(rayhit.hit.primID);
   hit.t = rayhit.ray.tfar;
   hit.point = origin + hit.t * dir;
   return hit;
+}
+
+void Visibility::count_rays(uint64_t n) const { impl_->rays.local().n += n; }
+
+uint64_t Visibility::rays() const {
+  uint64_t total = 0;
+  for (const Impl::RayCount& c : impl_->rays) total += c.n;
+  return total;
 }
 
 void* Visibility::rtc_scene() const { return impl_->scene; }

@@ -6,7 +6,6 @@
 // from the pair's identity (kernels/random.h), so the answer does not depend on threads.
 #pragma once
 
-#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -86,7 +85,8 @@ class Visibility {
   std::vector<std::array<Vec3, 2>> segments(const Polygon& a, const Polygon& b, int n,
                                             uint64_t key) const;
 
-  uint64_t rays() const { return rays_.load(std::memory_order_relaxed); }
+  // Rays traced so far, over every thread.
+  uint64_t rays() const;
   // For benchmarks: the raw Embree scene handle (RTCScene), whose coordinates are relative to
   // rtc_origin() (the centre of the scene's bounding box, so that single precision resolves
   // the scene's own size wherever it lies).
@@ -98,9 +98,11 @@ class Visibility {
   double visible_share(const Polygon& a, const Polygon& b, int n, uint64_t key,
                        bool kernel) const;
 
+  // Adds n to the calling thread's ray count.
+  void count_rays(uint64_t n) const;
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
-  mutable std::atomic<uint64_t> rays_{0};
 };
 
 // Set flush-to-zero and denormals-are-zero in the calling thread (Embree requires it in every

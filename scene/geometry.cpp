@@ -7,17 +7,6 @@
 
 namespace hrad {
 
-Vec3 Polygon::point(double s, double t) const {
-  if (n == 4) {
-    return (1 - s) * (1 - t) * v[0] + s * (1 - t) * v[1] + s * t * v[2] + (1 - s) * t * v[3];
-  }
-  if (s + t > 1) {
-    s = 1 - s;
-    t = 1 - t;
-  }
-  return v[0] + s * (v[1] - v[0]) + t * (v[2] - v[0]);
-}
-
 Polygon make_polygon(const Vec3* vin, int n) {
   HRAD_CHECK(n == 3 || n == 4);
   Polygon p;

@@ -31,7 +31,17 @@ struct Polygon {
 
   // The point at parameters (s, t) in [0,1]^2: bilinear for a quad (v0 at (0,0), v1 at (1,0),
   // v3 at (0,1)); for a triangle the square folds onto it uniformly in area.
-  Vec3 point(double s, double t) const;
+  // Inline: the rays' sampling calls it twice a ray.
+  Vec3 point(double s, double t) const {
+    if (n == 4) {
+      return (1 - s) * (1 - t) * v[0] + s * (1 - t) * v[1] + s * t * v[2] + (1 - s) * t * v[3];
+    }
+    if (s + t > 1) {
+      s = 1 - s;
+      t = 1 - t;
+    }
+    return v[0] + s * (v[1] - v[0]) + t * (v[2] - v[0]);
+  }
 };
 
 // Fills normal (Newell's method, unit), area, centroid (area-weighted) and size. n is 3 or 4.
