@@ -319,9 +319,9 @@ void compute_cluster_exposure(const Scene& scene, const Visibility& visibility, 
           const Polygon& poly = scene.patches[p].poly;
           Rng rng(hash_combine(seed, p));
           hits.clear();
+          const PolygonSampler sample(poly);
           for (int k = 0; k < n; ++k) {
-            const Vec3 x =
-                sample_polygon(poly, ((k % m) + rng.uniform()) / m, ((k / m) + rng.uniform()) / m);
+            const Vec3 x = sample(((k % m) + rng.uniform()) / m, ((k / m) + rng.uniform()) / m);
             const Vec3 d = cosine_direction(poly.normal, rng.uniform(), rng.uniform());
             const auto hit =
                 first_hit_leaving(visibility, x, poly.normal, d, static_cast<int>(p), offset);
@@ -552,14 +552,14 @@ ClusterLinkSamples cluster_link_samples(const Scene& scene, const Elements& el, 
         const bool for_rays = trace && drawn < rays;
         ++drawn;
         if (!(d2 > 0)) return;
-        const double len = std::sqrt(d2);
         if (drawn <= n) {
-          const Vec3 w = d / len;
+          const Vec3 w = d * (1 / std::sqrt(d2));
           transfer += P_s(-w) * P_r(w) / d2;
           ++count;
         }
         if (!for_rays) return;
-        const double w = std::max(0.0, p.nx.dot(d) / len) * std::max(0.0, -p.ny.dot(d) / len);
+        // The cosines' product, (n_x . d)(-n_y . d) / |d|^2.
+        const double w = std::max(0.0, p.nx.dot(d)) * std::max(0.0, -p.ny.dot(d)) / d2;
         if (w > 0) {
           facing.add(p, w);
         } else if (facing.size == 0) {

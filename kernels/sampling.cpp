@@ -23,11 +23,8 @@ double invert_linear_density(double a, double b, double u) {
 
 }  // namespace
 
-Vec3 sample_polygon(const Polygon& p, double u1, double u2) {
-  if (p.n == 3) {
-    const double r = std::sqrt(u1);
-    return (1 - r) * p.v[0] + r * (1 - u2) * p.v[1] + r * u2 * p.v[2];
-  }
+PolygonSampler::PolygonSampler(const Polygon& p) : poly_(p) {
+  if (p.n == 3) return;
   HRAD_CHECK_EQ(p.n, 4);
   // |dP/ds x dP/dt| of the bilinear map at the corners (s, t) = (0,0), (1,0), (0,1), (1,1);
   // on a planar polygon it is bilinear between them.
@@ -37,13 +34,23 @@ Vec3 sample_polygon(const Polygon& p, double u1, double u2) {
   const double j01 = n.dot((p.v[2] - p.v[3]).cross(p.v[3] - p.v[0]));
   const double j11 = n.dot((p.v[2] - p.v[3]).cross(p.v[2] - p.v[1]));
   // Convex quads have all four positive; clamp the rounding of a degenerate corner.
-  const double a00 = std::max(0.0, j00), a10 = std::max(0.0, j10);
-  const double a01 = std::max(0.0, j01), a11 = std::max(0.0, j11);
+  a00_ = std::max(0.0, j00), a10_ = std::max(0.0, j10);
+  a01_ = std::max(0.0, j01), a11_ = std::max(0.0, j11);
+}
+
+Vec3 PolygonSampler::operator()(double u1, double u2) const {
+  const Polygon& p = poly_;
+  if (p.n == 3) {
+    const double r = std::sqrt(u1);
+    return (1 - r) * p.v[0] + r * (1 - u2) * p.v[1] + r * u2 * p.v[2];
+  }
   // Marginal in s: the integral over t, linear in s. Then t given s: linear in t.
-  const double s = invert_linear_density(a00 + a01, a10 + a11, u1);
-  const double t = invert_linear_density((1 - s) * a00 + s * a10, (1 - s) * a01 + s * a11, u2);
+  const double s = invert_linear_density(a00_ + a01_, a10_ + a11_, u1);
+  const double t = invert_linear_density((1 - s) * a00_ + s * a10_, (1 - s) * a01_ + s * a11_, u2);
   return p.point(s, t);
 }
+
+Vec3 sample_polygon(const Polygon& p, double u1, double u2) { return PolygonSampler(p)(u1, u2); }
 
 double ray_offset(const Scene& scene) {
   double extent = 0;
@@ -95,9 +102,9 @@ std::vector<uint8_t> lit_patches(const Scene& scene, const Visibility& visibilit
           const Polygon& poly = scene.patches[p].poly;
           Rng rng(hash_combine(seed, p));
           std::vector<int64_t>& out = met[p];
+          const PolygonSampler sample(poly);
           for (int k = 0; k < m * m; ++k) {
-            const Vec3 x =
-                sample_polygon(poly, ((k % m) + rng.uniform()) / m, ((k / m) + rng.uniform()) / m);
+            const Vec3 x = sample(((k % m) + rng.uniform()) / m, ((k / m) + rng.uniform()) / m);
             const Vec3 d = cosine_direction(poly.normal, rng.uniform(), rng.uniform());
             const auto hit =
                 first_hit_leaving(visibility, x, poly.normal, d, static_cast<int>(p), offset);

@@ -44,6 +44,17 @@ inline Vec3 cosine_direction(const Vec3& n, double u1, double u2) {
 // bilinear in (s, t) with positive corner values, one conditional at a time.
 Vec3 sample_polygon(const Polygon& poly, double u1, double u2);
 
+// The same map for many points on one polygon: a quad's corner densities computed once.
+class PolygonSampler {
+ public:
+  explicit PolygonSampler(const Polygon& poly);
+  Vec3 operator()(double u1, double u2) const;
+
+ private:
+  const Polygon& poly_;
+  double a00_ = 0, a10_ = 0, a01_ = 0, a11_ = 0;  // a quad's corner densities
+};
+
 // How far a ray starts off the surface it leaves: Embree intersects in single precision, so a
 // hit point lies about one float ulp of the scene's extent off its plane; kRayOffsetUlps of
 // the largest coordinate of the scene's patches clear it.

@@ -86,13 +86,13 @@ inline double jitter(Rng& rng) { return (static_cast<double>(rng.next()) + 0.5) 
 // nearly touches (a shared edge, where the kernel itself is not integrable by samples).
 inline double kernel_weight(const Vec3& p, const Vec3& n_p, const Vec3& q, const Vec3& n_q,
                             double disc) {
+  // cos_p cos_q = (n_p . d)(-n_q . d) / r^2: no square root, one division.
   const Vec3 d = q - p;
   const double r2 = d.squaredNorm();
-  const double r = std::sqrt(r2);
-  if (!(r > 0)) return 0;
-  const double cp = n_p.dot(d) / r, cq = -n_q.dot(d) / r;
-  if (!(cp > 0 && cq > 0)) return 0;
-  return cp * cq / (kPi * r2 + disc);
+  if (!(r2 > 0)) return 0;
+  const double dp = n_p.dot(d), dq = -n_q.dot(d);
+  if (!(dp > 0 && dq > 0)) return 0;
+  return dp * dq / (r2 * (kPi * r2 + disc));
 }
 
 inline void set_ray(RTCRay& ray, const Vec3& org, const Vec3& dir, float tnear, float tfar) {
@@ -393,9 +393,9 @@ Visibility::KernelShare Visibility::kernel_sampled_share(const Polygon& a, const
   factors.resize(static_cast<size_t>(N));
   const double inv_m = 1.0 / m;
   double factor = 0;
+  const PolygonSampler sample_a(a);
   for (int k = 0; k < N; ++k) {
-    const Vec3 x =
-        sample_polygon(a, ((k % m) + jitter(rng)) * inv_m, ((k / m) + jitter(rng)) * inv_m);
+    const Vec3 x = sample_a(((k % m) + jitter(rng)) * inv_m, ((k / m) + jitter(rng)) * inv_m);
     points[static_cast<size_t>(k)] = x;
     factors[static_cast<size_t>(k)] = point_polygon_ff(x, a.normal, b);
     factor += factors[static_cast<size_t>(k)];
