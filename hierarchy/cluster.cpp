@@ -269,9 +269,10 @@ void build_nodes(const Scene& scene, Clustering mode, Elements& el,
     }
   }
   el.cluster_patch_cdf.assign(el.cluster_patches.size() + 1, 0);
+  el.cluster_patch_poly.resize(el.cluster_patches.size());
   for (size_t i = 0; i < el.cluster_patches.size(); ++i) {
-    el.cluster_patch_cdf[i + 1] =
-        el.cluster_patch_cdf[i] + scene.patches[el.cluster_patches[i]].poly.area;
+    el.cluster_patch_poly[i] = scene.patches[el.cluster_patches[i]].poly;
+    el.cluster_patch_cdf[i + 1] = el.cluster_patch_cdf[i] + el.cluster_patch_poly[i].area;
   }
 }
 
@@ -486,7 +487,7 @@ class NodeSampler {
     const size_t i =
         static_cast<size_t>(std::upper_bound(first, last, target) - el_.cluster_patch_cdf.begin()) -
         1;
-    const Polygon& p = scene_.patches[el_.cluster_patches[std::min<size_t>(i, end_ - 1)]].poly;
+    const Polygon& p = el_.cluster_patch_poly[std::min<size_t>(i, end_ - 1)];
     x = p.point(u, v);
     n = p.normal;
   }

@@ -93,6 +93,7 @@ std::vector<uint32_t> renumber_by_patch(Elements& el, size_t num_patches, PatchR
   }
   out.cluster_patches = std::move(el.cluster_patches);
   out.cluster_patch_cdf = std::move(el.cluster_patch_cdf);
+  out.cluster_patch_poly = std::move(el.cluster_patch_poly);
   out.cluster_roots = std::move(el.cluster_roots);
   for (uint32_t& r : out.cluster_roots) r = remap(r);
   out.cluster_position = std::move(el.cluster_position);

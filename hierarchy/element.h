@@ -58,6 +58,9 @@ struct Elements {
   // The lit patches' ids in tree order (ClusterNode::first/end).
   std::vector<uint32_t> cluster_patches;
   std::vector<double> cluster_patch_cdf;   // prefix sums of their areas (one more entry)
+  // Their polygons in the same order, so that a cluster link's draws on the patches of one
+  // cluster read neighbouring memory (scene order scattered them over the scene's patches).
+  std::vector<Polygon> cluster_patch_poly;
   std::vector<uint32_t> cluster_roots;     // the root element of each (renumbering carries it)
   std::vector<uint32_t> cluster_position;  // a patch's index in cluster_patches (kNoElement: none)
   // The fraction of each patch's view that leaves each cluster above it unblocked
