@@ -804,6 +804,10 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
       size_t links = 0, hidden = 0, next = 0;  // counts; after the scan, the block's first slots
       uint64_t unresolved = 0, dropped = 0, cluster = 0, reciprocal = 0, computed = 0,
                evaluations = 0;
+      void add_counters(const Block& k) {
+        unresolved += k.unresolved, dropped += k.dropped, cluster += k.cluster;
+        reciprocal += k.reciprocal, computed += k.computed, evaluations += k.evaluations;
+      }
     };
     constexpr size_t kBlock = size_t{1} << 14;
     std::vector<Block> blocks((n + kBlock - 1) / kBlock);
@@ -850,12 +854,7 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
     total.links = out.size();
     total.hidden = hidden_.size();
     for (Block& k : blocks) {
-      total.unresolved += k.unresolved;
-      total.dropped += k.dropped;
-      total.cluster += k.cluster;
-      total.reciprocal += k.reciprocal;
-      total.computed += k.computed;
-      total.evaluations += k.evaluations;
+      total.add_counters(k);
       const Block counts = k;
       k.links = total.links, k.hidden = total.hidden, k.next = total.next;
       total.links += counts.links, total.hidden += counts.hidden, total.next += counts.next;
