@@ -5,7 +5,7 @@
 // Gauss-Seidel: patch by patch in index order, each gathering from the latest radiosity (its
 // elements in parallel: a planar patch never links to itself, so they read only other
 // patches) and pushing and pulling before the next patch gathers; runs of patches that do not
-// read each other gather together (gauss_seidel_blocks).
+// read each other gather together (gauss_seidel_runs).
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -19,16 +19,7 @@
 
 namespace hrad {
 
-namespace {
-// Gauss-Seidel goes patch by patch, each patch's elements in parallel; at 10^5 faces most
-// patches have a few elements each, and one at a time left the second core idle for most of
-// the solve. So consecutive patches gather together while none of them links to an element
-// of an earlier one in the run: each then reads exactly the radiosity it would read alone
-// (a leaf's shares are of its own ancestors' links, clusters gather before the sweep), and
-// the sweep is the serial one to the bit. A run ends there, or at kGaussSeidelRun elements.
-// Returns the runs' first patches, and the number of patches last.
-constexpr size_t kGaussSeidelRun = 1024;
-std::vector<uint32_t> gauss_seidel_blocks(const Links& links, const PatchRanges& ranges) {
+std::vector<uint32_t> gauss_seidel_runs(const Links& links, const PatchRanges& ranges) {
   std::vector<uint32_t> starts;
   const uint32_t P = static_cast<uint32_t>(ranges.patches());
   uint32_t p0 = 0;
@@ -57,7 +48,6 @@ std::vector<uint32_t> gauss_seidel_blocks(const Links& links, const PatchRanges&
   starts.push_back(P);
   return starts;
 }
-}  // namespace
 
 std::string ConvergenceMonitor::add(double residual, double size) {
   history_.push_back(residual);
@@ -166,8 +156,8 @@ IterationResult gather(Hierarchy& h, bool gauss_seidel, const IterationParams& p
   // ancestors' links.
   const auto at = [&](uint32_t r) { return RGB(g.at(r, R) + shares.at(r, B)); };
 
-  const std::vector<uint32_t> gs_blocks =
-      gauss_seidel ? gauss_seidel_blocks(links, ranges) : std::vector<uint32_t>();
+  const std::vector<uint32_t> gs_runs =
+      gauss_seidel ? gauss_seidel_runs(links, ranges) : std::vector<uint32_t>();
 
   IterationResult result;
   ConvergenceMonitor monitor(params.tol, params.max_iterations, params.budget);
@@ -182,8 +172,8 @@ IterationResult gather(Hierarchy& h, bool gauss_seidel, const IterationParams& p
       result.seconds_solve += solve.seconds();
     }
     if (gauss_seidel) {
-      for (size_t b = 0; b + 1 < gs_blocks.size(); ++b) {
-        const uint32_t p0 = gs_blocks[b], p1 = gs_blocks[b + 1];
+      for (size_t b = 0; b + 1 < gs_runs.size(); ++b) {
+        const uint32_t p0 = gs_runs[b], p1 = gs_runs[b + 1];
         Stopwatch solve;
         // The patches' element ranges follow each other (PatchRanges).
         tbb::parallel_for(tbb::blocked_range<uint32_t>(ranges.root(p0), ranges.end(p1 - 1), 64),

@@ -75,6 +75,16 @@ double radiosity_bound(const Scene& scene);
 // The message of a leaf above that bound, with describe_growth's diagnosis.
 std::string above_bound(const Hierarchy& h, double max_B, double bound);
 
+// Gauss-Seidel goes patch by patch, each patch's elements in parallel; at 10^5 faces most
+// patches have a few elements each, and one at a time left the second core idle for most of
+// the solve. So consecutive patches gather together while none of them links to an element
+// of an earlier one in the run: each then reads exactly the radiosity it would read alone
+// (a leaf's shares are of its own ancestors' links, clusters gather before the sweep), and
+// the sweep is the serial one to the bit. A run ends there, or past kGaussSeidelRun elements.
+// Returns the runs' first patches, and the number of patches last.
+constexpr size_t kGaussSeidelRun = 1024;
+std::vector<uint32_t> gauss_seidel_runs(const Links& links, const PatchRanges& ranges);
+
 IterationResult gather(Hierarchy& h, bool gauss_seidel, const IterationParams& params,
                        GatherState& state);
 IterationResult shoot(Hierarchy& h, const IterationParams& params, GatherState& state);

@@ -231,6 +231,49 @@ TEST(Hierarchical, CornellDefaultsBalancePowerAndConverge) {
 
 // refine_tol ends refinement after the solve of the first round that refines fewer than that
 // fraction of its links: the hierarchy the full run has after that round, solved once more.
+// Gauss-Seidel's runs of patches that gather together (gauss_seidel_runs) must leave the sweep
+// the serial one: no patch of a run links to an element of an earlier patch of the same run,
+// and a run of several patches holds at most kGaussSeidelRun elements. On scenes whose small
+// patches form runs (else the test would hold with one patch a run).
+TEST(Hierarchical, GaussSeidelRunsReadNothingTheirRunWrites) {
+  static const Scene hall = [] {
+    Scene s = load_scene(std::string(HRAD_SOURCE_DIR) + "/scenes/hall.obj");
+    conform_scene(s);
+    return s;
+  }();
+  static const Scene cornell = load_scene("cornell");
+  for (const Scene* scene : {&cornell, &hall}) {
+    HierarchicalSolver solver(*scene, HierarchicalOptions{});
+    solver.run();
+    const Hierarchy& h = solver.hierarchy();
+    const PatchRanges& ranges = h.ranges();
+    const Links& links = h.links();
+    const std::vector<uint32_t> runs = gauss_seidel_runs(links, ranges);
+    ASSERT_GE(runs.size(), 2u);
+    EXPECT_EQ(runs.front(), 0u);
+    EXPECT_EQ(runs.back(), ranges.patches());
+    size_t joined = 0;  // patches gathering with an earlier one
+    for (size_t k = 0; k + 1 < runs.size(); ++k) {
+      const uint32_t p0 = runs[k], p1 = runs[k + 1];
+      ASSERT_LT(p0, p1);
+      if (p1 - p0 > 1) {
+        EXPECT_LE(ranges.end(p1 - 1) - ranges.root(p0), kGaussSeidelRun);
+      }
+      joined += p1 - p0 - 1;
+      for (uint32_t p = p0 + 1; p < p1; ++p) {
+        for (uint32_t r = ranges.root(p); r < ranges.end(p); ++r) {
+          for (uint32_t i = links.receiver_begin[r]; i < links.receiver_begin[r + 1]; ++i) {
+            const uint32_t s = links.source[i];
+            ASSERT_FALSE(s >= ranges.root(p0) && s < ranges.root(p))
+                << "patch " << p << " reads element " << s << " of its run starting at " << p0;
+          }
+        }
+      }
+    }
+    EXPECT_GT(joined, 0u) << "no run of several patches: the test would check nothing";
+  }
+}
+
 TEST(Hierarchical, RefineTolEndsAfterTheSolveOfAQuietRound) {
   static const Scene scene = load_scene("cornell");
   HierarchicalOptions o;  // bf at its defaults
