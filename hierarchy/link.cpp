@@ -49,7 +49,10 @@ namespace {
 template <class In>
 void stable_by(const std::vector<uint32_t>& key, size_t num_keys, size_t n, const In& in,
                std::vector<uint32_t>& out, std::vector<uint32_t>& start) {
-  const size_t num_blocks = std::clamp<size_t>(n >> 16, 1, 16);
+  // Up to 16 blocks of at least 2^16 links, and no more blocks than n / num_keys, so that the
+  // blocks' counts take no more memory than the output.
+  const size_t num_blocks = std::min(std::clamp<size_t>(n >> 16, 1, 16),
+                                     std::max<size_t>(1, n / std::max<size_t>(1, num_keys)));
   const size_t per_block = (n + num_blocks - 1) / num_blocks;
   std::vector<uint32_t> slot(num_blocks * num_keys, 0u);  // slot[b * num_keys + k]
   const auto over_blocks = [&](const auto& body) {
