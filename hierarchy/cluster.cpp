@@ -464,7 +464,7 @@ namespace {
 // range is looked up once for the many draws of a link.
 class NodeSampler {
  public:
-  NodeSampler(const Scene& scene, const Elements& el, uint32_t e) : scene_(scene), el_(el) {
+  NodeSampler(const Elements& el, uint32_t e) : el_(el) {
     if (!el.is_cluster(e)) {
       poly_ = &el.poly[e];
       return;
@@ -493,7 +493,6 @@ class NodeSampler {
   }
 
  private:
-  const Scene& scene_;
   const Elements& el_;
   const Polygon* poly_ = nullptr;  // a surface element
   size_t first_ = 0, end_ = 0;     // a cluster's range of cluster_patches
@@ -509,10 +508,9 @@ struct SamplePair {
   Vec3 x, nx, y, ny;
 };
 template <class F>
-void for_each_sample_pair(const Scene& scene, const Elements& el, uint32_t r, uint32_t s, int n,
-                          uint64_t key, F&& f) {
+void for_each_sample_pair(const Elements& el, uint32_t r, uint32_t s, int n, uint64_t key, F&& f) {
   Rng rng(key);
-  const NodeSampler sample_r(scene, el, r), sample_s(scene, el, s);
+  const NodeSampler sample_r(el, r), sample_s(el, s);
   for (int i = 0; i < n; ++i) {
     SamplePair p;
     const double a0 = rng.uniform(), a1 = rng.uniform(), a2 = rng.uniform();
@@ -525,9 +523,9 @@ void for_each_sample_pair(const Scene& scene, const Elements& el, uint32_t r, ui
 
 }  // namespace
 
-ClusterLinkSamples cluster_link_samples(const Scene& scene, const Elements& el, Clustering mode,
-                                        uint32_t r, uint32_t s, int n, const Visibility* visibility,
-                                        int rays, uint64_t key) {
+ClusterLinkSamples cluster_link_samples(const Elements& el, Clustering mode, uint32_t r, uint32_t s,
+                                        int n, const Visibility* visibility, int rays,
+                                        uint64_t key) {
   // The visible fraction is weighted by both cosines: a pair facing away (weight 0) cannot
   // change it, so it is traced only when no pair faces the other way (then the plain fraction
   // answers). Pairs to trace are kept on the stack, kMaxClusterRays at most.
@@ -546,27 +544,26 @@ ClusterLinkSamples cluster_link_samples(const Scene& scene, const Elements& el, 
   const Projection P_r(el, mode, r), P_s(el, mode, s);
   double transfer = 0;
   int count = 0, drawn = 0;
-  for_each_sample_pair(
-      scene, el, r, s, std::max(n, trace ? rays : 0), key, [&](const SamplePair& p) {
-        const Vec3 d = p.y - p.x;
-        const double d2 = d.squaredNorm();
-        const bool for_rays = trace && drawn < rays;
-        ++drawn;
-        if (!(d2 > 0)) return;
-        if (drawn <= n) {
-          const Vec3 w = d * (1 / std::sqrt(d2));
-          transfer += P_s(-w) * P_r(w) / d2;
-          ++count;
-        }
-        if (!for_rays) return;
-        // The cosines' product, (n_x . d)(-n_y . d) / |d|^2.
-        const double w = std::max(0.0, p.nx.dot(d)) * std::max(0.0, -p.ny.dot(d)) / d2;
-        if (w > 0) {
-          facing.add(p, w);
-        } else if (facing.size == 0) {
-          all.add(p, w);
-        }
-      });
+  for_each_sample_pair(el, r, s, std::max(n, trace ? rays : 0), key, [&](const SamplePair& p) {
+    const Vec3 d = p.y - p.x;
+    const double d2 = d.squaredNorm();
+    const bool for_rays = trace && drawn < rays;
+    ++drawn;
+    if (!(d2 > 0)) return;
+    if (drawn <= n) {
+      const Vec3 w = d * (1 / std::sqrt(d2));
+      transfer += P_s(-w) * P_r(w) / d2;
+      ++count;
+    }
+    if (!for_rays) return;
+    // The cosines' product, (n_x . d)(-n_y . d) / |d|^2.
+    const double w = std::max(0.0, p.nx.dot(d)) * std::max(0.0, -p.ny.dot(d)) / d2;
+    if (w > 0) {
+      facing.add(p, w);
+    } else if (facing.size == 0) {
+      all.add(p, w);
+    }
+  });
   ClusterLinkSamples out;
   out.F = count > 0 && el.poly[r].area > 0 ? transfer / count / (kPi * el.poly[r].area) : 0;
   const Segments& traced = facing.size > 0 ? facing : all;

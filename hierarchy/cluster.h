@@ -153,9 +153,9 @@ struct ClusterLinkSamples {
   double F = 0;  // unoccluded; 0 when no pair was drawn
   double V = 1;
 };
-ClusterLinkSamples cluster_link_samples(const Scene& scene, const Elements& el, Clustering mode,
-                                        uint32_t r, uint32_t s, int n, const Visibility* visibility,
-                                        int rays, uint64_t key);
+ClusterLinkSamples cluster_link_samples(const Elements& el, Clustering mode, uint32_t r, uint32_t s,
+                                        int n, const Visibility* visibility, int rays,
+                                        uint64_t key);
 
 // Radiosity at every node for a solver's gather: B for every node, and for an oriented
 // hierarchy each cluster's lobe radiosities (what the surfaces inside facing each lobe emit,

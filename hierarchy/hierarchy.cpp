@@ -661,7 +661,7 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
           f = 0;
         } else {
           const ClusterLinkSamples samples = cluster_link_samples(
-              scene_, elements_, params_.clustering, e.a, e.b, kClusterSamples, visibility_.get(),
+              elements_, params_.clustering, e.a, e.b, kClusterSamples, visibility_.get(),
               std::min(params_.rays, kClusterSamples), e.key);
           V = samples.V;
           const double F_rs =

@@ -177,7 +177,7 @@ TEST(Clusters, SampledDirectionsFactorHoldsWhereTheCentroidsLineGrazes) {
   ASSERT_GT(exact, 0.002);
   EXPECT_EQ(cluster_link_factor(el, Clustering::oriented, flat, wall), 0.0);
   const ClusterLinkSamples samples =
-      cluster_link_samples(scene, el, Clustering::oriented, flat, wall, 1 << 16, nullptr, 0, 7);
+      cluster_link_samples(el, Clustering::oriented, flat, wall, 1 << 16, nullptr, 0, 7);
   EXPECT_NEAR(samples.F, exact, 0.025 * exact);
   EXPECT_EQ(samples.V, 1.0);
 }
