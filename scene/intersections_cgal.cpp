@@ -1,6 +1,7 @@
 // Face-against-face intersection with CGAL: bounding boxes prune the pairs
 // (box_self_intersection_d), then exact triangle-triangle intersection decides.
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/box_intersection_d.h>
 #include <CGAL/intersections.h>
 
@@ -17,6 +18,11 @@ namespace hrad {
 namespace {
 
 using K = CGAL::Exact_predicates_exact_constructions_kernel;
+// The input's vertices are doubles, so predicates on them are exact in this kernel too, without
+// the lazy objects (an allocation each) that K's constructions, a triangle's vertex included,
+// make: the pruning test below runs on every pair of overlapping boxes.
+using Ki = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Corners = std::array<Ki::Point_3, 3>;
 using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::size_t>;
 
 K::Point_3 to_point(const Vec3& p) { return K::Point_3(p.x(), p.y(), p.z()); }
@@ -38,11 +44,11 @@ bool on_outline(const K::Point_3& p, const K::Point_3& q, const K::Triangle_3& t
 // meets the plane in at most one vertex, or in one edge that is on its face's outline (then
 // what the two share is on that outline, a touch). A u not strictly on one side of t's plane
 // everywhere else, or one in t's plane, is left to the exact test.
-bool only_touches(const K::Triangle_3& t, const K::Triangle_3& u, const FaceTriangle& fu) {
+bool only_touches(const Corners& t, const Corners& u, const FaceTriangle& fu) {
   std::array<CGAL::Orientation, 3> o;
   int positive = 0, negative = 0;
   for (int k = 0; k < 3; ++k) {
-    o[k] = CGAL::orientation(t.vertex(0), t.vertex(1), t.vertex(2), u.vertex(k));
+    o[k] = CGAL::orientation(t[0], t[1], t[2], u[k]);
     positive += o[k] == CGAL::POSITIVE;
     negative += o[k] == CGAL::NEGATIVE;
   }
@@ -95,13 +101,15 @@ std::mutex& cgal_mutex() {
 
 std::vector<FaceIntersection> find_face_intersections(const std::vector<FaceTriangle>& triangles) {
   const std::lock_guard<std::mutex> lock(cgal_mutex());  // first: CGAL's objects die before it
-  std::vector<K::Triangle_3> exact;
+  std::vector<Corners> corners;
   std::vector<Box> boxes;
-  exact.reserve(triangles.size());
+  corners.reserve(triangles.size());
   boxes.reserve(triangles.size());
   for (std::size_t i = 0; i < triangles.size(); ++i) {
     const auto& t = triangles[i];
-    exact.emplace_back(to_point(t.v[0]), to_point(t.v[1]), to_point(t.v[2]));
+    Corners c;
+    for (int k = 0; k < 3; ++k) c[k] = Ki::Point_3(t.v[k].x(), t.v[k].y(), t.v[k].z());
+    corners.push_back(c);
     double lo[3], hi[3];
     for (int d = 0; d < 3; ++d) {
       lo[d] = std::min({t.v[0][d], t.v[1][d], t.v[2][d]});
@@ -117,9 +125,11 @@ std::vector<FaceIntersection> find_face_intersections(const std::vector<FaceTria
     const FaceTriangle& fa = triangles[ia];
     const FaceTriangle& fb = triangles[ib];
     if (fa.face == fb.face) return;
-    const K::Triangle_3& ta = exact[ia];
-    const K::Triangle_3& tb = exact[ib];
-    if (only_touches(ta, tb, fb) || only_touches(tb, ta, fa)) return;
+    if (only_touches(corners[ia], corners[ib], fb) || only_touches(corners[ib], corners[ia], fa)) {
+      return;
+    }
+    const K::Triangle_3 ta(to_point(fa.v[0]), to_point(fa.v[1]), to_point(fa.v[2]));
+    const K::Triangle_3 tb(to_point(fb.v[0]), to_point(fb.v[1]), to_point(fb.v[2]));
     if (!CGAL::do_intersect(ta, tb)) return;
     const auto result = CGAL::intersection(ta, tb);
     if (!result) return;
