@@ -105,7 +105,7 @@ endif()
 # Tests: one GoogleTest program per stage folder, run by ctest.
 enable_testing()
 include(GoogleTest)
-foreach(stage scene kernels hierarchy solvers render experiments apps)
+foreach(stage util scene kernels hierarchy solvers render experiments apps)
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${stage}/*.cpp)
   if(test_sources)
     add_executable(test_${stage} ${test_sources})

@@ -580,11 +580,18 @@ ClusterLinkSamples cluster_link_samples(const Elements& el, Clustering mode, uin
   return out;
 }
 
+Gatherer::Gatherer(const Elements& el, const Links& links, Clustering mode)
+    : el_(el), links_(links), mode_(mode) {
+  if (mode_ != Clustering::oriented || el_.num_clusters() == 0) return;
+  centroid_.resize(el_.size());
+  for (size_t e = 0; e < el_.size(); ++e) centroid_[e] = el_.poly[e].centroid;
+}
+
 RGB Gatherer::source_B(size_t i, const NodeRadiosity& B) const {
   const uint32_t s = links_.source[i];
   if (!oriented_cluster(s)) return B.B[s];
   const uint32_t r = links_.receiver[i];
-  const Vec3 d = el_.poly[r].centroid - el_.poly[s].centroid;
+  const Vec3 d = centroid_[r] - centroid_[s];
   const double len = d.norm();
   if (!(len > 0)) return B.B[s];
   const std::array<double, 6> lw = lobe_weights(d / len);
@@ -604,7 +611,7 @@ double Gatherer::share(size_t i, uint32_t root) const {
   const double A = el_.poly[root].area;
   if (mode_ != Clustering::oriented) return A / el_.poly[s].area;
   const uint32_t r = links_.receiver[i];
-  const Vec3 d = el_.poly[r].centroid - el_.poly[s].centroid;
+  const Vec3 d = centroid_[r] - centroid_[s];
   const double len = d.norm();
   if (!(len > 0)) return A / el_.poly[s].area;
   const std::array<double, 6> lw = lobe_weights(d / len);
@@ -620,7 +627,7 @@ double Gatherer::share(size_t i, uint32_t root) const {
 
 void Gatherer::add_to_lobes(size_t i, const RGB& x, LobeRGB& H) const {
   const uint32_t r = links_.receiver[i], s = links_.source[i];
-  const Vec3 d = el_.poly[s].centroid - el_.poly[r].centroid;
+  const Vec3 d = centroid_[s] - centroid_[r];
   const double len = d.norm();
   if (!(len > 0)) {
     // A cluster's link to itself (kept by a budget) comes from no one direction: every lobe

@@ -170,8 +170,7 @@ struct NodeRadiosity {
 // A cluster receiver under the oriented model gathers per lobe instead (gather_cluster_lobes).
 class Gatherer {
  public:
-  Gatherer(const Elements& el, const Links& links, Clustering mode)
-      : el_(el), links_(links), mode_(mode) {}
+  Gatherer(const Elements& el, const Links& links, Clustering mode);
   // Irradiance at r (any node; for an oriented cluster, the area average over its lobes).
   RGB at(uint32_t r, const NodeRadiosity& B) const;
   // Per-lobe irradiance at an oriented cluster r: H_lobe[k], the irradiance on a surface
@@ -193,6 +192,9 @@ class Gatherer {
   const Elements& el_;
   const Links& links_;
   Clustering mode_;
+  // Oriented: every node's centroid, 24 bytes a node where el_.poly holds a whole polygon, for
+  // the links' directions (a sweep reads its sources' at random).
+  std::vector<Vec3> centroid_;
 };
 
 // Push and pull through the clusters. Clusters come before surfaces and parents before

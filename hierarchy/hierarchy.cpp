@@ -384,32 +384,30 @@ float Hierarchy::visible_fraction(const Candidate& c) const {
       link_visibility(*visibility_, elements_.poly[e.a], elements_.poly[e.b], params_.rays, e.key));
 }
 
-void Hierarchy::trace_visibility(std::vector<Candidate>& candidates) const {
+void Hierarchy::trace_visibility(Candidates& candidates) const {
   // Splitting a pair's two links (both directions) in one pass makes the children's pairs in
   // both directions, and each would trace the same rays again. The surface pairs, sorted by
-  // their unordered ends (4 bytes a candidate while it lasts), trace once a group: RenderPark's
-  // one-sided classroom 64 M -> 43 M rays, the 10^5-face scale hall 990 M -> 817 M.
-  std::vector<uint32_t> order;
+  // their unordered ends, trace once a group: RenderPark's one-sided classroom 64 M -> 43 M
+  // rays, the 10^5-face scale hall 990 M -> 817 M. Sorted as (pair, candidate) records, 16
+  // bytes a candidate while they last, which the sort reads in sequence (sorting indices by
+  // their candidates' pairs read the candidates at random: 2.5% of the 3 x 10^4 hall's time).
+  BulkVector<std::pair<uint64_t, uint32_t>> order;
   order.reserve(candidates.size());
   for (size_t i = 0; i < candidates.size(); ++i) {
-    const Candidate& c = candidates[i];
+    Candidate& c = candidates[i];
     if (params_.rays > 0 && !elements_.is_cluster(c.r) && !elements_.is_cluster(c.s)) {
-      order.push_back(static_cast<uint32_t>(i));
+      order.push_back({unordered_pair(c.r, c.s), static_cast<uint32_t>(i)});
     } else {
-      candidates[i].V = visible_fraction(c);  // 1 without tracing
+      c.V = visible_fraction(c);  // 1 without tracing
     }
   }
-  const auto pair_of = [&](uint32_t i) { return unordered_pair(candidates[i].r, candidates[i].s); };
-  tbb::parallel_sort(order.begin(), order.end(), [&](uint32_t x, uint32_t y) {
-    const uint64_t px = pair_of(x), py = pair_of(y);
-    return px < py || (px == py && x < y);
-  });
+  tbb::parallel_sort(order.begin(), order.end());  // unique records: the same order always
   parallel_over(order.size(), [&](size_t k) {
-    const uint64_t pair = pair_of(order[k]);
-    if (k > 0 && pair_of(order[k - 1]) == pair) return;  // its group's first traces it
-    const float V = visible_fraction(candidates[order[k]]);
-    for (size_t j = k; j < order.size() && pair_of(order[j]) == pair; ++j) {
-      candidates[order[j]].V = V;
+    const uint64_t pair = order[k].first;
+    if (k > 0 && order[k - 1].first == pair) return;  // its group's first traces it
+    const float V = visible_fraction(candidates[order[k].second]);
+    for (size_t j = k; j < order.size() && order[j].first == pair; ++j) {
+      candidates[order[j].second].V = V;
     }
   });
 }
@@ -417,9 +415,9 @@ void Hierarchy::trace_visibility(std::vector<Candidate>& candidates) const {
 uint64_t Hierarchy::link_and_refine() {
   HRAD_CHECK_EQ(links_.size(), 0u);
   Stopwatch linking;
-  std::vector<Candidate> candidates;
+  Candidates candidates;
   if (elements_.num_clusters() > 0) {
-    candidates.push_back({0, 0, 1.f, -1.f});  // the root cluster's link to itself
+    candidates.push_back({0, 0, 1.f, -1.f, -1.f});  // the root cluster's link to itself
   } else {
     const uint32_t n = static_cast<uint32_t>(scene_.patches.size());
     // All pairs come before any refinement can stop: refuse a candidate list the budget
@@ -439,7 +437,7 @@ uint64_t Hierarchy::link_and_refine() {
       if (!lit_[r]) continue;
       for (uint32_t s = 0; s < n; ++s) {
         if (r == s || !lit_[s]) continue;
-        if (nodes_face_each_other(elements_, r, s)) candidates.push_back({r, s, 0.f, -1.f});
+        if (nodes_face_each_other(elements_, r, s)) candidates.push_back({r, s, 0.f, -1.f, -1.f});
       }
     }
   }
@@ -482,15 +480,13 @@ uint64_t Hierarchy::refine_again() {
     counters_.occluded_dropped += hidden_.size() - num_hidden_split;
   }
   const size_t num_links = links_.size();
-  std::vector<Candidate> candidates;
-  candidates.reserve(num_links + num_hidden_split);
-  for (size_t i = 0; i < num_links; ++i) {
-    candidates.push_back(
-        {links_.receiver[i], links_.source[i], links_.V[i], links_.F[i], links_.G[i]});
-  }
-  for (size_t i = 0; i < hidden_splits.size(); ++i) {
+  Candidates candidates(num_links + num_hidden_split);
+  parallel_over(num_links, [&](size_t i) {
+    candidates[i] = {links_.receiver[i], links_.source[i], links_.V[i], links_.F[i], links_.G[i]};
+  });
+  for (size_t i = 0, k = num_links; i < hidden_splits.size(); ++i) {
     if (hidden_splits[i]) {
-      candidates.push_back({hidden_.receiver[i], hidden_.source[i], 0.f, -1.f, hidden_.G[i]});
+      candidates[k++] = {hidden_.receiver[i], hidden_.source[i], 0.f, -1.f, hidden_.G[i]};
     }
   }
   hidden_ = HiddenLinks();
@@ -518,22 +514,23 @@ uint64_t Hierarchy::refine_again() {
   return refined;
 }
 
-uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool* unchanged) {
+uint64_t Hierarchy::refine(Candidates& candidates, Links& out, bool* unchanged) {
   static_assert(sizeof(Candidate) == kRefineBytesPerCandidate, "the budget's candidate size");
   const RefineBudget& budget = params_.budget;
   std::string& stop = counters_.stopped_by;
   uint64_t refined = 0, splits = 0;
-  std::vector<Refinement> action;  // the oracle's answer per candidate
-  std::vector<float> F, G;
-  std::vector<uint32_t> evaluations;
-  std::vector<uint32_t> split;  // candidates refined this pass, in candidate order
-  std::vector<uint8_t> child_mask;  // which of each split's child pairs face each other
+  // Per candidate, each element written by the parallel loop that first needs it.
+  BulkVector<Refinement> action;  // the oracle's answer per candidate
+  BulkVector<float> F, G;
+  BulkVector<uint32_t> evaluations;
+  BulkVector<uint32_t> split;      // candidates refined this pass, in candidate order
+  BulkVector<uint8_t> child_mask;  // which of each split's child pairs face each other
   find_peaks();
   while (!candidates.empty()) {
     Stopwatch refinement;
     const size_t n = candidates.size();
-    action.assign(n, Refinement::keep);
-    G.assign(n, -1.f);
+    action.resize(n);
+    G.resize(n);
     parallel_over(n, [&](size_t i) { action[i] = decide(candidates[i], G[i]).action; });
     counters_.estimates += n;
 
@@ -593,20 +590,22 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
       return 0;
     }
     unchanged = nullptr;  // only the first pass can leave them so
-    F.assign(n, kNothingCarried);
-    evaluations.assign(n, 0);
+    F.resize(n);
+    evaluations.resize(n);
     split.clear();
     for (size_t i = 0; i < n; ++i) {
       if (action[i] != Refinement::keep) split.push_back(static_cast<uint32_t>(i));
     }
-    child_mask.assign(split.size(), 0);
+    child_mask.resize(split.size());
     const int q = params_.quadrature;
     // Reciprocity, A_r F_rs = A_s F_sr: where both directions of a pair are kept in this pass,
     // one integral serves both (near pairs cost thousands of evaluations each), and one draw of
     // a cluster link's point pairs (its factor and visibility are those of the unordered pair).
-    std::vector<uint32_t> partner(n, kNoElement);
+    BulkVector<uint32_t> partner(n);
+    parallel_over(n, [&](size_t i) { partner[i] = kNoElement; });
     {
-      std::vector<std::pair<uint64_t, uint32_t>> pairs;
+      BulkVector<std::pair<uint64_t, uint32_t>> pairs;
+      pairs.reserve(n);  // address space: only the pages written are resident
       for (size_t i = 0; i < n; ++i) {
         const Candidate& c = candidates[i];
         if (action[i] != Refinement::keep || c.V <= 0 || c.F >= 0) continue;
@@ -614,18 +613,20 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
       }
       // Each (pair, candidate) is unique, so the order is total at any thread count.
       tbb::parallel_sort(pairs.begin(), pairs.end());
-      for (size_t k = 0; k + 1 < pairs.size(); ++k) {
-        if (pairs[k].first != pairs[k + 1].first) continue;
+      // A pair has at most two candidates (its two directions): each run of equal pairs is
+      // matched at its first element, in parallel (the writes are to distinct candidates).
+      parallel_over(pairs.size() > 0 ? pairs.size() - 1 : 0, [&](size_t k) {
+        if (pairs[k].first != pairs[k + 1].first) return;
+        if (k > 0 && pairs[k - 1].first == pairs[k].first) return;
         partner[pairs[k].second] = pairs[k + 1].second;
         partner[pairs[k + 1].second] = pairs[k].second;
-        ++k;
-      }
+      });
     }
     // The factor of every candidate computed here (the one with r < s of a pair): a surface
     // pair's unoccluded, a cluster link's occluded; and the visible fraction of the cluster
     // links kept.
-    std::vector<float> F_open(n, -1.f);
-    std::vector<float> V_traced(n, -1.f);
+    BulkVector<float> F_open(n);
+    BulkVector<float> V_traced(n);
     // Per thread, each on a cache line of its own (a shared atomic is contended a link).
     struct alignas(64) Nanoseconds {
       uint64_t n = 0;
@@ -633,6 +634,10 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
     tbb::enumerable_thread_specific<Nanoseconds> cluster_visibility_ns;
     parallel_over(n, [&](size_t i) {
       const Candidate& c = candidates[i];
+      F[i] = kNothingCarried;
+      evaluations[i] = 0;
+      F_open[i] = -1.f;
+      V_traced[i] = -1.f;
       if (action[i] != Refinement::keep) return;
       if (c.V <= 0) {
         // Fully hidden as far as its rays tell: it carries nothing (kept for the next round
@@ -868,7 +873,7 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
     counters_.links_created += total.cluster + total.reciprocal + total.computed;
     out.resize(total.links);
     hidden_.resize(total.hidden);
-    std::vector<Candidate> next(total.next);
+    Candidates next(total.next);
     parallel_over(blocks.size(), [&](size_t b) {
       Block k = blocks[b];
       size_t k_split = first_split(b);
@@ -879,8 +884,7 @@ uint64_t Hierarchy::refine(std::vector<Candidate>& candidates, Links& out, bool*
             const uint8_t mask = child_mask[k_split++];
             for_each_child_pair(c, action[i] == Refinement::split_receiver,
                                 [&](int bit, uint32_t r, uint32_t s, bool) {
-                                  if (mask & (1u << bit))
-                                    next[k.next++] = Candidate{r, s, 0.f, -1.f};
+              if (mask & (1u << bit)) next[k.next++] = Candidate{r, s, 0.f, -1.f, -1.f};
                                 });
             break;
           }

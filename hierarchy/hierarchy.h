@@ -22,6 +22,7 @@
 #include "hierarchy/oracle.h"
 #include "kernels/visibility.h"
 #include "scene/scene.h"
+#include "util/bulk_array.h"
 
 namespace hrad {
 
@@ -193,16 +194,19 @@ class Hierarchy {
   std::vector<LobeRGB> B_lobe;
 
  private:
+  // Trivial, so that a BulkVector of them sized on one thread is first written by the parallel
+  // assembly that fills it: every construction names all five fields.
   struct Candidate {
     uint32_t r, s;
     float V;
-    float F;         // < 0: not computed yet
-    float G = -1.f;  // the oracle's geometric part, as Links::G; < 0: not known yet
+    float F;  // < 0: not computed yet
+    float G;  // the oracle's geometric part, as Links::G; < 0: not known yet
   };
+  using Candidates = BulkVector<Candidate>;
   // Refines candidates into out until the oracle keeps every link, consuming candidates. With
   // unchanged given, a first pass that splits nothing returns at once with *unchanged set,
   // candidates as they were and out empty.
-  uint64_t refine(std::vector<Candidate>& candidates, Links& out, bool* unchanged = nullptr);
+  uint64_t refine(Candidates& candidates, Links& out, bool* unchanged = nullptr);
   LinkEstimate estimate(const Candidate& c) const;
   // rho_r B_s relative to the radiosity scale, rho_r at least kMinReceiverWeight and B_s the
   // larger of the source's mean and, for a surface source, its leaves' peak (B_peak_) times
@@ -217,7 +221,7 @@ class Hierarchy {
   float visible_fraction(const Candidate& c) const;
   // Sets every candidate's V, tracing each surface pair once where both of its directions are
   // among the candidates.
-  void trace_visibility(std::vector<Candidate>& candidates) const;
+  void trace_visibility(Candidates& candidates) const;
   bool splittable(uint32_t e) const;
   void finish_round();
 
@@ -237,8 +241,8 @@ class Hierarchy {
   // splits those the oracle now asks to, instead of their being lost with the 16 rays that
   // missed (see refine_again). Element indices follow each renumbering.
   struct HiddenLinks {
-    std::vector<uint32_t> receiver, source;
-    std::vector<float> G;
+    BulkVector<uint32_t> receiver, source;
+    BulkVector<float> G;
     size_t size() const { return receiver.size(); }
     void resize(size_t n) {
       receiver.resize(n);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <type_traits>
 
 #include "util/check.h"
 
@@ -35,8 +36,13 @@ void Links::resize(size_t n) {
 }
 
 void Links::renumber(const std::vector<uint32_t>& old_to_new) {
-  for (auto& r : receiver) r = old_to_new[r];
-  for (auto& s : source) s = old_to_new[s];
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, size(), size_t{1} << 12),
+                    [&](const tbb::blocked_range<size_t>& range) {
+                      for (size_t i = range.begin(); i != range.end(); ++i) {
+                        receiver[i] = old_to_new[receiver[i]];
+                        source[i] = old_to_new[source[i]];
+                      }
+                    });
   receiver_begin.clear();
 }
 
@@ -47,8 +53,8 @@ namespace {
 // first slot for every key, and the blocks scatter. The order is that of a serial counting
 // sort at any thread count. Leaves in start (num_keys + 1) the first slot of each key.
 template <class In>
-void stable_by(const std::vector<uint32_t>& key, size_t num_keys, size_t n, const In& in,
-               std::vector<uint32_t>& out, std::vector<uint32_t>& start) {
+void stable_by(const BulkVector<uint32_t>& key, size_t num_keys, size_t n, const In& in,
+               BulkVector<uint32_t>& out, std::vector<uint32_t>& start) {
   // Up to 16 blocks of at least 2^16 links, and no more blocks than n / num_keys, so that the
   // blocks' counts take no more memory than the output.
   const size_t num_blocks = std::min(std::clamp<size_t>(n >> 16, 1, 16),
@@ -81,22 +87,25 @@ void stable_by(const std::vector<uint32_t>& key, size_t num_keys, size_t n, cons
 void Links::group_by_receiver(size_t num_elements) {
   const size_t n = size();
   HRAD_CHECK_LE(n, static_cast<size_t>(std::numeric_limits<uint32_t>::max()));
-  for (size_t i = 0; i < n; ++i) {
-    HRAD_CHECK_LT(static_cast<size_t>(receiver[i]), num_elements);
-    HRAD_CHECK_LT(static_cast<size_t>(source[i]), num_elements);
-  }
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, size_t{1} << 12),
+                    [&](const tbb::blocked_range<size_t>& range) {
+                      for (size_t i = range.begin(); i != range.end(); ++i) {
+                        HRAD_CHECK_LT(static_cast<size_t>(receiver[i]), num_elements);
+                        HRAD_CHECK_LT(static_cast<size_t>(source[i]), num_elements);
+                      }
+                    });
   // Sorted by (receiver, source), unique per link, so the order is total and does not depend
   // on the threads: two stable counting sorts (by source, then by receiver), linear in links
   // and elements where a comparison sort took 9% of a refinement-heavy run.
   std::vector<uint32_t> start;
-  std::vector<uint32_t> by_source(n), order(n);
+  BulkVector<uint32_t> by_source(n), order(n);
   stable_by(
       source, num_elements, n, [](size_t i) { return static_cast<uint32_t>(i); }, by_source, start);
   stable_by(
       receiver, num_elements, n, [&](size_t i) { return by_source[i]; }, order, start);
-  by_source = std::vector<uint32_t>();
+  by_source = BulkVector<uint32_t>();
   auto permute = [&](auto& v) {
-    auto out = v;
+    std::decay_t<decltype(v)> out(n);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, n, size_t{1} << 12),
                       [&](const tbb::blocked_range<size_t>& range) {
                         for (size_t i = range.begin(); i != range.end(); ++i) out[i] = v[order[i]];

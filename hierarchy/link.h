@@ -11,17 +11,20 @@
 #include <cstdint>
 #include <vector>
 
+#include "util/bulk_array.h"
+
 namespace hrad {
 
 struct Links {
-  std::vector<uint32_t> receiver;
-  std::vector<uint32_t> source;
-  std::vector<float> F;      // form factor from receiver to source, visibility included
-  std::vector<float> V;      // visible fraction of the pair
+  // Bulk arrays (util/bulk_array.h): resize leaves new links for set() to write.
+  BulkVector<uint32_t> receiver;
+  BulkVector<uint32_t> source;
+  BulkVector<float> F;  // form factor from receiver to source, visibility included
+  BulkVector<float> V;  // visible fraction of the pair
   // The oracle's measure of the link per unit of rho_r B_s, rounded up (an oracle whose
   // measure scales with the radiosity, Oracle::scales_with_radiosity), so a later round keeps
   // the link without re-estimating its geometry; 0 when neither end can split; < 0 unknown.
-  std::vector<float> G;
+  BulkVector<float> G;
   // Per element (size elements + 1), valid after group_by_receiver.
   std::vector<uint32_t> receiver_begin;
 
@@ -31,7 +34,7 @@ struct Links {
   size_t size() const { return receiver.size(); }
   void clear();
   void reserve(size_t n);
-  // Sized to n links (new ones zero), for set() to fill in parallel.
+  // Sized to n links (new ones unwritten), for set() to fill in parallel.
   void resize(size_t n);
   void set(size_t i, uint32_t r, uint32_t s, float f, float v, float g) {
     receiver[i] = r;

@@ -49,8 +49,8 @@ py::array_t<double> rgb_array(const std::vector<RGB>& v) {
   return a;
 }
 
-template <class T, class U>
-py::array_t<T> array_of(const std::vector<U>& v) {
+template <class T, class U, class Alloc>
+py::array_t<T> array_of(const std::vector<U, Alloc>& v) {
   py::array_t<T> a(static_cast<py::ssize_t>(v.size()));
   auto m = a.template mutable_unchecked<1>();
   for (size_t i = 0; i < v.size(); ++i) m(i) = static_cast<T>(v[i]);

@@ -3,6 +3,9 @@
 // again, until the oracle is satisfied everywhere or the round limit is reached.
 #include "solvers/hierarchical.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -89,13 +92,16 @@ LeafFactorSums leaf_factor_sums(const Scene& scene, const Hierarchy& h,
   std::vector<RGB> gather(el.size(), RGB::Zero()), shoot_direct(el.size(), RGB::Zero());
   std::vector<LobeRGB> gather_lobe(C), shoot_lobe(C);
   const LeafShares& shares = h.shares();
-  for (uint32_t e = 0; e < el.size(); ++e) {
-    if (g.oriented_cluster(e)) {
-      g.lobes_at(e, R, gather_lobe[e]);
-    } else {
-      gather[e] = g.at(e, R) + shares.at(e, ones);
-    }
-  }
+  tbb::parallel_for(tbb::blocked_range<uint32_t>(0, static_cast<uint32_t>(el.size()), 256),
+                    [&](const tbb::blocked_range<uint32_t>& range) {
+                      for (uint32_t e = range.begin(); e != range.end(); ++e) {
+                        if (g.oriented_cluster(e)) {
+                          g.lobes_at(e, R, gather_lobe[e]);
+                        } else {
+                          gather[e] = g.at(e, R) + shares.at(e, ones);
+                        }
+                      }
+                    });
   // Shooting: F_sr = F_rs A_r / A_s over the links whose source is the leaf or an ancestor; a
   // cluster source hands each patch inside its share (Gatherer::share: by area, or per lobe).
   for (LobeRGB& l : shoot_lobe) l.fill(RGB::Zero());
@@ -354,12 +360,18 @@ Solution HierarchicalSolver::solution() const {
     sol.power.absorbed += (1 - p.rho) * state.H_total[e] * A;
     leaving += h.B[e] * A;
   }
-  RGB carried = RGB::Zero();
   const Gatherer g(el, links, h.clustering());
   const NodeRadiosity R = h.radiosity();
-  for (size_t i = 0; i < links.size(); ++i) {
-    carried += static_cast<double>(links.F[i]) * el.area(links.receiver[i]) * g.source_B(i, R);
-  }
+  // Summed in fixed blocks joined in a fixed order: the same bits at any thread count.
+  RGB carried = tbb::parallel_deterministic_reduce(
+      tbb::blocked_range<size_t>(0, links.size(), size_t{1} << 14), RGB(RGB::Zero()),
+      [&](const tbb::blocked_range<size_t>& range, RGB sum) {
+        for (size_t i = range.begin(); i != range.end(); ++i) {
+          sum += static_cast<double>(links.F[i]) * el.area(links.receiver[i]) * g.source_B(i, R);
+        }
+        return sum;
+      },
+      [](const RGB& a, const RGB& b) { return RGB(a + b); });
   if (!h.shares().empty()) {
     for (uint32_t e = 0; e < el.size(); ++e) carried += el.area(e) * h.shares().at(e, h.B);
   }
