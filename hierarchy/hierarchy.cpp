@@ -155,12 +155,13 @@ const size_t kRefineBytesPerElement = sizeof(Polygon) + 3 * sizeof(uint32_t) + s
 // A candidate costs its slot, the oracle's answer, form factor, geometric measure, evaluation
 // count, its slot in the next pass, the reciprocity pass's partner, pair key, unoccluded factor
 // and traced visible fraction, and its index in the visibility pass's order (trace_visibility,
-// while the pass's arrays still stand); a split costs its index and its child pairs' mask, and adds
-// three links to the projection, so a link carries a third of that. It holds a link's old and new
-// arrays both, so the budget charges it once a link, at the larger of a round's old and new counts
-// (charging the sum, as it did, counted the arrays twice: the 10^5-face hall stopped at max_memory
-// with an estimate of 8 GiB and a measured peak of 3.2 GB; charging every candidate four child
-// pairs stopped it again once candidates grew by a float).
+// while the pass's arrays still stand; counted at 4 bytes, though since a387b07 a surface
+// pair's (pair, candidate) record takes 16 there); a split costs its index and its child pairs'
+// mask, and adds three links to the projection, so a link carries a third of that. It holds a
+// link's old and new arrays both, so the budget charges it once a link, at the larger of a round's
+// old and new counts (charging the sum, as it did, counted the arrays twice: the 10^5-face hall
+// stopped at max_memory with an estimate of 8 GiB and a measured peak of 3.2 GB; charging every
+// candidate four child pairs stopped it again once candidates grew by a float).
 constexpr size_t kRefineBytesPerCandidate = 2 * sizeof(uint32_t) + 3 * sizeof(float);
 const size_t kRefineBytesPerLink = 2 * Links::kBytesPerLink + 2 * kRefineBytesPerCandidate +
                                    sizeof(Refinement) + 2 * sizeof(float) + sizeof(uint32_t) +

@@ -116,10 +116,9 @@ void hand_down_clusters(const Hierarchy& h, GatherState& state) {
   }
 }
 
-void gather_clusters(const Hierarchy& h, GatherState& state) {
+void gather_clusters(const Hierarchy& h, const Gatherer& g, GatherState& state) {
   const Elements& el = h.elements();
   const uint32_t C = static_cast<uint32_t>(el.num_clusters());
-  const Gatherer g(el, h.links(), h.clustering());
   const NodeRadiosity R = h.radiosity();
   state.H_lobe.resize(C);
   tbb::parallel_for(tbb::blocked_range<uint32_t>(0, C, 64),
@@ -168,7 +167,7 @@ IterationResult gather(Hierarchy& h, bool gauss_seidel, const IterationParams& p
       // Clusters gather from the radiosity at the start of the sweep (Jacobi-like in both
       // orders, so that a cluster's link to its neighbours reads one consistent state).
       Stopwatch solve;
-      gather_clusters(h, state);
+      gather_clusters(h, g, state);
       result.seconds_solve += solve.seconds();
     }
     if (gauss_seidel) {

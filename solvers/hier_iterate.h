@@ -38,8 +38,9 @@ struct GatherState {
 };
 
 // The clusters' part of a sweep: every cluster gathers from the radiosity held now (in
-// parallel), the clusters push down, and H_in gets what reaches each patch's root.
-void gather_clusters(const Hierarchy& h, GatherState& state);
+// parallel) through g (the sweep's Gatherer over h's links), the clusters push down, and H_in
+// gets what reaches each patch's root.
+void gather_clusters(const Hierarchy& h, const Gatherer& g, GatherState& state);
 // The push and hand-down alone, for H already gathered (or accumulated by shooting).
 void hand_down_clusters(const Hierarchy& h, GatherState& state);
 

@@ -1,12 +1,30 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <cstring>
+#include <memory>
 #include <numeric>
 
 #include "util/bulk_array.h"
 
 namespace hrad {
 namespace {
+
+// What BulkVector is for: a trivial element constructed without a value is not written (a
+// std::allocator would zero it). Seen on the allocator's construct, the one a vector's resize
+// and size constructor call, over storage of known bytes.
+TEST(BulkArray, ConstructionWithoutAValueWritesNothing) {
+  BulkAllocator<uint32_t> a;
+  constexpr size_t n = 4;
+  uint32_t* p = a.allocate(n);
+  std::memset(p, 0x5a, n * sizeof(uint32_t));
+  for (size_t i = 0; i < n; ++i)
+    std::allocator_traits<BulkAllocator<uint32_t>>::construct(a, p + i);
+  unsigned char bytes[n * sizeof(uint32_t)];
+  std::memcpy(bytes, p, sizeof bytes);
+  for (unsigned char b : bytes) EXPECT_EQ(b, 0x5a);
+  a.deallocate(p, n);
+}
 
 TEST(BulkArray, GrowthKeepsTheValues) {
   BulkVector<uint32_t> v;
