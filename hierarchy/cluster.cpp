@@ -429,17 +429,22 @@ bool nodes_face_each_other(const Elements& el, uint32_t a, uint32_t b) {
   return box_in_front(el.cluster[c], el.poly[c].size, el.poly[s]);
 }
 
+bool cluster_link_must_split(const Elements& el, uint32_t r, uint32_t s, double separation) {
+  const double d = (el.poly[s].centroid - el.poly[r].centroid).norm();
+  return r == s || !(d > separation * (node_radius(el, r) + node_radius(el, s)));
+}
+
 ClusterEstimate cluster_estimate(const Elements& el, Clustering mode, uint32_t r, uint32_t s,
                                  double separation) {
   ClusterEstimate e;
-  const double d = (el.poly[s].centroid - el.poly[r].centroid).norm();
-  const double Rr = node_radius(el, r), Rs = node_radius(el, s);
-  if (r == s || !(d > separation * (Rr + Rs))) {
+  if (cluster_link_must_split(el, r, s, separation)) {
     e.must_split = true;
     e.rs = {1, 0, 1};
     e.sr = {1, 0, 1};
     return e;
   }
+  const double d = (el.poly[s].centroid - el.poly[r].centroid).norm();
+  const double Rr = node_radius(el, r), Rs = node_radius(el, s);
   const auto bound = [&](uint32_t source, double gap) {
     const double F = std::min(1.0, max_projected_area(el, mode, source) / (kPi * gap * gap));
     return FFEstimate{F, 0, F};
@@ -482,11 +487,20 @@ class NodeSampler {
       return;
     }
     const double target = lo_ + t * (hi_ - lo_);
-    auto first = el_.cluster_patch_cdf.begin() + first_ + 1;
-    auto last = el_.cluster_patch_cdf.begin() + end_;
-    const size_t i =
-        static_cast<size_t>(std::upper_bound(first, last, target) - el_.cluster_patch_cdf.begin()) -
-        1;
+    // std::upper_bound over cdf[first + 1, end), with a select for its branch: the targets are
+    // random, so upper_bound's branch mispredicted at half its steps (a cluster link draws 32
+    // points). base[0 .. len] holds the answer throughout.
+    const double* base = el_.cluster_patch_cdf.data() + first_ + 1;
+    size_t len = end_ - first_ - 1;
+    if (len > 0) {
+      while (len > 1) {
+        const size_t half = len / 2;
+        base = base[half] <= target ? base + half : base;
+        len -= half;
+      }
+      base += *base <= target ? 1 : 0;
+    }
+    const size_t i = static_cast<size_t>(base - el_.cluster_patch_cdf.data()) - 1;
     const Polygon& p = el_.cluster_patch_poly[std::min<size_t>(i, end_ - 1)];
     x = p.point(u, v);
     n = p.normal;
@@ -587,14 +601,7 @@ Gatherer::Gatherer(const Elements& el, const Links& links, Clustering mode)
   for (size_t e = 0; e < el_.size(); ++e) centroid_[e] = el_.poly[e].centroid;
 }
 
-RGB Gatherer::source_B(size_t i, const NodeRadiosity& B) const {
-  const uint32_t s = links_.source[i];
-  if (!oriented_cluster(s)) return B.B[s];
-  const uint32_t r = links_.receiver[i];
-  const Vec3 d = centroid_[r] - centroid_[s];
-  const double len = d.norm();
-  if (!(len > 0)) return B.B[s];
-  const std::array<double, 6> lw = lobe_weights(d / len);
+RGB Gatherer::lobe_B(uint32_t s, const std::array<double, 6>& lw, const NodeRadiosity& B) const {
   const std::array<double, 6>& a = el_.cluster[s].exposed_area;
   double P = 0;
   RGB sum = RGB::Zero();
@@ -604,6 +611,16 @@ RGB Gatherer::source_B(size_t i, const NodeRadiosity& B) const {
     sum += w * B.B_lobe[s][k];
   }
   return P > 0 ? RGB(sum / P) : RGB(RGB::Zero());
+}
+
+RGB Gatherer::source_B(size_t i, const NodeRadiosity& B) const {
+  const uint32_t s = links_.source[i];
+  if (!oriented_cluster(s)) return B.B[s];
+  const uint32_t r = links_.receiver[i];
+  const Vec3 d = centroid_[r] - centroid_[s];
+  const double len = d.norm();
+  if (!(len > 0)) return B.B[s];
+  return lobe_B(s, lobe_weights(d / len), B);
 }
 
 double Gatherer::share(size_t i, uint32_t root) const {
@@ -630,14 +647,22 @@ void Gatherer::add_to_lobes(size_t i, const RGB& x, LobeRGB& H) const {
   const Vec3 d = centroid_[s] - centroid_[r];
   const double len = d.norm();
   if (!(len > 0)) {
-    // A cluster's link to itself (kept by a budget) comes from no one direction: every lobe
-    // gets the same irradiance, so every surface inside gets F x.
-    const RGB G = static_cast<double>(links_.F[i]) * x;
-    for (RGB& h : H) h += G;
+    add_to_every_lobe(i, x, H);
     return;
   }
-  const Vec3 w = d / len;
-  const std::array<double, 6> lw = lobe_weights(w);
+  add_to_lobes(i, x, d / len, lobe_weights(d / len), H);
+}
+
+void Gatherer::add_to_every_lobe(size_t i, const RGB& x, LobeRGB& H) const {
+  // A cluster's link to itself (kept by a budget) comes from no one direction: every lobe
+  // gets the same irradiance, so every surface inside gets F x.
+  const RGB G = static_cast<double>(links_.F[i]) * x;
+  for (RGB& h : H) h += G;
+}
+
+void Gatherer::add_to_lobes(size_t i, const RGB& x, const Vec3& w, const std::array<double, 6>& lw,
+                            LobeRGB& H) const {
+  const uint32_t r = links_.receiver[i];
   const double P = projected_area(el_, Clustering::oriented, r, w);
   if (!(P > 0)) return;
   // F_rs = G P_r / A_r with G the irradiance on a surface facing the source: lobe k of the
@@ -651,7 +676,23 @@ void Gatherer::add_to_lobes(size_t i, const RGB& x, LobeRGB& H) const {
 void Gatherer::lobes_at(uint32_t r, const NodeRadiosity& B, LobeRGB& H) const {
   for (RGB& h : H) h = RGB::Zero();
   for (uint32_t i = links_.receiver_begin[r], end = links_.receiver_begin[r + 1]; i < end; ++i) {
-    add_to_lobes(i, source_B(i, B), H);
+    // The link's direction once for both ends: the source's lobes towards r are the receiver's
+    // towards s with each axis's two lobes swapped (the same doubles as source_B's, negated).
+    const uint32_t s = links_.source[i];
+    const Vec3 d = centroid_[s] - centroid_[r];
+    const double len = d.norm();
+    if (!(len > 0)) {
+      add_to_every_lobe(i, B.B[s], H);
+      continue;
+    }
+    const Vec3 w = d / len;
+    const std::array<double, 6> lw = lobe_weights(w);
+    if (!oriented_cluster(s)) {
+      add_to_lobes(i, B.B[s], w, lw, H);
+      continue;
+    }
+    const std::array<double, 6> lw_s = {lw[1], lw[0], lw[3], lw[2], lw[5], lw[4]};
+    add_to_lobes(i, lobe_B(s, lw_s, B), w, lw, H);
   }
 }
 

@@ -123,6 +123,9 @@ struct ClusterEstimate {
 };
 ClusterEstimate cluster_estimate(const Elements& el, Clustering mode, uint32_t r, uint32_t s,
                                  double separation = kClusterSeparation);
+// cluster_estimate's must_split alone, without the bounds.
+bool cluster_link_must_split(const Elements& el, uint32_t r, uint32_t s,
+                             double separation = kClusterSeparation);
 
 // The unoccluded far-field factor F_rs of a link of which one at least is a cluster, along the
 // line between the ends' centroids alone: P_s(-w) P_r(w) / (pi A_r d^2). Links take theirs
@@ -195,6 +198,14 @@ class Gatherer {
   // Oriented: every node's centroid, 24 bytes a node where el_.poly holds a whole polygon, for
   // the links' directions (a sweep reads its sources' at random).
   std::vector<Vec3> centroid_;
+
+  // An oriented cluster s's radiosity towards a direction whose lobe weights are lw.
+  RGB lobe_B(uint32_t s, const std::array<double, 6>& lw, const NodeRadiosity& B) const;
+  // add_to_lobes with the unit direction w from receiver to source and its lobe weights.
+  void add_to_lobes(size_t i, const RGB& x, const Vec3& w, const std::array<double, 6>& lw,
+                    LobeRGB& H_lobe) const;
+  // add_to_lobes for a link of no direction (a cluster's link to itself).
+  void add_to_every_lobe(size_t i, const RGB& x, LobeRGB& H_lobe) const;
 };
 
 // Push and pull through the clusters. Clusters come before surfaces and parents before

@@ -344,9 +344,7 @@ OracleAnswer Hierarchy::decide(const Candidate& c, float& G) const {
     }
   }
   if (elements_.is_cluster(c.r) || elements_.is_cluster(c.s)) {
-    const ClusterEstimate ce =
-        cluster_estimate(elements_, params_.clustering, c.r, c.s, params_.cluster_separation);
-    if (ce.must_split) {
+    if (cluster_link_must_split(elements_, c.r, c.s, params_.cluster_separation)) {
       // Overlapping spheres (or a cluster's link to itself): split the larger node, or the
       // other where the larger is a surface at the minimum area; a cluster always splits.
       OracleAnswer a;
@@ -651,8 +649,7 @@ uint64_t Hierarchy::refine(Candidates& candidates, Links& out, bool* unchanged) 
         F[i] = c.F;
       } else if (elements_.is_cluster(c.r) || elements_.is_cluster(c.s)) {
         const bool unresolved =
-            cluster_estimate(elements_, params_.clustering, c.r, c.s, params_.cluster_separation)
-                .must_split;
+            cluster_link_must_split(elements_, c.r, c.s, params_.cluster_separation);
         // Drawn from the end of the smaller key, as a surface pair's rays (visible_fraction):
         // the factor of the other direction follows by reciprocity.
         const KeyOrdered e = key_ordered(elements_, params_.seed, c.r, c.s);

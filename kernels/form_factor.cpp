@@ -15,35 +15,10 @@
 #include <limits>
 #include <vector>
 
+#include "kernels/angle.h"
 #include "util/check.h"
 
 namespace hrad {
-
-namespace {
-// atan(t) / t for |t| <= 0.1 by its Taylor series, whose first omitted term, t^14 / 15, is
-// under 7e-16: the contour rules' angles, where libm's atan2 took 7% of a 10^5-face solve
-// and 15% of RenderPark's classroom.
-constexpr double kSmallTangent = 0.1;
-inline double atan_over_t(double t) {
-  const double t2 = t * t;
-  return 1 + t2 * (-1.0 / 3 +
-                   t2 * (1.0 / 5 + t2 * (-1.0 / 7 + t2 * (1.0 / 9 + t2 * (-1.0 / 11 + t2 / 13)))));
-}
-// atan2(y, x) for y >= 0: by the series for an angle under atan(0.1) = 5.7 degrees (every
-// edge of a far polygon, a far edge's segment).
-inline double atan2_upper(double y, double x) {
-  if (x > 0 && y <= kSmallTangent * x) {
-    const double t = y / x;
-    return t * atan_over_t(t);
-  }
-  return std::atan2(y, x);
-}
-// atan2(y, x) / y for y > 0: an edge's weight in the point factor's contour integral.
-inline double angle_over_sine(double y, double x) {
-  if (x > 0 && y <= kSmallTangent * x) return atan_over_t(y / x) / x;
-  return std::atan2(y, x) / y;
-}
-}  // namespace
 
 double point_polygon_ff(const Vec3& x, const Vec3& nx, const Polygon& s) {
   if (s.n < 3 || !(s.area > 0)) return 0;
