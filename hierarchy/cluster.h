@@ -137,6 +137,16 @@ double cluster_link_factor(const Elements& el, Clustering mode, uint32_t r, uint
 // Rays a cluster link traces at most (cluster_link_samples).
 constexpr int kMaxClusterRays = 64;
 
+// Rays a cluster link traces by default (--cluster-rays): of the 16 pairs it draws for its factor,
+// the first 8.
+// A cluster link is far field by construction and each receiver gathers over many, so the noise
+// of one link's V (standard error sqrt(V (1 - V) / 8) at most 0.18) averages out over its
+// receiver's links. Measured at 16 and 8 rays (2 cores, the defaults otherwise): RenderPark's
+// classroom (one-sided), 7.63 -> 7.23 s, face-luminance L1 against the unclustered answer 0.94%
+// -> 0.94%; the 10^4-face scale hall, 9.36 -> 8.64 s, L1 against unclustered 0.56% -> 0.54%; the
+// 10^5-face hall, 118.4 -> 110.5 s (rays 664 M -> 533 M), L1 between the two 0.11%.
+constexpr int kClusterRays = 8;
+
 // What a cluster link's factor needs, from one draw of point pairs by area on the patches of
 // r and of s (the key fixes the draw): over the first n pairs the factor F (below); over the
 // first `rays` (at most kMaxClusterRays; V = 1 without a

@@ -665,7 +665,7 @@ uint64_t Hierarchy::refine(Candidates& candidates, Links& out, bool* unchanged) 
         } else {
           const ClusterLinkSamples samples = cluster_link_samples(
               elements_, params_.clustering, e.a, e.b, kClusterSamples, visibility_.get(),
-              std::min(params_.rays, kClusterSamples), e.key);
+              std::min(params_.rays, params_.cluster_rays), e.key);
           V = samples.V;
           const double F_rs =
               e.forward ? samples.F : samples.F * elements_.area(e.a) / elements_.area(e.b);

@@ -109,6 +109,7 @@ struct RefineParams {
   NearTolerance near;                              // adaptive form factors of near pairs
   Clustering clustering = Clustering::none;        // none: every pair of patches linked first
   double cluster_separation = kClusterSeparation;  // hierarchy/cluster.h
+  int cluster_rays = kClusterRays;  // rays a cluster link traces (at most rays): cluster.h
   // Rays a patch casts to find the patches no light can reach (lit_patches, kernels/
   // sampling.h), which stay out of the clusters and of every link; 0 (or rays 0): every patch
   // is kept.

@@ -41,6 +41,9 @@ void check_options(const HierarchicalOptions& o) {
   if (o.max_refinements < 0) throw input_error("--max-refinements", 0, "must be >= 0");
   if (!(o.refine_tol >= 0 && o.refine_tol < 1))
     throw input_error("--refine-tol", 0, "a fraction of the links, in [0, 1)");
+  if (o.cluster_rays < 1 || o.cluster_rays > kMaxClusterRays)
+    throw input_error("--cluster-rays", 0,
+                      "rays a cluster link must be in 1.." + std::to_string(kMaxClusterRays));
   if (!(o.cluster_separation >= 1))
     throw input_error("--cluster-separation", 0, "must be at least 1 (spheres apart)");
   if (o.min_area_abs < 0 && !(o.min_area >= 0 && o.min_area < 1))
@@ -201,6 +204,7 @@ HierarchicalSolver::HierarchicalSolver(const Scene& scene, const HierarchicalOpt
   params_.seed = options_.seed;
   params_.clustering = parse_clustering(options_.clustering);
   params_.cluster_separation = options_.cluster_separation;
+  params_.cluster_rays = options_.cluster_rays;
   params_.dark_rays = options_.dark_rays;
   params_.exposure_rays = options_.exposure_rays;
   params_.leaf_shares = options_.leaf_shares;
@@ -460,6 +464,7 @@ Solution HierarchicalSolver::solution() const {
                                {"solver", options.solver},
                                {"clustering", clustering_name(params.clustering)},
                                {"cluster_separation", params.cluster_separation},
+                               {"cluster_rays", params.cluster_rays},
                                {"dark_rays", params.dark_rays},
                                {"exposure_rays", params.exposure_rays},
                                {"leaf_shares", params.leaf_shares},

@@ -114,6 +114,10 @@ std::vector<OptionSpec> make_table() {
            "a link with a cluster at an end is kept only when its ends are this many times "
            "the sum of their radii apart (closer: split); lower is cheaper and coarser",
            [](SolveOptions& o, const OptionValue& v) { o.hier.cluster_separation = as_real(v); }),
+      integer("cluster-rays", 1, 64, "8", kHierarchical,
+              "visibility rays a link with a cluster at an end traces (at most --rays), between "
+              "the first of the 16 point pairs its factor draws (hierarchy/cluster.h)",
+              [](SolveOptions& o, const OptionValue& v) { o.hier.cluster_rays = int(as_int(v)); }),
       integer("dark-rays", 0, 1048576, "64", kHierarchical,
               "rays each patch casts to find the patches no light can reach (the insides of "
               "closed two-sided solids), which stay out of the clusters and the links with "

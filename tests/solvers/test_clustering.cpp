@@ -13,6 +13,7 @@
 #include "scene/obj_import.h"
 #include "solvers/hierarchical.h"
 #include "tests/hierarchy/cluster_scenes.h"
+#include "util/check.h"
 
 namespace hrad {
 namespace {
@@ -111,6 +112,30 @@ TEST(Clustering, LinkBudgetHoldsFromTheRootLink) {
   const Solution s = solve_hierarchical(scene, o);
   EXPECT_LE(s.hierarchical_stats().links, 500u);
   EXPECT_EQ(s.hierarchical_stats().refinement_stopped_by, "max_links");
+}
+
+// --cluster-rays: the rays of the links with a cluster at an end, at most --rays. The closed room
+// at 8 (the default) and 16: fewer rays, the same answer within the noise of the visible
+// fractions (both stay within ClosedRoomKeepsItsEnergyAndTheUnclusteredAnswer's 2% of the
+// unclustered answer; the bound between the two, 1%, is half that), energy kept.
+TEST(Clustering, ClusterRaysTraceFewerRaysForTheSameAnswer) {
+  const Scene scene = test::closed_room(18);
+  HierarchicalOptions o = options("oriented");
+  const Solution eight = solve_hierarchical(scene, o);
+  o.cluster_rays = 16;
+  const Solution sixteen = solve_hierarchical(scene, o);
+  o.cluster_rays = 16;
+  o.rays = 8;  // the cap: --rays 8 traces 8 a cluster link, as cluster_rays 8 does
+  const Solution capped = solve_hierarchical(scene, o);
+  EXPECT_LT(eight.core_stats().rays, sixteen.core_stats().rays);
+  EXPECT_LT(l1(eight, sixteen, scene), 0.01);
+  EXPECT_GE(escaped_fraction(eight), -0.005);
+  EXPECT_LT(escaped_fraction(eight), 0.02);
+  EXPECT_LT(capped.core_stats().rays, sixteen.core_stats().rays);
+  for (const int bad : {0, 65}) {
+    o.cluster_rays = bad;
+    EXPECT_THROW(solve_hierarchical(scene, o), InputError) << bad;
+  }
 }
 
 // Cornell Box: clustered within 1% of unclustered at the defaults (the criterion).
