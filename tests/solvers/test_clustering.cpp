@@ -115,9 +115,10 @@ TEST(Clustering, LinkBudgetHoldsFromTheRootLink) {
 }
 
 // --cluster-rays: the rays of the links with a cluster at an end, at most --rays. The closed room
-// at 8 (the default) and 16: fewer rays, the same answer within the noise of the visible
-// fractions (both stay within ClosedRoomKeepsItsEnergyAndTheUnclusteredAnswer's 2% of the
-// unclustered answer; the bound between the two, 1%, is half that), energy kept.
+// at 8 (the default) and 16: fewer rays (7.18 M against 7.23 M: few of its links have a cluster
+// end), the same answer within the noise of the visible fractions (L1 0.024% between the two
+// when written; the bound, 0.25%, is an eighth of the 2% the closed-room test above allows from
+// the unclustered answer), energy kept.
 TEST(Clustering, ClusterRaysTraceFewerRaysForTheSameAnswer) {
   const Scene scene = test::closed_room(18);
   HierarchicalOptions o = options("oriented");
@@ -128,7 +129,7 @@ TEST(Clustering, ClusterRaysTraceFewerRaysForTheSameAnswer) {
   o.rays = 8;  // the cap: --rays 8 traces 8 a cluster link, as cluster_rays 8 does
   const Solution capped = solve_hierarchical(scene, o);
   EXPECT_LT(eight.core_stats().rays, sixteen.core_stats().rays);
-  EXPECT_LT(l1(eight, sixteen, scene), 0.01);
+  EXPECT_LT(l1(eight, sixteen, scene), 0.0025);
   EXPECT_GE(escaped_fraction(eight), -0.005);
   EXPECT_LT(escaped_fraction(eight), 0.02);
   EXPECT_LT(capped.core_stats().rays, sixteen.core_stats().rays);
