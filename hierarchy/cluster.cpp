@@ -429,22 +429,29 @@ bool nodes_face_each_other(const Elements& el, uint32_t a, uint32_t b) {
   return box_in_front(el.cluster[c], el.poly[c].size, el.poly[s]);
 }
 
+namespace {
+// The ends of r <- s, centroids d apart with radii Rr and Rs, too close for the far field.
+bool spheres_too_close(uint32_t r, uint32_t s, double d, double Rr, double Rs, double separation) {
+  return r == s || !(d > separation * (Rr + Rs));
+}
+}  // namespace
+
 bool cluster_link_must_split(const Elements& el, uint32_t r, uint32_t s, double separation) {
   const double d = (el.poly[s].centroid - el.poly[r].centroid).norm();
-  return r == s || !(d > separation * (node_radius(el, r) + node_radius(el, s)));
+  return spheres_too_close(r, s, d, node_radius(el, r), node_radius(el, s), separation);
 }
 
 ClusterEstimate cluster_estimate(const Elements& el, Clustering mode, uint32_t r, uint32_t s,
                                  double separation) {
   ClusterEstimate e;
-  if (cluster_link_must_split(el, r, s, separation)) {
+  const double d = (el.poly[s].centroid - el.poly[r].centroid).norm();
+  const double Rr = node_radius(el, r), Rs = node_radius(el, s);
+  if (spheres_too_close(r, s, d, Rr, Rs, separation)) {
     e.must_split = true;
     e.rs = {1, 0, 1};
     e.sr = {1, 0, 1};
     return e;
   }
-  const double d = (el.poly[s].centroid - el.poly[r].centroid).norm();
-  const double Rr = node_radius(el, r), Rs = node_radius(el, s);
   const auto bound = [&](uint32_t source, double gap) {
     const double F = std::min(1.0, max_projected_area(el, mode, source) / (kPi * gap * gap));
     return FFEstimate{F, 0, F};
@@ -650,7 +657,8 @@ void Gatherer::add_to_lobes(size_t i, const RGB& x, LobeRGB& H) const {
     add_to_every_lobe(i, x, H);
     return;
   }
-  add_to_lobes(i, x, d / len, lobe_weights(d / len), H);
+  const Vec3 w = d / len;
+  add_to_lobes(i, x, w, lobe_weights(w), H);
 }
 
 void Gatherer::add_to_every_lobe(size_t i, const RGB& x, LobeRGB& H) const {

@@ -34,7 +34,7 @@ struct HierarchicalOptions {
                                       // links is the last (its solve still runs)
   std::string clustering = "oriented";  // none, isotropic, oriented (hierarchy/cluster.h)
   double cluster_separation = 3;      // a cluster link's ends this many radii sums apart
-  int cluster_rays = 8;               // visibility rays a cluster link (at most rays)
+  int cluster_rays = kClusterRays;    // visibility rays a cluster link (at most rays)
   int dark_rays = 64;                 // rays a patch finding the dark patches; 0: keep all
   int exposure_rays = 16;             // rays a patch measuring its exposure in oriented clusters
   bool leaf_shares = true;            // hierarchy/leaf_shares.h; false: every leaf the average

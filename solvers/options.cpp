@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 
+#include "hierarchy/cluster.h"
 #include "hierarchy/oracle.h"
 #include "util/check.h"
 
@@ -114,7 +115,7 @@ std::vector<OptionSpec> make_table() {
            "a link with a cluster at an end is kept only when its ends are this many times "
            "the sum of their radii apart (closer: split); lower is cheaper and coarser",
            [](SolveOptions& o, const OptionValue& v) { o.hier.cluster_separation = as_real(v); }),
-      integer("cluster-rays", 1, 64, "8", kHierarchical,
+      integer("cluster-rays", 1, kMaxClusterRays, std::to_string(kClusterRays), kHierarchical,
               "visibility rays a link with a cluster at an end traces (at most --rays), between "
               "the first of the 16 point pairs its factor draws (hierarchy/cluster.h)",
               [](SolveOptions& o, const OptionValue& v) { o.hier.cluster_rays = int(as_int(v)); }),

@@ -125,14 +125,16 @@ TEST(Clustering, ClusterRaysTraceFewerRaysForTheSameAnswer) {
   const Solution eight = solve_hierarchical(scene, o);
   o.cluster_rays = 16;
   const Solution sixteen = solve_hierarchical(scene, o);
-  o.cluster_rays = 16;
-  o.rays = 8;  // the cap: --rays 8 traces 8 a cluster link, as cluster_rays 8 does
+  o.rays = 8;  // the cap: --rays 8 traces 8 a cluster link whatever cluster_rays says
   const Solution capped = solve_hierarchical(scene, o);
+  o.cluster_rays = 8;
+  const Solution eight_both = solve_hierarchical(scene, o);
   EXPECT_LT(eight.core_stats().rays, sixteen.core_stats().rays);
   EXPECT_LT(l1(eight, sixteen, scene), 0.0025);
   EXPECT_GE(escaped_fraction(eight), -0.005);
   EXPECT_LT(escaped_fraction(eight), 0.02);
-  EXPECT_LT(capped.core_stats().rays, sixteen.core_stats().rays);
+  EXPECT_EQ(capped.core_stats().rays, eight_both.core_stats().rays);
+  EXPECT_EQ(l1(capped, eight_both, scene), 0.0);
   for (const int bad : {0, 65}) {
     o.cluster_rays = bad;
     EXPECT_THROW(solve_hierarchical(scene, o), InputError) << bad;
