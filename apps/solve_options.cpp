@@ -97,7 +97,10 @@ SolveRun run_solve(SolveSettings& s) {
   }
   {
     TerminalProgress progress;
-    run.solution = solve(run.scene, s.options, progress.callback());
+    // The reference's points, for the method's own B there (the hierarchical final gather).
+    const SurfacePoints points = surface_points(reference.points);
+    run.solution =
+        solve(run.scene, s.options, progress.callback(), s.reference.empty() ? nullptr : &points);
   }
   run.json = solution_json(run.scene, run.solution);
   if (!s.reference.empty()) {

@@ -147,20 +147,8 @@ LeafLocator::LeafLocator(const Scene& scene, const LeafMesh& leaves)
   }
 }
 
-// The smallest signed distance from x to the leaf's edges, positive inside (counter-clockwise
-// about the patch normal).
 double LeafLocator::inside_score(int leaf, const Vec3& x, const Vec3& normal) const {
-  const Polygon& poly = leaves_.poly[static_cast<size_t>(leaf)];
-  double score = 1e300;
-  for (int i = 0; i < poly.n; ++i) {
-    const Vec3& a = poly.v[i];
-    const Vec3& b = poly.v[(i + 1) % poly.n];
-    const Vec3 edge = b - a;
-    const double len = edge.norm();
-    if (!(len > 0)) continue;
-    score = std::min(score, edge.cross(x - a).dot(normal) / len);
-  }
-  return score;
+  return inside_distance(leaves_.poly[static_cast<size_t>(leaf)], x, normal);
 }
 
 int LeafLocator::find(int patch, const Vec3& x, bool* outside) const {
@@ -253,10 +241,21 @@ ErrorReport compare_to_reference(const Scene& scene, const std::vector<RGB>& B,
 
 ErrorReport solution_error(const Scene& scene, const Solution& solution, const Reference& ref) {
   size_t outside = 0;
-  const std::vector<RGB> B = evaluate_at_points(scene, solution.leaves, ref.points, &outside);
-  ErrorReport report = compare_to_reference(scene, B, ref);
+  const std::vector<RGB> leaf_B = evaluate_at_points(scene, solution.leaves, ref.points, &outside);
+  if (solution.point_B.empty() || !(solution.point_at == surface_points(ref.points))) {
+    ErrorReport report = compare_to_reference(scene, leaf_B, ref);
+    report.points_outside = outside;
+    return report;
+  }
+  ErrorReport report = compare_to_reference(scene, solution.point_B, ref);
+  report.final_gather = true;
+  report.leaves = std::make_shared<ErrorReport>(compare_to_reference(scene, leaf_B, ref));
   report.points_outside = outside;
   return report;
+}
+
+SurfacePoints surface_points(const EvaluationPoints& points) {
+  return SurfacePoints{points.patch, points.position};
 }
 
 nlohmann::json error_json(const ErrorReport& report, const Reference& ref) {
@@ -272,7 +271,11 @@ nlohmann::json error_json(const ErrorReport& report, const Reference& ref) {
                     {"evaluation", ref.evaluation},
                     {"settings", ref.settings}};
   j["definition"] =
-      "area-weighted over the reference's points, B piecewise constant on the leaves: "
+      std::string("area-weighted over the reference's points, ") +
+      (report.final_gather ? "B at each point by the final gather over its leaf's links "
+                             "(solvers/final_gather.h; \"leaves\": the same of the leaves' "
+                             "constants): "
+                           : "B piecewise constant on the leaves: ") +
       "L1 = sum w|B-Bref| / sum w|Bref|, L2 = sqrt(sum w (B-Bref)^2) / sqrt(sum w Bref^2), "
       "Linf = max|B-Bref| / max|Bref|; luminance with Rec. 709 weights; \"reflected\": the "
       "same of B - E";
@@ -291,6 +294,19 @@ nlohmann::json error_json(const ErrorReport& report, const Reference& ref) {
     faces.push_back(e);
   }
   j["faces"] = faces;
+  if (report.leaves) {
+    const ErrorReport& l = *report.leaves;
+    nlohmann::json leaves = figures_json(l.B.total);
+    leaves["reflected"] = figures_json(l.reflected.total);
+    nlohmann::json leaf_faces = nlohmann::json::array();
+    for (size_t f = 0; f < l.B.per_face.size(); ++f) {
+      nlohmann::json e = figures_json(l.B.per_face[f]);
+      e["index"] = f;
+      leaf_faces.push_back(e);
+    }
+    leaves["faces"] = leaf_faces;
+    j["leaves"] = leaves;
+  }
   return j;
 }
 

@@ -1,8 +1,9 @@
 // Error of a solution against a reference at the reference's evaluation points.
 //
-// A solution's B at a point is that of the leaf of the point's patch containing it (leaves
-// are constant elements: piecewise constant, no reconstruction). With w the points' area
-// weights, for each channel and for the Rec. 709 luminance:
+// A solution's B at a point is its own evaluation there when it has one (Solution::point_B: the
+// hierarchical method's final gather, solvers/final_gather.h), else that of the leaf of the
+// point's patch containing it (leaves are constant elements: piecewise constant). With w the
+// points' area weights, for each channel and for the Rec. 709 luminance:
 //   L1   = sum w |B - Bref| / sum w |Bref|
 //   L2   = sqrt(sum w (B - Bref)^2) / sqrt(sum w Bref^2)
 //   Linf = max |B - Bref| / max |Bref|
@@ -19,6 +20,7 @@
 #pragma once
 
 #include <array>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <vector>
 
@@ -50,6 +52,10 @@ struct ErrorReport {
   bool has_noise = false;  // the reference has standard errors
   size_t points = 0;
   size_t points_outside = 0;  // points no leaf contained (taken from the nearest leaf)
+  // B at the points was the solution's own (Solution::point_B, the final gather); leaves then
+  // holds the same figures of the leaves' constants, for comparison.
+  bool final_gather = false;
+  std::shared_ptr<const ErrorReport> leaves;
 };
 
 // Finds, for a point on a patch, the leaf of that patch that contains it: a uniform grid over
@@ -71,6 +77,7 @@ class LeafLocator {
     std::vector<int> cell_leaves;
     double tolerance = 0;
   };
+  // inside_distance (scene/geometry.h) of the leaf about the patch normal.
   double inside_score(int leaf, const Vec3& x, const Vec3& normal) const;
   const Scene& scene_;
   const LeafMesh& leaves_;
@@ -86,8 +93,13 @@ std::vector<RGB> evaluate_at_points(const Scene& scene, const LeafMesh& leaves,
 ErrorReport compare_to_reference(const Scene& scene, const std::vector<RGB>& B,
                                  const Reference& reference);
 
+// The solution's error at the reference's points: by its own B there (Solution::point_B)
+// when it has one, with the leaves' figures beside it, else by its leaves' constants.
 ErrorReport solution_error(const Scene& scene, const Solution& solution,
                            const Reference& reference);
+
+// A reference's points as a solve takes them (solve's points, for Solution::point_B).
+SurfacePoints surface_points(const EvaluationPoints& points);
 
 // {"reference": {kind, file...}, "L1": {"rgb": [..], "luminance": x}, "L2", "Linf",
 //  "noise": {...} (Monte Carlo), "faces": [{"index", "L1", ...}], "points", "points_outside"}.

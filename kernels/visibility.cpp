@@ -380,6 +380,47 @@ double Visibility::visible_share(const Polygon& a, const Polygon& b, int n, uint
   return std::min(1.0, seen / total);
 }
 
+double Visibility::point_weighted_fraction(const Vec3& x, const Vec3& nx, const Polygon& s, int n,
+                                           uint64_t key) const {
+  HRAD_CHECK_GT(n, 0);
+  ensure_ftz_daz();
+  const int m = std::max(1, static_cast<int>(std::lround(std::sqrt(static_cast<double>(n)))));
+  const int N = m * m;
+  Rng rng(key);
+  const PolygonSampler sample(s);
+  const double inv_m = 1.0 / m;
+  const double disc = s.area / N;
+  Packet16 packet(impl_->scene);
+  double lane_weight[16];
+  double seen = 0, total = 0;
+  int cast = 0;
+  const auto trace = [&] {
+    packet.trace();
+    for (int l = 0; l < packet.traced(); ++l) {
+      if (!packet.blocked(l)) seen += lane_weight[l];
+      total += lane_weight[l];
+    }
+    cast += packet.traced();
+  };
+  for (int k = 0; k < N; ++k) {
+    const Vec3 y = sample(((k % m) + jitter(rng)) * inv_m, ((k / m) + jitter(rng)) * inv_m);
+    const double w = kernel_weight(x, nx, y, s.normal, disc);
+    if (!(w > 0)) continue;
+    Vec3 p_short, q_short;
+    if (!impl_->shorten(x, y, nx, s.normal, p_short, q_short)) {
+      seen += w;  // too short or too grazing to trace: seen, as fraction() counts it
+      total += w;
+      continue;
+    }
+    lane_weight[packet.size()] = w;
+    packet.add(p_short - impl_->center, q_short - p_short);
+    if (packet.size() == 16) trace();
+  }
+  if (packet.size() > 0) trace();
+  count_rays(static_cast<uint64_t>(cast));
+  return total > 0 ? std::min(1.0, seen / total) : 1.0;
+}
+
 Visibility::KernelShare Visibility::kernel_sampled_share(const Polygon& a, const Polygon& b, int n,
                                                          uint64_t key) const {
   HRAD_CHECK_GT(n, 0);

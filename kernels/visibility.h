@@ -66,6 +66,15 @@ class Visibility {
   static constexpr double kMinKernelFactor = 0.05;
   KernelShare kernel_sampled_share(const Polygon& a, const Polygon& b, int n, uint64_t key) const;
 
+  // The visible share of the transfer from the differential area at x (unit normal nx) to
+  // polygon s, int_s G V / int_s G: n stratified, jittered points y_k uniform in area on s (n
+  // rounded to a square), each segment x..y_k weighted by kernel_weight's cos_x cos_y / (pi r^2
+  // + A_s / n), as weighted_fraction weighs a pair. Points of s behind x, or x behind them,
+  // weigh nothing; 1 when none weighs anything (x sees no part of s: its factor is 0). For a
+  // final gather at points (solvers/final_gather.h). Thread-safe.
+  double point_weighted_fraction(const Vec3& x, const Vec3& nx, const Polygon& s, int n,
+                                 uint64_t key) const;
+
   // True if no patch blocks the open segment p..q (shortened by the relative epsilon).
   bool segment_visible(const Vec3& p, const Vec3& q) const;
   // The same between points on surfaces of unit normals n_p and n_q, whose planes the ends

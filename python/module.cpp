@@ -110,8 +110,16 @@ hrad::OptionValue option_value(const std::string& name, const py::handle& v) {
 
 Result solve(const PyScene& s, py::object progress, const py::kwargs& kwargs) {
   hrad::SolveOptions o;
+  std::optional<hrad::SurfacePoints> points;
   for (const auto& [key, value] : kwargs) {
     const std::string name = py::str(key);
+    if (name == "reference") {
+      // B at its points by the method's own evaluation (the final gather), as --reference.
+      const auto& reference = value.cast<const hrad::Reference&>();
+      hrad::check_reference_scene(reference, *s.scene, "reference");
+      points = hrad::surface_points(reference.points);
+      continue;
+    }
     hrad::set_option(o, name, option_value(name, value));
   }
   hrad::check_solve_options(o);
@@ -134,6 +142,7 @@ Result solve(const PyScene& s, py::object progress, const py::kwargs& kwargs) {
                                                           report);
       solver->run();
       r.solution = solver->solution();
+      if (points) solver->add_point_radiosity(*points, r.solution);
     }
     hrad::check_energy_balance(*s.scene, r.solution, hrad::energy_balance_options(o));
     hrad::record_conform(*s.scene, r.solution);
@@ -404,7 +413,9 @@ PYBIND11_MODULE(hrad, m) {
       "along contacts, hidden pieces left out) unless conform=False, as `hrad solve` unless "
       "--no-conform");
   m.def("solve", &solve, py::arg("scene"), py::kw_only(), py::arg("progress") = py::none(),
-        "solve; keyword arguments are the options of hrad.options() (min_area for --min-area)");
+        "solve; keyword arguments are the options of hrad.options() (min_area for --min-area), "
+        "and reference=R: B at R's points by the final gather, which error(result, R) then "
+        "measures, as `hrad solve --reference`");
   m.def("options", [] { return from_json(hrad::options_json()); },
         "the options table: name, type, range, default, methods, help");
   m.def(

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "util/check.h"
 
@@ -84,6 +85,18 @@ double ray_polygon_t(const Polygon& p, const Vec3& o, const Vec3& d) {
     if ((b - a).cross(x - a).dot(p.normal) < 0) return -1;
   }
   return t;
+}
+
+double inside_distance(const Polygon& p, const Vec3& x, const Vec3& n) {
+  double d = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < p.n; ++i) {
+    const Vec3& a = p.v[static_cast<size_t>(i)];
+    const Vec3 edge = p.v[static_cast<size_t>((i + 1) % p.n)] - a;
+    const double len = edge.norm();
+    if (!(len > 0)) continue;
+    d = std::min(d, edge.cross(x - a).dot(n) / len);
+  }
+  return d;
 }
 
 }  // namespace hrad

@@ -79,6 +79,12 @@ bool has_part_in_front(const Polygon& a, const Polygon& b);
 // True if p has vertices beyond plane_tolerance(p, q) on both sides of q's plane.
 bool straddles(const Polygon& p, const Polygon& q);
 
+// How far inside the convex polygon p the point x lies, measured in the plane of the unit
+// normal n (p's vertices counter-clockwise about it): the smallest signed distance from x to
+// p's edge lines, positive inside, negative outside (0 on the boundary). Which leaf of a patch
+// holds a point (experiments/error_metrics.h, solvers/final_gather.h).
+double inside_distance(const Polygon& p, const Vec3& x, const Vec3& n);
+
 // Where the ray o + t d (t > 0) crosses the plane of the convex polygon p inside p: t, or a
 // negative value if it misses (parallel to the plane, behind o, or outside an edge).
 double ray_polygon_t(const Polygon& p, const Vec3& o, const Vec3& d);

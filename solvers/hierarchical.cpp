@@ -44,6 +44,8 @@ void check_options(const HierarchicalOptions& o) {
   if (o.cluster_rays < 1 || o.cluster_rays > kMaxClusterRays)
     throw input_error("--cluster-rays", 0,
                       "rays a cluster link must be in 1.." + std::to_string(kMaxClusterRays));
+  if (o.gather_rays < 0 || o.gather_rays > 1024)
+    throw input_error("--gather-rays", 0, "rays a point and link must be in 0..1024");
   if (!(o.cluster_separation >= 1))
     throw input_error("--cluster-separation", 0, "must be at least 1 (spheres apart)");
   if (o.min_area_abs < 0 && !(o.min_area >= 0 && o.min_area < 1))
@@ -326,10 +328,41 @@ void HierarchicalSolver::run() {
 }
 
 Solution solve_hierarchical(const Scene& scene, const HierarchicalOptions& options,
-                            ProgressCallback progress) {
+                            ProgressCallback progress, const SurfacePoints* points) {
   HierarchicalSolver solver(scene, options, std::move(progress));
   solver.run();
-  return solver.solution();
+  Solution sol = solver.solution();
+  if (points != nullptr) solver.add_point_radiosity(*points, sol);
+  return sol;
+}
+
+void HierarchicalSolver::add_point_radiosity(const SurfacePoints& points, Solution& sol) const {
+  if (options_.gather_rays == 0) return;
+  PointRadiosity at = radiosity_at(points);
+  sol.point_B = std::move(at.B);
+  sol.point_at = points;
+  HierarchicalStats& st = std::get<HierarchicalStats>(sol.stats);
+  st.final_gather = at.stats;
+  st.rays += at.stats.rays;
+  st.seconds["final_gather"] = at.stats.seconds;
+  st.seconds["total"] += at.stats.seconds;
+}
+
+PointRadiosity HierarchicalSolver::radiosity_at(const SurfacePoints& points) const {
+  HRAD_CHECK(hierarchy_);
+  if (options_.gather_rays > 0) {
+    // With --rays 0 (every pair unoccluded) the points see every source whole as well.
+    return final_gather(*hierarchy_, points, options_.rays > 0 ? options_.gather_rays : 0,
+                        options_.seed);
+  }
+  PointRadiosity out;
+  out.B.reserve(points.size());
+  for (size_t k = 0; k < points.size(); ++k) {
+    out.B.push_back(hierarchy_->B[leaf_holding(*hierarchy_, static_cast<uint32_t>(points.patch[k]),
+                                               points.position[k])]);
+  }
+  out.stats.points = points.size();
+  return out;
 }
 
 Solution HierarchicalSolver::solution() const {

@@ -12,6 +12,7 @@
 #include "hierarchy/hierarchy.h"
 #include "hierarchy/oracle.h"
 #include "scene/scene.h"
+#include "solvers/final_gather.h"
 #include "solvers/hier_iterate.h"
 #include "solvers/solution.h"
 #include "util/progress.h"
@@ -36,6 +37,7 @@ struct HierarchicalOptions {
   double cluster_separation = 3;      // a cluster link's ends this many radii sums apart
   int cluster_rays = kClusterRays;    // visibility rays a cluster link (at most rays)
   int dark_rays = 64;                 // rays a patch finding the dark patches; 0: keep all
+  int gather_rays = kGatherRays;      // final gather at points (solvers/final_gather.h); 0: none
   int exposure_rays = 16;             // rays a patch measuring its exposure in oriented clusters
   bool leaf_shares = true;            // hierarchy/leaf_shares.h; false: every leaf the average
   std::string dump_links;             // OBJ of link segments, if not empty
@@ -88,6 +90,13 @@ class HierarchicalSolver {
 
   // Leaves, face averages, power balance and stats of the hierarchy as it stands.
   Solution solution() const;
+  // B at points by the final gather over the links as they stand (solvers/final_gather.h),
+  // gather_rays rays a point and surface link (unoccluded with rays 0); with gather_rays 0,
+  // each point's leaf's constant B.
+  PointRadiosity radiosity_at(const SurfacePoints& points) const;
+  // radiosity_at into a solution of this solver: Solution::point_B and point_at, the cost in
+  // stats.final_gather, rays and seconds; nothing with gather_rays 0.
+  void add_point_radiosity(const SurfacePoints& points, Solution& sol) const;
 
   const Hierarchy& hierarchy() const { return *hierarchy_; }
   const RefineParams& params() const { return params_; }
@@ -118,8 +127,9 @@ class HierarchicalSolver {
   std::string refinement_stopped_by_;
 };
 
-// The whole method: HierarchicalSolver::run, then its solution.
+// The whole method: HierarchicalSolver::run, then its solution; with points given, also B at
+// them (Solution::point_B, HierarchicalSolver::radiosity_at) and the cost in stats.final_gather.
 Solution solve_hierarchical(const Scene& scene, const HierarchicalOptions& options,
-                            ProgressCallback progress = {});
+                            ProgressCallback progress = {}, const SurfacePoints* points = nullptr);
 
 }  // namespace hrad

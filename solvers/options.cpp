@@ -119,6 +119,12 @@ std::vector<OptionSpec> make_table() {
               "visibility rays a link with a cluster at an end traces (at most --rays), between "
               "the first of the 16 point pairs its factor draws (hierarchy/cluster.h)",
               [](SolveOptions& o, const OptionValue& v) { o.hier.cluster_rays = int(as_int(v)); }),
+      integer("gather-rays", 0, 1024, std::to_string(kGatherRays), kHierarchical,
+              "rays a point traces to each surface its final gather reaches, where a solve "
+              "gives B at points (--reference): each point gathers over its leaf's and the "
+              "leaf's ancestors' links with its own point factors and visibility "
+              "(solvers/final_gather.h); 0: a point takes its leaf's constant B",
+              [](SolveOptions& o, const OptionValue& v) { o.hier.gather_rays = int(as_int(v)); }),
       integer("dark-rays", 0, 1048576, "64", kHierarchical,
               "rays each patch casts to find the patches no light can reach (the insides of "
               "closed two-sided solids), which stay out of the clusters and the links with "
@@ -347,7 +353,8 @@ void record_conform(const Scene& scene, Solution& solution) {
   std::visit([&](auto& method_stats) { method_stats.conform = scene.conform; }, solution.stats);
 }
 
-Solution solve(const Scene& scene, const SolveOptions& s, ProgressCallback progress) {
+Solution solve(const Scene& scene, const SolveOptions& s, ProgressCallback progress,
+               const SurfacePoints* points) {
   check_solve_options(s);
   Solution solution;
   if (s.method == "flat") {
@@ -355,7 +362,7 @@ Solution solve(const Scene& scene, const SolveOptions& s, ProgressCallback progr
     o.progress = std::move(progress);
     solution = solve_flat(scene, o);
   } else {
-    solution = solve_hierarchical(scene, hierarchical_options(s), std::move(progress));
+    solution = solve_hierarchical(scene, hierarchical_options(s), std::move(progress), points);
   }
   check_energy_balance(scene, solution, energy_balance_options(s));
   record_conform(scene, solution);

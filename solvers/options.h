@@ -85,7 +85,10 @@ void record_conform(const Scene& scene, Solution& solution);
 
 // Solves by the chosen method (check_solve_options first). progress gets the long phases'
 // state, in words; the library itself never prints.
-Solution solve(const Scene& scene, const SolveOptions& options, ProgressCallback progress = {});
+// With points given, the hierarchical method also evaluates B at them (Solution::point_B, by
+// the final gather unless --gather-rays is 0); the flat method leaves point_B empty.
+Solution solve(const Scene& scene, const SolveOptions& options, ProgressCallback progress = {},
+               const SurfacePoints* points = nullptr);
 
 // The README's options table (Markdown), and the table as JSON for scripts (sweep.py).
 std::string options_markdown();

@@ -34,6 +34,16 @@ struct Power {
   RGB escaped = RGB::Zero();   // power leaving surfaces that reaches no surface
 };
 
+// Points on the patches: point k lies on Scene::patches[patch[k]] at position[k].
+struct SurfacePoints {
+  std::vector<int32_t> patch;
+  std::vector<Vec3> position;
+  size_t size() const { return patch.size(); }
+  bool operator==(const SurfacePoints& o) const {
+    return patch == o.patch && position == o.position;
+  }
+};
+
 struct Solution {
   std::string method;
   std::vector<RGB> face_B;  // area average of B per OBJ face
@@ -42,6 +52,11 @@ struct Solution {
   // carries (empty where a method does not give it).
   std::vector<RGB> face_escaped;
   LeafMesh leaves;
+  // B at the points a solve was given (solve's points, e.g. a reference's), by the method's
+  // own evaluation there (hierarchical: the final gather, solvers/final_gather.h); empty when
+  // none were given or the method has none, and then a point takes its leaf's constant.
+  std::vector<RGB> point_B;
+  SurfacePoints point_at;  // the points of point_B
   MethodStats stats;  // FlatStats or HierarchicalStats, as method says
   nlohmann::json extra = nlohmann::json::object();  // method-specific results (per_emitter, ...)
 

@@ -116,6 +116,15 @@ nlohmann::json to_json(const HierarchicalStats& s) {
   j["budget"] = to_json(s.budget);
   j["power_imbalance"] = s.power_imbalance;
   j["leaf_factor_sums"] = to_json(s.leaf_factor_sums);
+  if (s.final_gather) {
+    const FinalGatherStats& g = *s.final_gather;
+    j["final_gather"] = {{"points", g.points},
+                         {"surface_links", g.surface_links},
+                         {"cluster_links", g.cluster_links},
+                         {"sources_opened", g.sources_opened},
+                         {"rays", g.rays},
+                         {"seconds", g.seconds}};
+  }
   return j;
 }
 

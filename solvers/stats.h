@@ -79,6 +79,17 @@ struct LeafShareStats {
   uint64_t point_evaluations = 0;
 };
 
+// The final gather at points (solvers/final_gather.h): what it gathered and what it cost. Its
+// rays are in CoreStats::rays too, its time in seconds["final_gather"] and "total".
+struct FinalGatherStats {
+  uint64_t points = 0;
+  uint64_t surface_links = 0;   // (point, surface link) pairs gathered by the point's own factor
+  uint64_t cluster_links = 0;   // (point, cluster link) pairs taken at the hierarchy's factor
+  uint64_t sources_opened = 0;  // inner source elements opened to their children at a point
+  uint64_t rays = 0;
+  double seconds = 0;
+};
+
 // A form-factor sum over the leaves (hierarchical.cpp, leaf_factor_sums).
 struct FactorSumSummary {
   double min = 0;
@@ -118,6 +129,7 @@ struct HierarchicalStats : CoreStats {
   BudgetStats budget;
   double power_imbalance = 0;  // |emitted - absorbed - escaped| / emitted, summed over RGB
   LeafFactorSums leaf_factor_sums;
+  std::optional<FinalGatherStats> final_gather;  // absent when no points were asked for
 };
 
 using MethodStats = std::variant<FlatStats, HierarchicalStats>;

@@ -15,8 +15,9 @@ boxes on the floor, 4 ceiling lamp fixtures) and the partition standing on a flo
 scene (`hrad reference --kind montecarlo`, conditioned by default: its points lie on what can
 be seen), then hierarchical solves with and without conditioning at the bf oracle's default
 and finer thresholds and minimum areas, all against that reference (a --no-conform solve maps
-the reference's points onto the uncut faces): the luminance L1 of B (and the reference's noise
-figure), the escaped power against what the geometry lets escape (stats.energy_balance), links
+the reference's points onto the uncut faces): the luminance L1 of B at the reference's points
+by the final gather (the default, solvers/final_gather.h) and by the leaves' constants (the
+error's "leaves"), the reference's noise figure, the escaped power against what the geometry lets escape (stats.energy_balance), links
 and seconds, and what conditioning cut and left out (stats.conform). Numbers: contacts.csv,
 contacts.json (with the references' cost and a per-face table of each scene at the defaults);
 figure contacts.png / .pdf.
@@ -69,6 +70,7 @@ def row_of(scene, label, cond, command, j, cost):
     c = st.get("conform") or {}
     row = {"scene": scene, "settings": label, "conditioning": cond,
            "L1_luminance": e["L1"]["luminance"],
+           "L1_leaves": (e.get("leaves") or e)["L1"]["luminance"],
            "L1_noise": e["noise"]["L1"]["luminance"],
            "L1_reflected": e["reflected"]["L1"]["luminance"],
            "escaped": b["solution_escape_fraction"],
@@ -76,7 +78,9 @@ def row_of(scene, label, cond, command, j, cost):
            "departure": b["departure"],
            "departure_se": b["departure_standard_error"],
            "links": st["links"], "elements": st["elements"], "leaves": st["leaves"],
-           "seconds": st["seconds"]["total"], "cpu_seconds": cost["cpu_seconds"],
+           "seconds": st["seconds"]["total"],
+           "final_gather_seconds": st["seconds"].get("final_gather", 0.0),
+           "cpu_seconds": cost["cpu_seconds"],
            "wall_seconds": cost["wall_seconds"],
            "refinement_stopped_by": st.get("refinement_stopped_by"),
            "converged": st.get("converged"),
@@ -92,11 +96,13 @@ def row_of(scene, label, cond, command, j, cost):
 def face_table(j, names):
     """Per input face at one run: its name, kept and left-out area, and its error."""
     area = {p["index"]: (p["area"], p.get("area_left_out", 0.0)) for p in j["patches"]}
+    leaves = {f["index"]: f for f in (j["error"].get("leaves") or j["error"])["faces"]}
     table = []
     for f in j["error"]["faces"]:
         i = f["index"]
         table.append({"face": i, "name": names[i], "area": area[i][0],
                       "area_left_out": area[i][1], "L1_luminance": f["L1"]["luminance"],
+                      "L1_leaves": leaves[i]["L1"]["luminance"],
                       "noise": f["noise"]["L1"]["luminance"]})
     return table
 
@@ -133,8 +139,9 @@ def main():
                                        + copts + ["--reference", "REF"])
                     row = row_of(scene, label, cond, command, j, cost)
                     rows.append(row)
-                    print("%s, %s, %s: L1 %.4f (noise %.4f), escaped %.4f (geometry %.4f), "
-                          "%d links, %.1f s" % (scene, label, cond, row["L1_luminance"],
+                    print("%s, %s, %s: L1 %.4f (leaves %.4f, noise %.4f), escaped %.4f "
+                          "(geometry %.4f), %d links, %.1f s" % (scene, label, cond,
+                                                row["L1_luminance"], row["L1_leaves"],
                                                 row["L1_noise"], row["escaped"],
                                                 row["geometric_escape"], row["links"],
                                                 row["seconds"]), file=sys.stderr)
@@ -163,6 +170,11 @@ def plot(rows, out):
                          marker=marker, color=color, label=lab, ls=ls)
             axes[1].plot([r["seconds"] for r in pts], [r["L1_luminance"] for r in pts],
                          marker=marker, color=color, label=lab, ls=ls)
+            # The same solves read at their leaves' constants, without the final gather.
+            for ax, x in ((axes[0], "links"), (axes[1], "seconds")):
+                ax.plot([r[x] for r in pts], [r["L1_leaves"] for r in pts], marker=marker,
+                        color=color, ls=ls, lw=0.7, alpha=0.45, mfc="none",
+                        label=lab + ", leaves' constants" if ax is axes[0] else None)
             axes[2].plot([r["links"] for r in pts],
                          [100 * (r["escaped"] - r["geometric_escape"]) for r in pts],
                          marker=marker, color=color, label=lab, ls=ls)
@@ -173,7 +185,7 @@ def plot(rows, out):
     for ax in axes[:2]:
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.set_ylabel("luminance L1 of B against Monte Carlo")
+        ax.set_ylabel("luminance L1 of B against Monte Carlo (faint: the leaves' constants)")
         ax.grid(True, which="both", alpha=0.3)
     axes[2].set_xscale("log")
     axes[2].set_xlabel("links")

@@ -341,6 +341,42 @@ TEST(Visibility, FullBlockerGivesZero) {
   }
 }
 
+// From the point at the origin facing +z to the unit square centred at (0, 0, 1) facing down:
+// nothing between, exactly 1; a wide blocker at z = 1/2, exactly 0 (each segment crosses that
+// plane within 1/4 of the axis); a blocker over x < 0 at z = 1/2 hides exactly the half of the
+// square with x < 0, which by symmetry carries half of int G: the share is 1/2.
+TEST(Visibility, PointWeightedFractionIsExactWhereGeometryFixesIt) {
+  const Polygon source =
+      make_quad(Vec3(-0.5, -0.5, 1), Vec3(-0.5, 0.5, 1), Vec3(0.5, 0.5, 1), Vec3(0.5, -0.5, 1));
+  ASSERT_LT(source.normal.z(), -0.5);
+  const Vec3 x = Vec3::Zero(), up(0, 0, 1);
+  const Polygon wide =
+      make_quad(Vec3(-2, -2, 0.5), Vec3(2, -2, 0.5), Vec3(2, 2, 0.5), Vec3(-2, 2, 0.5));
+  const Polygon half =
+      make_quad(Vec3(-2, -2, 0.5), Vec3(0, -2, 0.5), Vec3(0, 2, 0.5), Vec3(-2, 2, 0.5));
+  const Visibility open(scene_of({source})), shut(scene_of({source, wide})),
+      halved(scene_of({source, half}));
+  const int K = 1024, N = 16;
+  double sum = 0, sum2 = 0;
+  for (int k = 0; k < K; ++k) {
+    const uint64_t key = pair_key(12, k, 0);
+    EXPECT_EQ(open.point_weighted_fraction(x, up, source, N, key), 1.0);
+    EXPECT_EQ(shut.point_weighted_fraction(x, up, source, N, key), 0.0);
+    const double v = halved.point_weighted_fraction(x, up, source, N, key);
+    ASSERT_GE(v, 0.0);
+    ASSERT_LE(v, 1.0);
+    sum += v;
+    sum2 += v * v;
+  }
+  // The mean of K independent estimates is normal to 5 standard errors (two-sided 6e-7); the
+  // ratio estimator's bias is O(1/N), for which 1e-2 allows, as above.
+  const double mean = sum / K, sd = std::sqrt((sum2 - K * mean * mean) / (K - 1));
+  EXPECT_NEAR(mean, 0.5, 5 * sd / std::sqrt(K) + 1e-2);
+  EXPECT_GT(sd, 0);  // jittered: not the same samples every key
+  // A point that sees no part of the source (behind it): weightless, 1 by convention.
+  EXPECT_EQ(open.point_weighted_fraction(Vec3(0, 0, 2), up, source, N, 1), 1.0);
+}
+
 TEST(Visibility, SameKeySameAnswerOtherKeyOtherSamples) {
   const ParallelSquares squares(0.5);
   const Visibility vis(squares.scene), other(squares.scene);

@@ -278,6 +278,28 @@ def test_reference_and_error(cornell):
         hrad.reference(cornell, kind="exact")
 
 
+def test_solve_with_reference_gathers_at_its_points(cornell):
+    # reference=R: B at R's points by the final gather; error() then measures it, with the
+    # leaves' constants beside it, which are those of the same solve without R.
+    ref = hrad.reference(cornell, kind="flat", points=256, flat_subdiv=4)
+    plain = hrad.solve(cornell)
+    gathered = hrad.solve(cornell, reference=ref)
+    e_plain, e = hrad.error(plain, ref), hrad.error(gathered, ref)
+    assert "leaves" not in e_plain and "final gather" not in e_plain["definition"]
+    assert "final gather" in e["definition"]
+    assert e["leaves"]["L1"]["luminance"] == e_plain["L1"]["luminance"]
+    assert e["L1"]["luminance"] != e_plain["L1"]["luminance"]
+    fg = gathered.stats.to_dict()["final_gather"]
+    assert fg["points"] == len(ref.patch) and fg["rays"] > 0
+    # Another reference's points: the gathered values do not apply, the leaves' do.
+    other = hrad.reference(cornell, kind="flat", points=128, flat_subdiv=4)
+    assert "leaves" not in hrad.error(gathered, other)
+    off = hrad.solve(cornell, reference=ref, gather_rays=0)
+    assert hrad.error(off, ref) == e_plain
+    with pytest.raises(ValueError, match="scene"):
+        hrad.solve(hrad.load("cube"), reference=ref)
+
+
 def _l1_luminance(err):
     return err["L1"]["luminance"]
 
