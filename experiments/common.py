@@ -177,16 +177,32 @@ def lookup(obj, dotted):
 
 
 # Error figures by short name: the path in a manifest's "error" object (hrad solve
-# --reference; experiments/error_metrics.h).
+# --reference; experiments/error_metrics.h). A hierarchical run's error is that of B at the
+# points by the final gather (solvers/final_gather.h), with "leaves" the same of its leaves'
+# constants; a flat run's, or one at --gather-rays 0, is its leaves' already (error_of).
 ERRORS = {
     "reflected-L1": ("reflected.L1.luminance", "L1 error of B - E (luminance)"),
     "L1": ("L1.luminance", "L1 error of B (luminance)"),
+    "leaves-reflected-L1": ("leaves.reflected.L1.luminance",
+                            "L1 error of B - E at the leaves' constants (luminance)"),
+    "leaves-L1": ("leaves.L1.luminance", "L1 error of B at the leaves' constants (luminance)"),
     "reflected-L2": ("reflected.L2.luminance", "L2 error of B - E (luminance)"),
     "L2": ("L2.luminance", "L2 error of B (luminance)"),
     "Linf": ("Linf.luminance", "Linf error of B (luminance)"),
 }
 NOISE = {"reflected-L1": "reflected.noise.L1.luminance", "L1": "noise.L1.luminance",
-         "reflected-L2": "reflected.noise.L2.luminance", "L2": "noise.L2.luminance"}
+         "reflected-L2": "reflected.noise.L2.luminance", "L2": "noise.L2.luminance",
+         "leaves-reflected-L1": "reflected.noise.L1.luminance",
+         "leaves-L1": "noise.L1.luminance"}
+
+
+def error_of(manifest, path):
+    """The run's figure at `path` in its "error" object; a "leaves." figure of a run without
+    a final gather (flat, or --gather-rays 0) is its own error, which is its leaves'."""
+    error = manifest.get("error")
+    if path.startswith("leaves.") and isinstance(error, dict) and "leaves" not in error:
+        path = path[len("leaves."):]
+    return lookup(error, path)
 
 
 def load_runs(run_dir, statuses=("ok",)):

@@ -25,6 +25,11 @@ and the ratio flat / hierarchical of those costs for every pair of a flat and a 
 curve. A flat curve that never reaches the target gives a lower bound: its most expensive
 run is still above the target.
 
+--error names the figure (experiments/common.py, ERRORS): a hierarchical run's error is that of
+B at the reference's points by the final gather (solvers/final_gather.h), a flat run's that of
+its elements' constants; the leaves-* figures read every run at its leaves' constants, the
+hierarchical ones from error.leaves, so both methods are measured alike.
+
 Each curve connects its Pareto front; every run is drawn as a marker, so runs the front
 leaves out are still seen. The reference's own noise (a Monte Carlo reference) is drawn as a
 dotted line: errors near it are not resolved.
@@ -122,7 +127,7 @@ def curves_of(runs, error_path, cost):
     fn = COSTS[cost][0]
     curves = {}
     for m in runs:
-        e = common.lookup(m, "error." + error_path)
+        e = common.error_of(m, error_path)
         c = fn(m)
         if e is None or c is None or e <= 0 or c <= 0:
             continue
@@ -191,7 +196,7 @@ def write_csv(path, runs):
                         s.get("form_factors"), s.get("rays"), s.get("iterations"),
                         s["seconds"]["total"], meas["cpu_seconds"], s.get("peak_memory_bytes"),
                         meas["max_rss_bytes"], load[0] if load else ""] +
-                       [common.lookup(m, "error." + common.ERRORS[k][0]) for k in error_columns] +
+                       [common.error_of(m, common.ERRORS[k][0]) for k in error_columns] +
                        [common.lookup(m, "error." + common.NOISE[k]) for k in noise_columns])
     os.replace(path + ".tmp", path)
 

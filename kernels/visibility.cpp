@@ -80,6 +80,21 @@ void ensure_ftz_daz() {
 // would also lie on the neighbour's plane.
 inline double jitter(Rng& rng) { return (static_cast<double>(rng.next()) + 0.5) * 0x1.0p-32; }
 
+// n samples rounded to N = m x m strata of the unit square (m at least 1), one jittered point
+// in each.
+struct Strata {
+  explicit Strata(int n)
+      : m(std::max(1, static_cast<int>(std::lround(std::sqrt(static_cast<double>(n)))))),
+        N(m * m),
+        inv_m(1.0 / m) {}
+  // The two coordinates of stratum k's point, one draw each: callers name them in the order
+  // they draw them (as function arguments the order would be the compiler's).
+  double s(int k, Rng& rng) const { return ((k % m) + jitter(rng)) * inv_m; }
+  double t(int k, Rng& rng) const { return ((k / m) + jitter(rng)) * inv_m; }
+  int m, N;
+  double inv_m;
+};
+
 // The weight of a point pair in weighted_fraction: the form factor of a disc of area disc at q
 // seen from p, cos_p cos_q disc / (pi r^2 + disc) (Wallace, Elmquist and Haines 1989), without
 // the constant disc: the point kernel cos_p cos_q / (pi r^2) far away, bounded where the pair
@@ -202,8 +217,8 @@ struct Visibility::Impl {
   int for_each_segment(const Polygon& a, const Polygon& b, int n, uint64_t key, F&& f,
                        double* untraced_weight = nullptr) const {
     HRAD_CHECK_GT(n, 0);
-    const int m = std::max(1, static_cast<int>(std::lround(std::sqrt(static_cast<double>(n)))));
-    const int N = m * m;
+    const Strata strata(n);
+    const int N = strata.N;
     Rng rng(key);
     // The stratum on b paired with stratum k on a: a Fisher-Yates shuffle, bounded draws by
     // Lemire's multiply-shift (its bias, below 2^-32 * N, is far under the sampling noise).
@@ -215,12 +230,11 @@ struct Visibility::Impl {
                                           static_cast<uint64_t>(k + 1)) >> 32);
       std::swap(partner[static_cast<size_t>(k)], partner[j]);
     }
-    const double inv_m = 1.0 / m;
     const double disc = std::max(a.area, b.area) / N;
     for (int k = 0; k < N; ++k) {
-      const int ka = k, kb = static_cast<int>(partner[static_cast<size_t>(k)]);
-      const double sa = ((ka % m) + jitter(rng)) * inv_m, ta = ((ka / m) + jitter(rng)) * inv_m;
-      const double sb = ((kb % m) + jitter(rng)) * inv_m, tb = ((kb / m) + jitter(rng)) * inv_m;
+      const int kb = static_cast<int>(partner[static_cast<size_t>(k)]);
+      const double sa = strata.s(k, rng), ta = strata.t(k, rng);
+      const double sb = strata.s(kb, rng), tb = strata.t(kb, rng);
       const Vec3 p = a.point(sa, ta), q = b.point(sb, tb);
       const double w = kKernel ? kernel_weight(p, a.normal, q, b.normal, disc) : 1.0;
       Vec3 p_short, q_short;
@@ -341,42 +355,59 @@ class Packet16 {
   int lanes_ = 0, traced_ = 0;
 };
 
+// Weighted segments traced 16 at a time: the weights of those that pass (seen) and of all
+// (total), the segments blocked and cast.
+class WeightedPackets {
+ public:
+  explicit WeightedPackets(RTCScene scene) : packet_(scene) {}
+  // A segment from origin (relative to the Embree scene's centre) along d, of weight w.
+  void add(const Vec3& origin, const Vec3& d, double w) {
+    weight_[packet_.size()] = w;
+    packet_.add(origin, d);
+    if (packet_.size() == 16) trace();
+  }
+  // Traces what is left.
+  void finish() {
+    if (packet_.size() > 0) trace();
+  }
+  double seen = 0, total = 0;
+  int blocked = 0, cast = 0;
+
+ private:
+  void trace() {
+    packet_.trace();
+    for (int l = 0; l < packet_.traced(); ++l) {
+      if (packet_.blocked(l)) {
+        ++blocked;
+      } else {
+        seen += weight_[l];
+      }
+      total += weight_[l];
+    }
+    cast += packet_.traced();
+  }
+  Packet16 packet_;
+  double weight_[16];
+};
+
 }  // namespace
 
 double Visibility::visible_share(const Polygon& a, const Polygon& b, int n, uint64_t key,
                                  bool kernel) const {
   ensure_ftz_daz();
-  Packet16 packet(impl_->scene);
-  double lane_weight[16];
-  double seen = 0, total = 0;
-  int cast = 0, blocked = 0;
-  const auto trace = [&] {
-    packet.trace();
-    for (int l = 0; l < packet.traced(); ++l) {
-      if (packet.blocked(l)) {
-        ++blocked;
-      } else {
-        seen += lane_weight[l];
-      }
-      total += lane_weight[l];
-    }
-    cast += packet.traced();
-  };
+  WeightedPackets packets(impl_->scene);
   const auto add = [&](const Vec3& p, const Vec3& q, double w) {
-    lane_weight[packet.size()] = w;
-    packet.add(p - impl_->center, q - p);
-    if (packet.size() == 16) trace();
+    packets.add(p - impl_->center, q - p, w);
   };
   double untraced = 0;
   const int N = kernel ? impl_->for_each_segment<true>(a, b, n, key, add, &untraced)
                        : impl_->for_each_segment<false>(a, b, n, key, add, &untraced);
-  if (packet.size() > 0) trace();
-  count_rays(static_cast<uint64_t>(cast));
-  seen += untraced;
-  total += untraced;
+  packets.finish();
+  count_rays(static_cast<uint64_t>(packets.cast));
+  const double seen = packets.seen + untraced, total = packets.total + untraced;
   // No pair in front of both ends (a grazing pair): the plain fraction. (With unit weights
   // seen / total is that fraction exactly: both are whole numbers.)
-  if (!(total > 0)) return static_cast<double>(N - blocked) / N;
+  if (!(total > 0)) return static_cast<double>(N - packets.blocked) / N;
   return std::min(1.0, seen / total);
 }
 
@@ -384,40 +415,28 @@ double Visibility::point_weighted_fraction(const Vec3& x, const Vec3& nx, const 
                                            uint64_t key) const {
   HRAD_CHECK_GT(n, 0);
   ensure_ftz_daz();
-  const int m = std::max(1, static_cast<int>(std::lround(std::sqrt(static_cast<double>(n)))));
-  const int N = m * m;
+  const Strata strata(n);
+  const int N = strata.N;
   Rng rng(key);
   const PolygonSampler sample(s);
-  const double inv_m = 1.0 / m;
   const double disc = s.area / N;
-  Packet16 packet(impl_->scene);
-  double lane_weight[16];
-  double seen = 0, total = 0;
-  int cast = 0;
-  const auto trace = [&] {
-    packet.trace();
-    for (int l = 0; l < packet.traced(); ++l) {
-      if (!packet.blocked(l)) seen += lane_weight[l];
-      total += lane_weight[l];
-    }
-    cast += packet.traced();
-  };
+  WeightedPackets packets(impl_->scene);
+  double untraced = 0;  // too short or too grazing to trace: seen, as fraction() counts it
   for (int k = 0; k < N; ++k) {
-    const Vec3 y = sample(((k % m) + jitter(rng)) * inv_m, ((k / m) + jitter(rng)) * inv_m);
+    const double u = strata.s(k, rng), v = strata.t(k, rng);
+    const Vec3 y = sample(u, v);
     const double w = kernel_weight(x, nx, y, s.normal, disc);
     if (!(w > 0)) continue;
     Vec3 p_short, q_short;
-    if (!impl_->shorten(x, y, nx, s.normal, p_short, q_short)) {
-      seen += w;  // too short or too grazing to trace: seen, as fraction() counts it
-      total += w;
-      continue;
+    if (impl_->shorten(x, y, nx, s.normal, p_short, q_short)) {
+      packets.add(p_short - impl_->center, q_short - p_short, w);
+    } else {
+      untraced += w;
     }
-    lane_weight[packet.size()] = w;
-    packet.add(p_short - impl_->center, q_short - p_short);
-    if (packet.size() == 16) trace();
   }
-  if (packet.size() > 0) trace();
-  count_rays(static_cast<uint64_t>(cast));
+  packets.finish();
+  count_rays(static_cast<uint64_t>(packets.cast));
+  const double seen = packets.seen + untraced, total = packets.total + untraced;
   return total > 0 ? std::min(1.0, seen / total) : 1.0;
 }
 
@@ -425,18 +444,20 @@ Visibility::KernelShare Visibility::kernel_sampled_share(const Polygon& a, const
                                                          uint64_t key) const {
   HRAD_CHECK_GT(n, 0);
   ensure_ftz_daz();
-  const int m = std::max(1, static_cast<int>(std::lround(std::sqrt(static_cast<double>(n)))));
-  const int N = m * m;
+  const Strata strata(n);
+  const int N = strata.N;
   Rng rng(key);
   thread_local std::vector<Vec3> points;
   thread_local std::vector<double> factors;
   points.resize(static_cast<size_t>(N));
   factors.resize(static_cast<size_t>(N));
-  const double inv_m = 1.0 / m;
   double factor = 0;
   const PolygonSampler sample_a(a);
   for (int k = 0; k < N; ++k) {
-    const Vec3 x = sample_a(((k % m) + jitter(rng)) * inv_m, ((k / m) + jitter(rng)) * inv_m);
+    // t before s: the order these draws had as function arguments under GCC, which
+    // evaluates them right to left, kept so that the answers stay as they were.
+    const double v = strata.t(k, rng), u = strata.s(k, rng);
+    const Vec3 x = sample_a(u, v);
     points[static_cast<size_t>(k)] = x;
     factors[static_cast<size_t>(k)] = point_polygon_ff(x, a.normal, b);
     factor += factors[static_cast<size_t>(k)];
