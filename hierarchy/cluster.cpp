@@ -322,8 +322,7 @@ void compute_cluster_exposure(const Scene& scene, const Visibility& visibility, 
           hits.clear();
           const PolygonSampler sample(poly);
           for (int k = 0; k < n; ++k) {
-            const Vec3 x = sample(((k % m) + rng.uniform()) / m, ((k / m) + rng.uniform()) / m);
-            const Vec3 d = cosine_direction(poly.normal, rng.uniform(), rng.uniform());
+            const auto [x, d] = stratified_cosine_ray(sample, poly.normal, k, m, rng);
             const auto hit =
                 first_hit_leaving(visibility, x, poly.normal, d, static_cast<int>(p), offset);
             if (hit) hits.push_back(hit->point);  // a ray that meets nothing leaves every cluster

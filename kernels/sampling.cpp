@@ -52,6 +52,15 @@ Vec3 PolygonSampler::operator()(double u1, double u2) const {
 
 Vec3 sample_polygon(const Polygon& p, double u1, double u2) { return PolygonSampler(p)(u1, u2); }
 
+SurfaceRay stratified_cosine_ray(const PolygonSampler& sample, const Vec3& n, int k, int m,
+                                 Rng& rng) {
+  const double t = ((k / m) + rng.uniform()) / m;
+  const double s = ((k % m) + rng.uniform()) / m;
+  const double u2 = rng.uniform();
+  const double u1 = rng.uniform();
+  return {sample(s, t), cosine_direction(n, u1, u2)};
+}
+
 double ray_offset(const Scene& scene) {
   double extent = 0;
   for (const Patch& p : scene.patches) {
@@ -104,8 +113,7 @@ std::vector<uint8_t> lit_patches(const Scene& scene, const Visibility& visibilit
           std::vector<int64_t>& out = met[p];
           const PolygonSampler sample(poly);
           for (int k = 0; k < m * m; ++k) {
-            const Vec3 x = sample(((k % m) + rng.uniform()) / m, ((k / m) + rng.uniform()) / m);
-            const Vec3 d = cosine_direction(poly.normal, rng.uniform(), rng.uniform());
+            const auto [x, d] = stratified_cosine_ray(sample, poly.normal, k, m, rng);
             const auto hit =
                 first_hit_leaving(visibility, x, poly.normal, d, static_cast<int>(p), offset);
             if (!hit || hit->patch < 0) continue;

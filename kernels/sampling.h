@@ -7,6 +7,7 @@
 #include <optional>
 #include <vector>
 
+#include "kernels/random.h"
 #include "kernels/visibility.h"
 #include "scene/geometry.h"
 #include "scene/scene.h"
@@ -54,6 +55,18 @@ class PolygonSampler {
   const Polygon& poly_;
   double a00_ = 0, a10_ = 0, a01_ = 0, a11_ = 0;  // a quad's corner densities
 };
+
+// A ray leaving a polygon: x uniform in stratum k of the m x m strata of the square mapped by
+// `sample` onto the polygon, d cosine-distributed about its normal n, from four draws of rng.
+// They are drawn in a fixed order, the row's coordinate before the column's and the second
+// of the direction's uniforms before the first: the order these draws had as function
+// arguments under GCC (right to left), kept so that the answers stay as they were, and now
+// the same under every compiler.
+struct SurfaceRay {
+  Vec3 x, d;
+};
+SurfaceRay stratified_cosine_ray(const PolygonSampler& sample, const Vec3& n, int k, int m,
+                                 Rng& rng);
 
 // How far a ray starts off the surface it leaves: Embree intersects in single precision, so a
 // hit point lies about one float ulp of the scene's extent off its plane; kRayOffsetUlps of
