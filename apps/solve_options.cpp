@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <string>
 
 #include "apps/commands.h"
 #include "apps/scene_option.h"
@@ -149,6 +150,26 @@ void write_solve_outputs(const SolveSettings& s, const SolveRun& run, bool to_st
                  "sends %.3g%% onto the backs of one-sided faces (+- %.2g%%)\n",
                  100 * b.solution_escape_fraction, 100 * b.geometric_escape_fraction,
                  100 * b.back_face_fraction, 100 * b.departure_standard_error);
+  }
+  if (j.contains("error")) {
+    // Percent to three figures; "null" where the reference has no signal.
+    const auto percent = [](const nlohmann::json& v) {
+      if (!v.is_number()) return std::string("null");
+      char text[32];
+      std::snprintf(text, sizeof text, "%.3g%%", 100 * v.get<double>());
+      return std::string(text);
+    };
+    const nlohmann::json& e = j["error"];
+    std::string line =
+        "hrad: luminance L1 of B against " + s.reference + ": " + percent(e["L1"]["luminance"]);
+    if (e.contains("leaves")) {
+      line += " by the final gather (the leaves' constants: " +
+              percent(e["leaves"]["L1"]["luminance"]) + ")";
+    }
+    if (e.contains("noise")) {
+      line += "; the reference's noise alone " + percent(e["noise"]["L1"]["luminance"]);
+    }
+    std::fprintf(stderr, "%s\n", line.c_str());
   }
 }
 

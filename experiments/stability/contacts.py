@@ -159,7 +159,7 @@ def main():
 
 
 def plot(rows, out):
-    fig, axes = plt.subplots(1, 3, figsize=(16, 5))
+    fig, axes = plt.subplots(1, 3, figsize=(16, 5.8))
     for scene, marker in (("hall", "o"), ("partition", "s")):
         ls = "-" if scene == "hall" else "--"
         for cond, color in (("conform", "C2"), ("no-conform", "C3")):
@@ -185,7 +185,7 @@ def plot(rows, out):
     for ax in axes[:2]:
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.set_ylabel("luminance L1 of B against Monte Carlo (faint: the leaves' constants)")
+        ax.set_ylabel("luminance L1 of B against Monte Carlo")
         ax.grid(True, which="both", alpha=0.3)
     axes[2].set_xscale("log")
     axes[2].set_xlabel("links")
@@ -193,14 +193,15 @@ def plot(rows, out):
     axes[2].axhline(1, color="grey", lw=0.6)
     axes[2].axhline(-1, color="grey", lw=0.6)
     axes[2].grid(True, which="both", alpha=0.3)
-    axes[0].legend(fontsize=8)
-    axes[0].set_title("error against links (grey: the reference's noise; dotted hall, "
-                      "dash-dot partition)", fontsize=9)
-    axes[1].set_title("error against time", fontsize=10)
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="lower center", ncol=4, fontsize=8)
+    axes[0].set_title("error against links (faint: the leaves' constants; grey: the\n"
+                      "reference's noise, dotted hall, dash-dot partition)", fontsize=9)
+    axes[1].set_title("error against time (B at the points by the final gather;\n"
+                      "faint: the leaves' constants)", fontsize=9)
     axes[2].set_title("power lost (closed scenes: the geometry lets none escape)", fontsize=10)
     fig.suptitle("Contacts: a hall with 16 boxes and 4 lamp fixtures, and a partition on a floor, "
                  "solved hierarchically with and without conditioning (bf oracle)", fontsize=11)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.1, 1, 1))
     for ext in ("png", "pdf"):
         fig.savefig(os.path.join(out, "contacts." + ext), dpi=110)
     plt.close(fig)

@@ -83,6 +83,36 @@ TEST(Cli, FlatSolveJsonLayout) {
   }
 }
 
+// --reference: a hierarchical solve's error is that of its final gather at the reference's
+// points, with the leaves' constants beside it ("leaves"), both on the summary line; at
+// --gather-rays 0, and for a flat solve, the error is the leaves' alone.
+TEST(Cli, ReferenceErrorIsTheFinalGatherWithTheLeavesBeside) {
+  const std::string ref = temp("cornell_ref.json"), out = temp("gathered.json"),
+                    off = temp("leaves.json"), flat = temp("flat_ref.json");
+  ASSERT_EQ(hrad("reference cornell --kind flat --flat-subdiv 4 --points 256 --out " + ref).status,
+            0);
+  const CmdResult r = hrad("solve cornell --reference " + ref + " --json " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("by the final gather (the leaves' constants: "), std::string::npos) << r.out;
+  const auto j = read_json(out);
+  ASSERT_TRUE(j["error"].contains("leaves"));
+  EXPECT_EQ(j["error"]["leaves"]["faces"].size(), j["error"]["faces"].size());
+  EXPECT_EQ(j["stats"]["final_gather"]["points"], j["error"]["points"]);
+  EXPECT_GT(j["stats"]["final_gather"]["rays"].get<double>(), 0);
+  EXPECT_GT(j["stats"]["seconds"]["final_gather"].get<double>(), 0);
+  ASSERT_EQ(hrad("solve cornell --gather-rays 0 --reference " + ref + " --json " + off).status, 0);
+  const auto k = read_json(off);
+  EXPECT_FALSE(k["error"].contains("leaves"));
+  EXPECT_FALSE(k["stats"].contains("final_gather"));
+  EXPECT_EQ(k["error"]["L1"], j["error"]["leaves"]["L1"]);
+  EXPECT_NE(k["error"]["L1"], j["error"]["L1"]);
+  ASSERT_EQ(
+      hrad("solve cornell --method flat --flat-subdiv 2 --reference " + ref + " --json " + flat)
+          .status,
+      0);
+  EXPECT_FALSE(read_json(flat)["error"].contains("leaves"));
+}
+
 TEST(Cli, FormFactorsOfTheFurnaceRowsSumToOne) {
   const std::string out = temp("ff.json");
   const CmdResult r = hrad("formfactors furnace --json " + out);
