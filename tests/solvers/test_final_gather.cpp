@@ -152,7 +152,8 @@ TEST(FinalGather, SameAnswerWithOneAndTwoThreads) {
   for (uint32_t p = 0; p < scene.patches.size(); ++p) {
     for (int k = 0; k < 4; ++k) {
       points.patch.push_back(static_cast<int32_t>(p));
-      points.position.push_back(scene.patches[p].poly.point(rng.uniform(), rng.uniform()));
+      const double u = rng.uniform(), v = rng.uniform();  // in this order on every compiler
+      points.position.push_back(scene.patches[p].poly.point(u, v));
     }
   }
   std::vector<RGB> B[2];
