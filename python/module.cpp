@@ -115,6 +115,10 @@ Result solve(const PyScene& s, py::object progress, const py::kwargs& kwargs) {
     const std::string name = py::str(key);
     if (name == "reference") {
       // B at its points by the method's own evaluation (the final gather), as --reference.
+      if (!py::isinstance<hrad::Reference>(value)) {
+        throw hrad::input_error("reference", 0,
+                                "must be a reference (hrad.reference or hrad.read_reference)");
+      }
       const auto& reference = value.cast<const hrad::Reference&>();
       hrad::check_reference_scene(reference, *s.scene, "reference");
       points = hrad::surface_points(reference.points);

@@ -298,6 +298,8 @@ def test_solve_with_reference_gathers_at_its_points(cornell):
     assert hrad.error(off, ref) == e_plain
     with pytest.raises(ValueError, match="scene"):
         hrad.solve(hrad.load("cube"), reference=ref)
+    with pytest.raises(ValueError, match="reference"):
+        hrad.solve(cornell, reference="ref.json")
 
 
 def _l1_luminance(err):
