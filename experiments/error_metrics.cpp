@@ -147,10 +147,6 @@ LeafLocator::LeafLocator(const Scene& scene, const LeafMesh& leaves)
   }
 }
 
-double LeafLocator::inside_score(int leaf, const Vec3& x, const Vec3& normal) const {
-  return inside_distance(leaves_.poly[static_cast<size_t>(leaf)], x, normal);
-}
-
 int LeafLocator::find(int patch, const Vec3& x, bool* outside) const {
   const PatchGrid& g = grids_[static_cast<size_t>(patch)];
   HRAD_CHECK(!g.leaves.empty());
@@ -163,7 +159,7 @@ int LeafLocator::find(int patch, const Vec3& x, bool* outside) const {
   const size_t c = static_cast<size_t>(v * g.nu + u);
   for (int k = g.cell_start[c]; k < g.cell_start[c + 1]; ++k) {
     const int leaf = g.cell_leaves[static_cast<size_t>(k)];
-    if (inside_score(leaf, x, normal) >= -g.tolerance) {
+    if (inside_distance(leaves_.poly[static_cast<size_t>(leaf)], x, normal) >= -g.tolerance) {
       if (outside) *outside = false;
       return leaf;
     }
@@ -172,7 +168,7 @@ int LeafLocator::find(int patch, const Vec3& x, bool* outside) const {
   int best = g.leaves.front();
   double best_score = -1e300;
   for (const int leaf : g.leaves) {
-    const double s = inside_score(leaf, x, normal);
+    const double s = inside_distance(leaves_.poly[static_cast<size_t>(leaf)], x, normal);
     if (s > best_score) {
       best_score = s;
       best = leaf;

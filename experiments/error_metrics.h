@@ -77,8 +77,6 @@ class LeafLocator {
     std::vector<int> cell_leaves;
     double tolerance = 0;
   };
-  // inside_distance (scene/geometry.h) of the leaf about the patch normal.
-  double inside_score(int leaf, const Vec3& x, const Vec3& normal) const;
   const Scene& scene_;
   const LeafMesh& leaves_;
   std::vector<PatchGrid> grids_;

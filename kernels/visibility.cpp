@@ -86,7 +86,9 @@ struct Strata {
   explicit Strata(int n)
       : m(std::max(1, static_cast<int>(std::lround(std::sqrt(static_cast<double>(n)))))),
         N(m * m),
-        inv_m(1.0 / m) {}
+        inv_m(1.0 / m) {
+    HRAD_CHECK_GT(n, 0);
+  }
   // The two coordinates of stratum k's point, one draw each: callers name them in the order
   // they draw them (as function arguments the order would be the compiler's).
   double s(int k, Rng& rng) const { return ((k % m) + jitter(rng)) * inv_m; }
@@ -216,7 +218,6 @@ struct Visibility::Impl {
   template <bool kKernel, class F>
   int for_each_segment(const Polygon& a, const Polygon& b, int n, uint64_t key, F&& f,
                        double* untraced_weight = nullptr) const {
-    HRAD_CHECK_GT(n, 0);
     const Strata strata(n);
     const int N = strata.N;
     Rng rng(key);
@@ -413,7 +414,6 @@ double Visibility::visible_share(const Polygon& a, const Polygon& b, int n, uint
 
 double Visibility::point_weighted_fraction(const Vec3& x, const Vec3& nx, const Polygon& s, int n,
                                            uint64_t key) const {
-  HRAD_CHECK_GT(n, 0);
   ensure_ftz_daz();
   const Strata strata(n);
   const int N = strata.N;
@@ -442,7 +442,6 @@ double Visibility::point_weighted_fraction(const Vec3& x, const Vec3& nx, const 
 
 Visibility::KernelShare Visibility::kernel_sampled_share(const Polygon& a, const Polygon& b, int n,
                                                          uint64_t key) const {
-  HRAD_CHECK_GT(n, 0);
   ensure_ftz_daz();
   const Strata strata(n);
   const int N = strata.N;

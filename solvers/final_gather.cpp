@@ -52,23 +52,29 @@ bool is_far(const Elements& el, uint32_t e, const Vec3& x) {
   return el.poly[e].size <= kGatherSourceRatio * (el.poly[e].centroid - x).norm();
 }
 
-// sum_m F(x, m) B_m over the parts m of source s down to its leaves, a part far from x
-// (is_far) taken whole; counts the parts opened.
-RGB sent_to_point(const Hierarchy& h, uint32_t s, const Vec3& x, const Vec3& n, uint64_t& opened) {
+// sum_m F(x, m) B_m over the parts m of source s: s itself when it is a leaf or far from x
+// (is_far; its factor F_s known), else its children, opened the same way down to the leaves;
+// counts the parts opened.
+RGB sent_to_point(const Hierarchy& h, uint32_t s, double F_s, const Vec3& x, const Vec3& n,
+                  uint64_t& opened) {
   const Elements& el = h.elements();
+  if (el.is_leaf(s) || is_far(el, s, x)) return F_s * h.B[s];
   // Depth first: at most three siblings wait at each level.
   std::array<uint32_t, 4 * (kMaxElementLevel + 1)> stack;
   size_t top = 0;
-  stack[top++] = s;
   RGB sum = RGB::Zero();
+  const auto open = [&](uint32_t e) {
+    ++opened;
+    for (uint32_t c = el.first_child[e]; c < el.first_child[e] + 4; ++c) stack[top++] = c;
+  };
+  open(s);
   while (top > 0) {
     const uint32_t e = stack[--top];
     if (el.is_leaf(e) || is_far(el, e, x)) {
       sum += point_polygon_ff(x, n, el.poly[e]) * h.B[e];
-      continue;
+    } else {
+      open(e);
     }
-    ++opened;
-    for (uint32_t c = el.first_child[e]; c < el.first_child[e] + 4; ++c) stack[top++] = c;
   }
   return sum;
 }
@@ -118,8 +124,7 @@ class PointGatherer {
                              ? h_.visibility().point_weighted_fraction(
                                    x, n, el_.poly[s], rays_, hash_combine(point_key, el_.key(s)))
                              : 1.0;
-        H += V * (el_.is_leaf(s) || is_far(el_, s, x) ? RGB(F * h_.B[s])
-                                                      : sent_to_point(h_, s, x, n, count.opened));
+        H += V * sent_to_point(h_, s, F, x, n, count.opened);
       }
     }
     return patch.E + patch.rho * H;

@@ -40,6 +40,8 @@ namespace hrad {
 
 // Rays a point traces to each surface it gathers from, by default (--gather-rays).
 constexpr int kGatherRays = 16;
+// The most it takes (--gather-rays' range).
+constexpr int kMaxGatherRays = 1024;
 
 // A point closer than kGatherInset times its patch's size to the patch's boundary is moved
 // that far inside first, towards the patch's centroid. A point on an edge lies on the plane of
@@ -54,7 +56,8 @@ constexpr double kGatherInset = 1e-6;
 // sending shares do for a leaf receiver, hierarchy/leaf_shares.h), under the link's one
 // visible share V(x, s). A part no larger than kGatherSourceRatio times its distance from x is
 // taken whole, which bounds the parts a link opens to about (1 / ratio)^2 wherever its
-// leaves are. On the hall of study f: L1 0.687% with every source whole, 0.627% at 0.25,
+// leaves are. On the hall of study f, measured at 2d6a06d (958db2c then redrew the points'
+// visibility rays: 0.623% at 0.25): L1 0.687% with every source whole, 0.627% at 0.25,
 // 0.622% opened to the leaves, for 0.77, 0.88 and 0.96 s of gathering.
 constexpr double kGatherSourceRatio = 0.25;
 

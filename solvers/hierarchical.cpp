@@ -44,8 +44,9 @@ void check_options(const HierarchicalOptions& o) {
   if (o.cluster_rays < 1 || o.cluster_rays > kMaxClusterRays)
     throw input_error("--cluster-rays", 0,
                       "rays a cluster link must be in 1.." + std::to_string(kMaxClusterRays));
-  if (o.gather_rays < 0 || o.gather_rays > 1024)
-    throw input_error("--gather-rays", 0, "rays a point and link must be in 0..1024");
+  if (o.gather_rays < 0 || o.gather_rays > kMaxGatherRays)
+    throw input_error("--gather-rays", 0,
+                      "rays a point and link must be in 0.." + std::to_string(kMaxGatherRays));
   if (!(o.cluster_separation >= 1))
     throw input_error("--cluster-separation", 0, "must be at least 1 (spheres apart)");
   if (o.min_area_abs < 0 && !(o.min_area >= 0 && o.min_area < 1))

@@ -119,7 +119,7 @@ std::vector<OptionSpec> make_table() {
               "visibility rays a link with a cluster at an end traces (at most --rays), between "
               "the first of the 16 point pairs its factor draws (hierarchy/cluster.h)",
               [](SolveOptions& o, const OptionValue& v) { o.hier.cluster_rays = int(as_int(v)); }),
-      integer("gather-rays", 0, 1024, std::to_string(kGatherRays), kHierarchical,
+      integer("gather-rays", 0, kMaxGatherRays, std::to_string(kGatherRays), kHierarchical,
               "rays a point traces to each surface its final gather reaches, where a solve "
               "gives B at points (--reference): each point gathers over its leaf's and the "
               "leaf's ancestors' links with its own point factors and visibility "
