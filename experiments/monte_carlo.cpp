@@ -52,7 +52,7 @@ class PathTracer {
  public:
   PathTracer(const Scene& scene, const Visibility& visibility, const MonteCarloOptions& o)
       : scene_(scene), visibility_(visibility), lights_(scene), o_(o),
-        offset_(ray_offset(scene)) {}
+        offset_(ray_offset(scene)), other_side_(other_sides(scene)) {}
 
   // One estimate of H at x on patch `patch` (x on its front).
   RGB irradiance(const Vec3& x0, int patch0, Rng& rng, uint64_t& escaped) const {
@@ -113,11 +113,9 @@ class PathTracer {
   int twin_patch(int p, const Vec3& x) const {
     const int f = scene_.patches[static_cast<size_t>(p)].face;
     if (f < 0) return -1;
-    const Face& face = scene_.faces[static_cast<size_t>(f)];
-    const int g = face.side == 0 ? f + 1 : f - 1;
-    if (g < 0 || static_cast<size_t>(g) >= scene_.faces.size()) return -1;
+    const int g = other_side_[static_cast<size_t>(f)];
+    if (g < 0) return -1;
     const Face& other = scene_.faces[static_cast<size_t>(g)];
-    if (other.input_face != face.input_face || other.side == face.side) return -1;
     int best = -1;
     double best_outside = 1e300;
     for (int q = other.first_patch; q < other.first_patch + other.num_patches; ++q) {
@@ -162,6 +160,7 @@ class PathTracer {
   EmitterTable lights_;
   MonteCarloOptions o_;
   double offset_ = 0;
+  std::vector<int> other_side_;  // per face (other_sides)
 };
 
 // Welford's running mean and variance: stable for the many samples of a bright point.

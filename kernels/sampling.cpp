@@ -84,23 +84,7 @@ std::vector<uint8_t> lit_patches(const Scene& scene, const Visibility& visibilit
   bool any_emitter = false;
   for (const Patch& p : scene.patches) any_emitter = any_emitter || p.E.maxCoeff() > 0;
   if (!any_emitter) return std::vector<uint8_t>(n, 1);
-  // The other side of each face, where it has one (a two-sided surface's two faces share
-  // input_face; the builder need not put them next to each other).
-  std::vector<int> other_side(scene.faces.size(), -1);
-  {
-    std::vector<std::array<int, 2>> sides;
-    for (size_t f = 0; f < scene.faces.size(); ++f) {
-      const int in = scene.faces[f].input_face;
-      if (in < 0) continue;
-      if (static_cast<size_t>(in) >= sides.size())
-        sides.resize(static_cast<size_t>(in) + 1, {-1, -1});
-      sides[static_cast<size_t>(in)][scene.faces[f].side != 0 ? 1 : 0] = static_cast<int>(f);
-    }
-    for (const auto& s : sides) {
-      if (s[0] >= 0 && s[1] >= 0)
-        other_side[static_cast<size_t>(s[0])] = s[1], other_side[static_cast<size_t>(s[1])] = s[0];
-    }
-  }
+  const std::vector<int> other_side = other_sides(scene);
   // The fronts each patch's rays meet, as patch indices or -1 - face for a face's other side.
   const double offset = ray_offset(scene);
   const int m = std::max(1, static_cast<int>(std::lround(std::sqrt(static_cast<double>(rays)))));

@@ -200,7 +200,9 @@ void FaceBuilder::warn(const Site& at, const std::string& what) {
   scene_.warnings.push_back(warning(at, what));
 }
 
-bool FaceBuilder::is_duplicate(const Site& at, const std::vector<Vec3>& p, bool two_sided) {
+bool FaceBuilder::is_duplicate(const Site& at, const std::vector<Vec3>& p, bool two_sided,
+                               int* back_of) {
+  *back_of = -1;
   const Key front = canonical(p);
   const auto it = seen_.find(front);
   if (it != seen_.end()) {
@@ -221,8 +223,20 @@ bool FaceBuilder::is_duplicate(const Site& at, const std::vector<Vec3>& p, bool 
   const int surface = it != seen_.end()    ? it->second.surface
                       : rev != seen_.end() ? rev->second.surface
                                            : surfaces_++;
-  seen_.emplace(front, Seen{surface, at});
-  if (two_sided) seen_.emplace(back, Seen{surface, at});
+  // The reverse of a one-sided face (two-sided exports write each face and its reverse): the
+  // same surface's back. Kept as a second front, the two coincide and a ray meets whichever
+  // comes first: the energy check counted light reaching the twin's front as absorbed by the
+  // back of a one-sided face (a lamp slab's two faces 0.5 mm apart: 32% of the emission), and
+  // visibility took one side for a blocker of the other.
+  if (it == seen_.end() && rev != seen_.end() && !rev->second.has_back && !two_sided) {
+    *back_of = rev->second.input_face;
+    rev->second.has_back = true;
+    if (twins_++ == 0) first_twin_ = at, first_twin_of_ = rev->second.at;
+    seen_.emplace(front, Seen{surface, at, *back_of, true});
+  } else {
+    seen_.emplace(front, Seen{surface, at, input_faces_, two_sided});
+    if (two_sided) seen_.emplace(back, Seen{surface, at, input_faces_, true});
+  }
   surface_.push_back(surface);
   return false;
 }
@@ -274,8 +288,26 @@ void FaceBuilder::add(const Site& at, const std::vector<Vec3>& given, int materi
     } else if (!convex) {
       r << "the quad is not convex (an angle is 180 degrees or more)";
     } else if (off > 0) {
-      // Onto the best-fit plane (Newell normal n through the centroid c), exactly once.
-      for (auto& x : q) x -= (x - c).dot(n) * n;
+      // Onto the best-fit plane (Newell normal through the centroid), exactly once. The plane
+      // is computed from the vertices in an order that does not depend on the orientation
+      // (the lesser of the face's and its reverse's canonical sequences), so that a face and
+      // its reverse, a two-sided export's twin, land on the same points and are found as one
+      // surface (is_duplicate): from their own orders, the last bits differed on rotated
+      // furniture, and 272 of 15,000 twins stayed two coincident fronts.
+      const Key forward = canonical(p), backward = canonical(reversed(p));
+      const bool flip = backward < forward;
+      const Key& order = flip ? backward : forward;
+      Vec3 plane_c = Vec3::Zero(), plane_n = Vec3::Zero();
+      for (const auto& v : order) plane_c += Vec3(v[0], v[1], v[2]);
+      plane_c *= 0.25;
+      for (std::size_t i = 0; i < order.size(); ++i) {
+        const auto& a = order[i];
+        const auto& b = order[(i + 1) % order.size()];
+        plane_n += Vec3(a[0], a[1], a[2]).cross(Vec3(b[0], b[1], b[2]));
+      }
+      plane_n.normalize();
+      if (flip) plane_n = -plane_n;
+      for (auto& x : q) x -= (x - plane_c).dot(plane_n) * plane_n;
       if (off > kReportedPlanarMove * shape.size) {
         ++projected_;
         if (off / shape.size > largest_move_) {
@@ -286,7 +318,8 @@ void FaceBuilder::add(const Site& at, const std::vector<Vec3>& given, int materi
     }
     reason = r.str();
   }
-  if (is_duplicate(at, q, two_sided)) return;
+  int back_of = -1;
+  if (is_duplicate(at, q, two_sided, &back_of)) return;
 
   std::vector<std::array<int, 3>> cut;
   if (!reason.empty()) {
@@ -294,6 +327,11 @@ void FaceBuilder::add(const Site& at, const std::vector<Vec3>& given, int materi
     if (!repeats && ++splits_ <= kListedSplits) {
       warn(at, "face split into " + std::to_string(cut.size()) + " triangles because " + reason);
     }
+  }
+  if (back_of >= 0) {
+    // The back of the earlier face, as --two-sided would have made it.
+    add_side(at, q, reason.empty() ? nullptr : &cut, material, group, 1, back_of);
+    return;
   }
   add_side(at, q, reason.empty() ? nullptr : &cut, material, group, 0);
   if (two_sided) {
@@ -309,7 +347,7 @@ void FaceBuilder::add(const Site& at, const std::vector<Vec3>& given, int materi
 
 void FaceBuilder::add_side(const Site& at, const std::vector<Vec3>& p,
                            const std::vector<std::array<int, 3>>* cut, int material, int group,
-                           int side) {
+                           int side, int input_face) {
   const int face_index = static_cast<int>(scene_.faces.size());
   const int k = static_cast<int>(p.size());
   const Material& mat = scene_.materials.at(material);
@@ -318,7 +356,7 @@ void FaceBuilder::add_side(const Site& at, const std::vector<Vec3>& p,
   face.file = at.file;
   face.material = material;
   face.group = group;
-  face.input_face = input_faces_;
+  face.input_face = input_face >= 0 ? input_face : input_faces_;
   face.side = side;
   face.first_patch = static_cast<int>(scene_.patches.size());
   auto add_patch = [&](const Polygon& poly) {
@@ -446,9 +484,14 @@ void FaceBuilder::check_orientation() {
     for (int i = 0; i < p.poly.n; ++i) box.extend(p.poly.v[i]);
   }
   const double offset = 1e-7 * box.diagonal().norm();
+  // A surface's back need not follow its front (a reversed twin, is_duplicate): by input face.
+  std::vector<bool> has_back(static_cast<std::size_t>(input_faces_), false);
+  for (const Face& f : scene_.faces) {
+    if (f.side == 1) has_back[static_cast<std::size_t>(f.input_face)] = true;
+  }
   std::vector<bool> two_sided(nf, false);
-  for (std::size_t f = 1; f < nf; ++f) {
-    if (scene_.faces[f].side == 1) two_sided[f] = two_sided[f - 1] = true;
+  for (std::size_t f = 0; f < nf; ++f) {
+    two_sided[f] = has_back[static_cast<std::size_t>(scene_.faces[f].input_face)];
   }
   auto hits = [&](const Vec3& o, const Vec3& d) {
     for (const auto& p : scene_.patches) {
@@ -505,6 +548,14 @@ void FaceBuilder::finish() {
              (duplicates_ == 1 ? "" : "s") + " (the same polygon with the same orientation) "
              "dropped, the first of each kept; this is the first, a copy of the face at " +
              other_place(first_duplicate_, first_duplicate_of_) + "; give --keep-duplicates to keep them");
+  }
+  if (twins_ > 0) {
+    warn(first_twin_,
+         std::to_string(twins_) + " face" + (twins_ == 1 ? " is" : "s are") +
+             " the reverse of another face (a two-sided export): each pair is one surface that "
+             "reflects on both sides, the later face its back (\"side\": \"back\", the "
+             "earlier face's \"input_face\"); this is the first, the reverse of the face at " +
+             other_place(first_twin_, first_twin_of_));
   }
   if (projected_ > 0) {
     std::ostringstream s;

@@ -69,8 +69,12 @@ class FaceBuilder {
 
  private:
   void add_side(const Site& at, const std::vector<Vec3>& p,
-                const std::vector<std::array<int, 3>>* cut, int material, int group, int side);
-  bool is_duplicate(const Site& at, const std::vector<Vec3>& p, bool two_sided);
+                const std::vector<std::array<int, 3>>* cut, int material, int group, int side,
+                int input_face = -1);
+  // True for a coincident duplicate (dropped). Otherwise records the face; *back_of is then
+  // the input face of a one-sided face this one is the reverse of (-1: none), whose back it
+  // becomes (a two-sided export's reversed twin).
+  bool is_duplicate(const Site& at, const std::vector<Vec3>& p, bool two_sided, int* back_of);
   void check_orientation();
 
   Scene& scene_;
@@ -83,9 +87,13 @@ class FaceBuilder {
   struct Seen {
     int surface;
     Site at;
+    int input_face;  // its input face: a reversed twin becomes that surface's back
+    bool has_back;   // two-sided already, or a reversed twin became its back
   };
   std::map<std::vector<std::array<double, 3>>, Seen> seen_;
   long duplicates_ = 0;
+  long twins_ = 0;  // faces made the back of the face they reverse
+  Site first_twin_, first_twin_of_;
   Site first_duplicate_, first_duplicate_of_;
   long projected_ = 0;
   double largest_move_ = 0;

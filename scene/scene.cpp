@@ -1,5 +1,6 @@
 #include "scene/scene.h"
 
+#include <array>
 #include <cctype>
 #include <cerrno>
 #include <cstdint>
@@ -71,6 +72,24 @@ Scene load_scene(const std::string& spec, const ImportOptions& options) {
   for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   if (ext == ".mgf") return import_mgf_file(spec, options);
   return import_obj_file(spec, options);
+}
+
+std::vector<int> other_sides(const Scene& scene) {
+  std::vector<std::array<int, 2>> sides;
+  for (size_t f = 0; f < scene.faces.size(); ++f) {
+    const int in = scene.faces[f].input_face;
+    if (in < 0) continue;
+    if (static_cast<size_t>(in) >= sides.size()) sides.resize(static_cast<size_t>(in) + 1, {-1, -1});
+    sides[static_cast<size_t>(in)][scene.faces[f].side != 0 ? 1 : 0] = static_cast<int>(f);
+  }
+  std::vector<int> other(scene.faces.size(), -1);
+  for (const auto& s : sides) {
+    if (s[0] >= 0 && s[1] >= 0) {
+      other[static_cast<size_t>(s[0])] = s[1];
+      other[static_cast<size_t>(s[1])] = s[0];
+    }
+  }
+  return other;
 }
 
 void finish_scene(Scene& scene) {

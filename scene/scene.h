@@ -84,6 +84,10 @@ struct ConformReport {
   size_t pieces_tested = 0;   // pieces the hidden test traced rays from (not the covered ones)
   size_t pieces_dropped = 0;  // pieces (or whole patches) left out as hidden
   size_t faces_dropped = 0;   // faces with no visible piece left (Face::num_patches 0)
+  // Cut pieces thinner than the contact tolerance, left out (not in area_dropped), and their
+  // area in scene units.
+  size_t slivers_dropped = 0;
+  double sliver_area = 0;
   uint64_t rays = 0;          // rays of the hidden test
   double area_before = 0, area_dropped = 0;
   double seconds_cut = 0, seconds_hidden = 0;
@@ -109,6 +113,11 @@ struct Scene {
 // SCENE as the command line takes it: an OBJ or MGF path (by its extension, .obj or .mgf), or
 // a built-in name (`cornell`, `cube`, `furnace`, `furnace:RHO`). Throws InputError on bad input.
 Scene load_scene(const std::string& spec, const ImportOptions& options = {});
+
+// Per face, the face that is the other side of its surface (same input_face, the other side),
+// or -1 for a one-sided face. The two sides need not be next to each other (a reversed twin
+// made a back: scene/face_builder.h).
+std::vector<int> other_sides(const Scene& scene);
 
 // After faces and patches are filled (importer, built-ins): face areas and content_hash.
 void finish_scene(Scene& scene);

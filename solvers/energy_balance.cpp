@@ -43,16 +43,9 @@ struct LeafTally {
 // Whether each face is the only side of its input face: such a face absorbs what reaches its
 // back, where no patch receives it.
 std::vector<uint8_t> one_sided_faces(const Scene& scene) {
-  std::vector<int> sides;
-  for (const Face& f : scene.faces) {
-    if (f.input_face >= static_cast<int>(sides.size())) sides.resize(static_cast<size_t>(f.input_face) + 1, 0);
-    if (f.input_face >= 0) ++sides[static_cast<size_t>(f.input_face)];
-  }
-  std::vector<uint8_t> one(scene.faces.size(), 1);
-  for (size_t k = 0; k < scene.faces.size(); ++k) {
-    const int i = scene.faces[k].input_face;
-    one[k] = i < 0 || sides[static_cast<size_t>(i)] <= 1;
-  }
+  const std::vector<int> other = other_sides(scene);
+  std::vector<uint8_t> one(scene.faces.size());
+  for (size_t k = 0; k < one.size(); ++k) one[k] = other[k] < 0;
   return one;
 }
 

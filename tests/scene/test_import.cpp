@@ -270,18 +270,24 @@ TEST(Import, DropsCoincidentDuplicatesAndKeepsTheReverse) {
   const Scene s = load_text(dir, obj);
   ASSERT_EQ(s.faces.size(), 2u) << all(s.warnings);
   EXPECT_EQ(s.faces[0].line, 7);
-  EXPECT_EQ(s.faces[1].line, 9);  // the reverse
-  ASSERT_EQ(s.warnings.size(), 1u) << all(s.warnings);
+  EXPECT_EQ(s.faces[1].line, 9);  // the reverse: the same surface's back
+  EXPECT_EQ(s.faces[1].side, 1);
+  EXPECT_EQ(s.faces[1].input_face, s.faces[0].input_face);
+  ASSERT_EQ(s.warnings.size(), 2u) << all(s.warnings);
   EXPECT_TRUE(contains(s.warnings[0], "test.obj:8: 2 coincident duplicate faces")) << s.warnings[0];
   EXPECT_TRUE(contains(s.warnings[0], "face at line 7")) << s.warnings[0];
   EXPECT_TRUE(contains(s.warnings[0], "--keep-duplicates")) << s.warnings[0];
+  EXPECT_TRUE(contains(s.warnings[1], "test.obj:9: 1 face is the reverse of another face"))
+      << s.warnings[1];
 
   ImportOptions keep;
   keep.keep_duplicates = true;
   const Scene k = load_text(dir, obj, testing::kGoodMtl, keep);
   ASSERT_EQ(k.faces.size(), 4u);
   EXPECT_EQ(count_containing(k.warnings, "coincides with the face at line 7"), 2) << all(k.warnings);
-  EXPECT_EQ(k.warnings.size(), 2u) << all(k.warnings);
+  EXPECT_EQ(count_containing(k.warnings, "1 face is the reverse of another face"), 1)
+      << all(k.warnings);
+  EXPECT_EQ(k.warnings.size(), 3u) << all(k.warnings);
 }
 
 TEST(Import, MaterialsAreTakenFromTheLibrary) {
