@@ -301,8 +301,13 @@ bool lies_on(const Frame& frame, const Polygon& piece, const Polygon& b) {
 }
 
 // The pieces of patch a cut by the segments (exact), as triangles and convex quads in 3D.
+// Pieces thinner than the contact tolerance (area over longest edge, after rounding to
+// doubles) are left out and counted in slivers and sliver_area: exact cuts through points a
+// rounding apart (chair parts that cross near a shared vertex) left a quad of area 2.4e-17
+// whose normal and factors were noise (a factor of 1.5e7 to its neighbour).
 std::vector<Polygon> cut_patch(const Polygon& a, const std::vector<Segment2>& segments,
-                               double min_piece_area, bool& was_cut) {
+                               double min_piece_area, bool& was_cut, size_t& slivers,
+                               double& sliver_area) {
   const Frame frame(a);
   const double tol = kContactTolerance * polygon_size(a);
   std::vector<P2> outline;
@@ -369,7 +374,16 @@ std::vector<Polygon> cut_patch(const Polygon& a, const std::vector<Segment2>& se
     for (const auto& f : fan(v)) {
       for (const auto& g : square_up(f, min_piece_area)) {
         const Polygon poly = make_polygon(g.data(), static_cast<int>(g.size()));
-        if (poly.area > 0) out.push_back(poly);
+        double longest = 0;
+        for (int i = 0; i < poly.n; ++i) {
+          longest = std::max(longest, (poly.v[(i + 1) % poly.n] - poly.v[i]).norm());
+        }
+        if (poly.area > tol * longest) {
+          out.push_back(poly);
+        } else {
+          ++slivers;
+          sliver_area += poly.area;
+        }
       }
     }
   }
@@ -477,7 +491,9 @@ std::vector<HiddenTest> cut_along_contacts(Scene& scene, ConformReport& report) 
       bool was_cut = false;
       const std::vector<Polygon> pieces = segments.empty()
                                               ? std::vector<Polygon>{patch.poly}
-                                              : cut_patch(patch.poly, segments, min_piece_area, was_cut);
+                                              : cut_patch(patch.poly, segments, min_piece_area, was_cut,
+                                                          report.slivers_dropped,
+                                                          report.sliver_area);
       if (was_cut) {
         ++report.patches_cut;
         face_cut = true;
@@ -524,7 +540,14 @@ std::string conform_summary(const ConformReport& r) {
                 r.pieces_dropped, r.faces_dropped,
                 r.area_before > 0 ? 100 * r.area_dropped / r.area_before : 0.0,
                 r.seconds_cut + r.seconds_hidden);
-  return line;
+  std::string text = line;
+  if (r.slivers_dropped > 0) {
+    std::snprintf(line, sizeof line,
+                  "; %zu cut pieces thinner than the contact tolerance left out (%.3g of the area)",
+                  r.slivers_dropped, r.area_before > 0 ? r.sliver_area / r.area_before : 0.0);
+    text += line;
+  }
+  return text;
 }
 
 }  // namespace hrad
