@@ -1,5 +1,7 @@
 #include "solvers/stats.h"
 
+#include <cmath>
+
 namespace hrad {
 namespace {
 
@@ -45,6 +47,8 @@ nlohmann::json to_json(const ConformReport& r) {
           {"pieces_tested", r.pieces_tested},
           {"pieces_dropped", r.pieces_dropped},
           {"faces_dropped", r.faces_dropped},
+          {"slivers_dropped", r.slivers_dropped},
+          {"sliver_area", r.sliver_area},
           {"rays", r.rays},
           {"area_before", r.area_before},
           {"area_dropped", r.area_dropped},
@@ -87,7 +91,31 @@ nlohmann::json to_json(const LeafShareStats& s) {
 }
 
 nlohmann::json to_json(const LeafFactorSums& s) {
-  return {{"gather", to_json(s.gather)}, {"shoot", to_json(s.shoot)}};
+  nlohmann::json above = nlohmann::json::array();
+  for (const FactorSumExcess& x : s.above) {
+    above.push_back({{"leaf", x.leaf},
+                     {"face", x.face},
+                     {"line", x.line},
+                     {"sum", x.sum},
+                     {"source", x.source},
+                     {"source_face", x.source_face},
+                     {"source_line", x.source_line},
+                     {"factor", x.factor}});
+  }
+  return {{"gather", to_json(s.gather)},
+          {"shoot", to_json(s.shoot)},
+          {"leaves_above", s.leaves_above},
+          {"area_above_fraction", s.area_above_fraction},
+          {"above", above}};
+}
+
+nlohmann::json to_json(const FactorSumCheck& c) {
+  return {{"passes", c.passes},
+          {"leaves_flagged", c.leaves_flagged},
+          {"links_refined", c.links_refined},
+          {"guarded_leaves", c.guarded_leaves},
+          {"guarded_area_fraction", c.guarded_area_fraction},
+          {"smallest_scale", c.smallest_scale}};
 }
 
 nlohmann::json to_json(const HierarchicalStats& s) {
@@ -111,11 +139,14 @@ nlohmann::json to_json(const HierarchicalStats& s) {
   j["link_bytes"] = s.link_bytes;
   j["residual_history"] = s.residual_history;
   j["stopped_by"] = s.stopped_by;
+  j["error_estimate"] = std::isfinite(s.error_estimate) ? nlohmann::json(s.error_estimate)
+                                                         : nlohmann::json(nullptr);
   j["refinement_rounds"] = s.refinement_rounds;
   j["refinement_stopped_by"] = s.refinement_stopped_by;
   j["budget"] = to_json(s.budget);
   j["power_imbalance"] = s.power_imbalance;
   j["leaf_factor_sums"] = to_json(s.leaf_factor_sums);
+  j["factor_sum_check"] = to_json(s.factor_sum_check);
   if (s.final_gather) {
     const FinalGatherStats& g = *s.final_gather;
     j["final_gather"] = {{"points", g.points},

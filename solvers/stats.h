@@ -97,9 +97,39 @@ struct FactorSumSummary {
   double area_mean = 0;
 };
 
+// A leaf whose gathering factor sum stayed above 1 + kFactorSumTolerance after the check
+// (solvers/hierarchical.h): the leaf, its sum, and the link that gives it the most.
+struct FactorSumExcess {
+  uint64_t leaf = 0;      // element id (LeafMesh::id)
+  int face = -1;          // its OBJ face (Scene::faces index)
+  int line = 0;           // and that face's line
+  double sum = 0;
+  uint64_t source = 0;    // the largest link's source element
+  int source_face = -1;   // its face (-1 for a cluster)
+  int source_line = 0;
+  double factor = 0;      // that link's factor
+};
+
 struct LeafFactorSums {
   FactorSumSummary gather;  // links at the leaf and its ancestors
   FactorSumSummary shoot;   // links whose source is the leaf or an ancestor
+  // Leaves still above the tolerance, the largest sums first (at most kListedExcesses).
+  std::vector<FactorSumExcess> above;
+  uint64_t leaves_above = 0;      // all of them
+  double area_above_fraction = 0;  // their share of the scene's area
+};
+constexpr size_t kListedExcesses = 10;
+
+// What the factor-sum check did (HierarchicalSolver::check_factor_sums), over every round.
+struct FactorSumCheck {
+  int passes = 0;               // Hierarchy::refine_into passes of their own (before the last solve)
+  uint64_t leaves_flagged = 0;  // leaves above the tolerance at each check, summed over the checks
+  uint64_t links_refined = 0;   // links refined by those passes (a round's marks go in its own pass)
+  // The contraction guard (GatherState::leaf_scale) on the final links: the leaves whose
+  // irradiance it scaled by 1 / S (S > 1), their share of the scene's area, the smallest scale.
+  uint64_t guarded_leaves = 0;
+  double guarded_area_fraction = 0;
+  double smallest_scale = 1;
 };
 
 struct HierarchicalStats : CoreStats {
@@ -124,11 +154,15 @@ struct HierarchicalStats : CoreStats {
   uint64_t link_bytes = 0;
   std::vector<double> residual_history;  // every sweep's, over all solves
   std::string stopped_by;                // the last solve's: tol, max_iterations, stalled, ...
+  // What the last solve's B may still be off by, relative (error_estimate, hier_iterate.h):
+  // its residual bound, where it stopped short of tol.
+  double error_estimate = 0;
   int refinement_rounds = 0;
   std::string refinement_stopped_by;
   BudgetStats budget;
   double power_imbalance = 0;  // |emitted - absorbed - escaped| / emitted, summed over RGB
   LeafFactorSums leaf_factor_sums;
+  FactorSumCheck factor_sum_check;
   std::optional<FinalGatherStats> final_gather;  // absent when no points were asked for
 };
 
@@ -142,6 +176,7 @@ nlohmann::json to_json(const HierarchicalStats& stats);
 nlohmann::json to_json(const MethodStats& stats);
 nlohmann::json to_json(const BudgetStats& budget);
 nlohmann::json to_json(const LeafFactorSums& sums);
+nlohmann::json to_json(const FactorSumCheck& check);
 nlohmann::json to_json(const LeafShareStats& shares);
 nlohmann::json to_json(const EnergyBalanceStats& balance);
 // Scene conditioning's report (scene.h), without the per-face list (solution_json puts each

@@ -13,24 +13,8 @@
 
 #include "experiments/scale_scene.h"
 #include "util/check.h"
+#include "util/parse_number.h"
 #include "util/output_file.h"
-
-namespace {
-
-// A whole decimal number in [lo, hi], or an InputError naming the argument.
-uint64_t parse(const char* text, const char* what, uint64_t lo, uint64_t hi) {
-  char* end = nullptr;
-  errno = 0;
-  const unsigned long long v = std::strtoull(text, &end, 10);
-  if (*text == '\0' || *text == '-' || *text == '+' || *end != '\0' || errno == ERANGE || v < lo ||
-      v > hi) {
-    throw hrad::InputError(std::string(what) + " '" + text + "': give a whole number from " +
-                           std::to_string(lo) + " to " + std::to_string(hi));
-  }
-  return v;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 3 || argc > 4) {
@@ -47,8 +31,8 @@ int main(int argc, char** argv) {
     const std::string mtl = obj.substr(0, dot) + ".mtl";
     const std::string mtl_name = slash == std::string::npos ? mtl : mtl.substr(slash + 1);
     // 10^8 faces is some 6 GB of text: beyond what any run of the series can solve.
-    const long faces = static_cast<long>(parse(argv[2], "FACES", 1, 100000000));
-    const uint64_t seed = argc > 3 ? parse(argv[3], "SEED", 0, UINT64_MAX) : 1;
+    const long faces = static_cast<long>(hrad::parse_whole(argv[2], "FACES", 1, 100000000));
+    const uint64_t seed = argc > 3 ? hrad::parse_whole(argv[3], "SEED", 0, UINT64_MAX) : 1;
     hrad::install_interrupt_cleanup();
     const hrad::ScaleSceneParams params = hrad::scale_scene_params_for_faces(faces, seed);
     hrad::write_text_file(mtl, hrad::scale_scene_mtl());
