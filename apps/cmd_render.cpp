@@ -96,7 +96,7 @@ int run_render(SolveSettings& s, const RenderSettings& r) {
       reconstruction.num_vertices(), reconstruction.num_t_vertices(), c.width, c.height,
       options.spp, render_s, reconstruct_s, r.exr.c_str(), r.png.empty() ? "" : " and ",
       r.png.c_str());
-  return 0;
+  return solve_exit_status(run);
 }
 
 }  // namespace

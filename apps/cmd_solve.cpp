@@ -11,8 +11,9 @@ void add_solve(CLI::App& app, Action& action) {
   add_solve_options(cmd, *s);
   cmd->callback([&action, s] {
     action = [s] {
-      write_solve_outputs(*s, run_solve(*s), /*to_stdout=*/true);
-      return 0;
+      const SolveRun run = run_solve(*s);
+      write_solve_outputs(*s, run, /*to_stdout=*/true);
+      return solve_exit_status(run);
     };
   });
 }

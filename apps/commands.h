@@ -11,6 +11,12 @@
 
 namespace hrad::app {
 
+// Exit statuses: 0 success; 1 a resource failed (memory, the Embree device); 2 bad input,
+// nothing written; 3 an answer written but not to be trusted (solvers/trust.h: diverged, or
+// energy off by more than 5% of the emission).
+constexpr int kExitInputError = 2;
+constexpr int kExitUntrusted = 3;
+
 // Each returns the action to run if its subcommand was chosen; the action returns the exit
 // status.
 using Action = std::function<int()>;

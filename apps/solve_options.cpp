@@ -35,6 +35,17 @@ void add_solve_options(CLI::App* cmd, SolveSettings& s) {
   cmd->add_option("--ply", s.ply, "write the leaf mesh with vertex radiosity as PLY");
 }
 
+int solve_exit_status(const SolveRun& run) {
+  const Solution& sol = run.solution;
+  if (sol.trusted()) return 0;
+  std::string why;
+  for (size_t k = 0; k < sol.untrusted_reasons.size(); ++k) {
+    why += (k ? "; " : "") + sol.untrusted_reasons[k];
+  }
+  std::fprintf(stderr, "hrad: untrusted answer (exit status 3): %s\n", why.c_str());
+  return kExitUntrusted;
+}
+
 TerminalProgress::TerminalProgress() : tty_(isatty(STDERR_FILENO) != 0) {}
 
 TerminalProgress::~TerminalProgress() {

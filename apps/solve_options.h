@@ -51,6 +51,10 @@ SolveRun run_solve(SolveSettings& s);
 // and prints a short summary to stderr.
 void write_solve_outputs(const SolveSettings& s, const SolveRun& run, bool to_stdout);
 
+// The exit status of a command that solved: 0, or 3 for an answer that cannot be trusted
+// (Solution::untrusted_reasons), whose reasons it prints as the last line on stderr.
+int solve_exit_status(const SolveRun& run);
+
 // Progress on stderr as one updated line, when stderr is a terminal; the line ends (a newline)
 // when the TerminalProgress goes out of scope.
 class TerminalProgress {

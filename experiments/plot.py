@@ -141,7 +141,8 @@ TIMEOUT_COSTS = {"seconds": lambda m: m["measured"]["wall_seconds"],
                  "cpu_seconds": lambda m: m["measured"]["cpu_seconds"]}
 
 
-def draw(ax, runs, error_path, cost, target, noise, error_label, legend=True, timeouts=()):
+def draw(ax, runs, error_path, cost, target, noise, error_label, legend=True, timeouts=(),
+         untrusted=()):
     for m in timeouts if cost in TIMEOUT_COSTS else ():
         label = common.curve_label(m["config"])
         c = TIMEOUT_COSTS[cost](m)
@@ -154,6 +155,11 @@ def draw(ax, runs, error_path, cost, target, noise, error_label, legend=True, ti
         front = pareto_front(points)
         ax.plot([p[0] for p in front], [p[1] for p in front], color=color, marker=marker,
                 markersize=5, linewidth=1.5, label=f"{label} ({len(points)} runs)")
+    # Answers hrad did not trust (exit status 3): marked, never on a front.
+    marked = [p for points in curves_of(untrusted, error_path, cost).values() for p in points]
+    if marked:
+        ax.scatter([p[0] for p in marked], [p[1] for p in marked], color="red", marker="x", s=30,
+                   linewidths=1.2, label=f"untrusted (exit 3; {len(marked)} runs)")
     if target:
         ax.axhline(target, color="gray", linestyle="--", linewidth=1)
         ax.annotate(f"{100 * target:g}%", xy=(0, target), xycoords=("axes fraction", "data"),
@@ -248,6 +254,7 @@ def main():
 
     runs = common.load_runs(args.run_dir)
     timeouts = common.load_runs(args.run_dir, statuses=("timeout",))
+    untrusted = common.load_runs(args.run_dir, statuses=("untrusted",))
     if not runs:
         common.fail(f"{args.run_dir}: no finished run with status ok")
     with_error = [m for m in runs if m.get("error")]
@@ -265,14 +272,15 @@ def main():
 
     for cost in COSTS:
         fig, ax = plt.subplots(figsize=(6.4, 4.6))
-        draw(ax, with_error, error_path, cost, args.target, noise, error_label, timeouts=timeouts)
+        draw(ax, with_error, error_path, cost, args.target, noise, error_label, timeouts=timeouts,
+             untrusted=untrusted)
         ax.set_title(title, fontsize=10)
         fig.tight_layout()
         save(fig, out, f"error_vs_{cost}")
     fig, axes = plt.subplots(2, 2, figsize=(11, 8.2))
     for i, (ax, cost) in enumerate(zip(axes.flat, PANELS)):
         draw(ax, with_error, error_path, cost, args.target, noise, error_label, legend=(i == 0),
-             timeouts=timeouts)
+             timeouts=timeouts, untrusted=untrusted)
     fig.suptitle(title, fontsize=11)
     fig.tight_layout()
     save(fig, out, "error_vs_cost")
@@ -286,6 +294,9 @@ def main():
                             "config": m["config"], "wall_seconds": m["measured"]["wall_seconds"],
                             "cpu_seconds": m["measured"]["cpu_seconds"],
                             "max_rss_bytes": m["measured"]["max_rss_bytes"]} for m in timeouts]
+    summary["untrusted"] = [{"run": m["id"], "label": common.curve_label(m["config"]),
+                             "config": m["config"], "reasons": m.get("untrusted_reasons", [])}
+                            for m in untrusted]
     common.write_json_atomic(os.path.join(out, "summary.json"), summary)
     for label, by_flat in summary.get("ratios_flat_over_hierarchical", {}).items():
         for flat, ratios in by_flat.items():

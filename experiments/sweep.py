@@ -27,7 +27,9 @@ beside it: the command, the git revision, the hrad binary's hash, the configurat
 stat and every error figure hrad reported, the run's measured wall and CPU seconds and peak
 resident memory, and the load average. A run is finished if and only if its manifest
 exists, so an interrupted sweep run again resumes where it stopped; failed runs (status
-"failed" or "timeout" in their manifest) are redone only with --retry-failed. With
+"failed" or "timeout" in their manifest) are redone only with --retry-failed. A run that hrad
+answered but did not trust (exit status 3: diverged, or energy off by more than 5%) has status
+"untrusted", its stats, errors and "untrusted_reasons" kept; plot.py marks it. With
 --backend slurm each run is one task of a Slurm job array (sbatch --wait), writing its manifest
 as a local run does, at most --jobs at a time; resuming and failures work the same. With
 --reuse OTHER_RUN_DIR, a run already finished there under the same ID is copied.
@@ -206,11 +208,14 @@ class Sweep:
         }
         if measured["timed_out"]:
             manifest["status"] = "timeout"
-        elif measured["returncode"] != 0 or not os.path.exists(json_path):
+        elif measured["returncode"] not in (0, 3) or not os.path.exists(json_path):
             manifest["status"] = "failed"
         else:
+            # Status 3: hrad wrote the answer but does not trust it (diverged, or energy off by
+            # more than 5%): kept, with its reasons, and marked on the plots.
             result = common.read_json(json_path)
-            manifest["status"] = "ok"
+            manifest["status"] = "ok" if measured["returncode"] == 0 else "untrusted"
+            manifest["untrusted_reasons"] = result.get("untrusted_reasons", [])
             for key in ("stats", "error", "power", "warnings", "method", "scene_hash"):
                 if key in result:
                     manifest[key] = result[key]
@@ -218,7 +223,7 @@ class Sweep:
         return rid, manifest
 
     def describe(self, manifest):
-        if manifest["status"] != "ok":
+        if manifest["status"] not in ("ok", "untrusted"):
             last = manifest["stderr"].strip().splitlines()[-1:] or [""]
             return f"{manifest['status']} (status {manifest['measured']['returncode']}): {last[0]}"
         s = manifest["stats"]
@@ -226,6 +231,8 @@ class Sweep:
         e = common.lookup(manifest, "error.reflected.L1.luminance")
         if e is not None:
             text += f", L1(B-E) {e:.4f}, L1(B) {common.lookup(manifest, 'error.L1.luminance'):.4f}"
+        if manifest["status"] == "untrusted":
+            text += "; untrusted: " + "; ".join(manifest["untrusted_reasons"])
         return text
 
     def run(self):

@@ -134,7 +134,14 @@ LinkFF link_form_factor(const Polygon& r, const Polygon& s, int quadrature,
   // the integrand singular along a line inside r, where the adaptive rule would spend its whole
   // budget; the fixed rule keeps such a pair cheap, and its error stays on that pair.
   if (!near_pair(r, s)) {
-    return {average_point_ff(r, s, quadrature), static_cast<long>(quadrature) * quadrature};
+    // Over the smaller polygon, the other direction by reciprocity (A_r F_rs = A_s F_sr): each
+    // point factor is at most 1, so both directions stay at most 1. Averaged over the larger,
+    // a few nodes close to a small source (a key crossing a keyboard's body, a sliver cut
+    // against a chair's leg) gave it a factor whose relative error, times the ratio of the
+    // areas, made the small element's factor to the large one 12.85 (F_rs must be <= 1).
+    const long n = static_cast<long>(quadrature) * quadrature;
+    if (r.area <= s.area) return {average_point_ff(r, s, quadrature), n};
+    return {average_point_ff(s, r, quadrature) * s.area / r.area, n};
   }
   // The double contour integral, not the area rule: at a shared edge or a small gap the area
   // rule needs cells at the gap's scale over a whole polygon (the faces of a thin plate 5 mm
@@ -318,6 +325,13 @@ void Hierarchy::find_peaks() {
 
 OracleAnswer Hierarchy::decide(const Candidate& c, float& G) const {
   G = -1.f;
+  if (c.r < split_receivers_.size() && split_receivers_[c.r] && c.r != c.s && splittable(c.r)) {
+    // refine_into: a link feeding a leaf whose factor sum exceeds 1, from above it.
+    OracleAnswer a;
+    a.measure = std::numeric_limits<double>::infinity();
+    a.action = Refinement::split_receiver;
+    return a;
+  }
   const bool scales = params_.oracle->scales_with_radiosity();
   if (!splittable(c.r) && !splittable(c.s)) {
     // Two surfaces at the minimum area: every oracle keeps the pair whatever it measures, so
@@ -454,7 +468,28 @@ uint64_t Hierarchy::link_and_refine() {
   return refined;
 }
 
-uint64_t Hierarchy::refine_again() {
+uint64_t Hierarchy::refine_again(const std::vector<uint8_t>* marked) {
+  if (marked != nullptr) {
+    HRAD_CHECK_EQ(marked->size(), elements_.size());
+    split_receivers_ = *marked;
+  }
+  const uint64_t refined = rerefine(/*judge_hidden=*/true);
+  split_receivers_.clear();
+  return refined;
+}
+
+uint64_t Hierarchy::refine_into(const std::vector<uint8_t>& marked) {
+  HRAD_CHECK_EQ(marked.size(), elements_.size());
+  if (std::find(marked.begin(), marked.end(), 1) == marked.end()) return 0;
+  // Children made in the pass are not marked (decide reads only the elements that existed):
+  // a marked element's children are judged by the oracle unless marked themselves.
+  split_receivers_ = marked;
+  const uint64_t refined = rerefine(/*judge_hidden=*/false);
+  split_receivers_.clear();
+  return refined;
+}
+
+uint64_t Hierarchy::rerefine(bool judge_hidden) {
   // The first round judged every link by the emission alone (B = E), so it kept the links of
   // every source that does not emit, however coarse; those its 16 rays found wholly hidden
   // then carried nothing and were dropped for good, while their visible neighbours were
@@ -464,9 +499,9 @@ uint64_t Hierarchy::refine_again() {
   // lost so (the lamps in their housings see the floor through a narrow opening), and 0.76%
   // of the 10^4-face scale hall's. Judged again here, each stays hidden (dropped now) or is
   // split as the oracle asks, its parts traced anew (after the links, in their order).
-  std::vector<uint8_t> hidden_splits(hidden_.size(), 0);
+  std::vector<uint8_t> hidden_splits(judge_hidden ? hidden_.size() : 0, 0);
   size_t num_hidden_split = 0;
-  if (hidden_.size() > 0) {
+  if (judge_hidden && hidden_.size() > 0) {
     find_peaks();  // decide weighs a source by its peak, as refine will
     parallel_over(hidden_.size(), [&](size_t i) {
       float g = -1.f;
@@ -488,7 +523,7 @@ uint64_t Hierarchy::refine_again() {
       candidates[k++] = {hidden_.receiver[i], hidden_.source[i], 0.f, -1.f, hidden_.G[i]};
     }
   }
-  hidden_ = HiddenLinks();
+  if (judge_hidden) hidden_ = HiddenLinks();
   hidden_splits = std::vector<uint8_t>();
   // The candidates hold every link now: the old arrays go (a fifth of a round's peak).
   std::vector<uint32_t> receiver_begin = std::move(links_.receiver_begin);

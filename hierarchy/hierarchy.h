@@ -167,8 +167,19 @@ class Hierarchy {
   uint64_t link_and_refine();
 
   // Re-runs the oracle on every link with the radiosity held now, refines, and regroups.
-  // Returns the number of links refined (0: the oracle is satisfied everywhere).
-  uint64_t refine_again();
+  // Returns the number of links refined (0: the oracle is satisfied everywhere). marked: as
+  // refine_into's, the links into those elements are split in the same pass.
+  uint64_t refine_again(const std::vector<uint8_t>* marked = nullptr);
+
+  // Sends links back to refinement: the receiver of every link into a marked element is split
+  // (where it can), and the children so made are judged alike while they are marked; the
+  // oracle judges every other link as refine_again does. For leaves whose factor sum exceeds 1
+  // (HierarchicalSolver::check_factor_sums marks their ancestors): coarse links carry one
+  // factor and one visible fraction to every leaf below, and a leaf covered by a near
+  // neighbour still got what its ancestors' other links bring (a key's underside 0.8 mm above
+  // a keyboard: 1.32). The first round's hidden links wait for the radiosity as before.
+  // Returns the links refined. marked: one entry per element.
+  uint64_t refine_into(const std::vector<uint8_t>& marked);
 
   const Scene& scene() const { return scene_; }
   const Elements& elements() const { return elements_; }
@@ -225,6 +236,8 @@ class Hierarchy {
   void trace_visibility(Candidates& candidates) const;
   bool splittable(uint32_t e) const;
   void finish_round();
+  // refine_again's work; judge_hidden: the first round's hidden links too.
+  uint64_t rerefine(bool judge_hidden);
 
   const Scene& scene_;
   RefineParams params_;
@@ -254,6 +267,8 @@ class Hierarchy {
   };
   HiddenLinks hidden_;
   bool keep_hidden_ = false;  // refine keeps them in hidden_ (the first round only)
+  // refine_into's marked receivers (one entry per element; empty outside refine_into).
+  std::vector<uint8_t> split_receivers_;
   // Per surface element, the largest radiosity (max over channels) of a leaf below it (0 for
   // clusters), set from B at the start of each refinement (refine) and carried to new
   // children: what rho_B weighs a surface source's hidden fraction by.

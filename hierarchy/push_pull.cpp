@@ -15,7 +15,7 @@ constexpr double kShareRounding = 1e-9;
 
 LeafSums push_pull(const Elements& el, const PatchRanges& ranges, uint32_t patch, const RGB& E,
                    const RGB& rho, const std::vector<RGB>& H, std::vector<RGB>& H_total,
-                   std::vector<RGB>& B, const RGB& H_in) {
+                   std::vector<RGB>& B, const RGB& H_in, const float* scale) {
   LeafSums sums;
   double max_B = 0;
   const uint32_t begin = ranges.root(patch), end = ranges.end(patch);
@@ -34,6 +34,7 @@ LeafSums push_pull(const Elements& el, const PatchRanges& ranges, uint32_t patch
           if (H_total[e][c] < 0 && H_total[e][c] >= -kShareRounding * parts[c]) H_total[e][c] = 0;
         }
       }
+      if (scale != nullptr) H_total[e] *= static_cast<double>(scale[e]);
       const RGB b = E + rho * H_total[e];
       check_radiosity(el, e, b, "push-pull: E + rho H at a leaf");
       max_B = std::max(max_B, b.maxCoeff());
@@ -73,13 +74,13 @@ void pull(const Elements& el, const PatchRanges& ranges, uint32_t patch, std::ve
 
 LeafSums push_pull_all(const Scene& scene, const Elements& el, const PatchRanges& ranges,
                        const std::vector<RGB>& H, std::vector<RGB>& H_total, std::vector<RGB>& B,
-                       const std::vector<RGB>& H_in) {
+                       const std::vector<RGB>& H_in, const float* scale) {
   const size_t n = ranges.patches();
   std::vector<LeafSums> per_patch(n);
   tbb::parallel_for(size_t(0), n, [&](size_t p) {
     const Patch& patch = scene.patches[p];
     per_patch[p] = push_pull(el, ranges, static_cast<uint32_t>(p), patch.E, patch.rho, H, H_total,
-                             B, H_in.empty() ? RGB(RGB::Zero()) : H_in[p]);
+                             B, H_in.empty() ? RGB(RGB::Zero()) : H_in[p], scale);
   });
   LeafSums total;
   for (const LeafSums& s : per_patch) {

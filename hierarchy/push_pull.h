@@ -24,10 +24,12 @@ struct LeafSums {
 // Pushes H down the patch's tree (H_total: H at the element and all its ancestors, plus H_in,
 // what the clusters above the patch hand down), sets leaves to E + rho H_total and pulls
 // area-weighted averages up into B.
+// scale: null, or one factor per element by which a leaf's H_total is multiplied before it is
+// used (the solvers' contraction guard, GatherState::leaf_scale).
 LeafSums push_pull(const Elements& elements, const PatchRanges& ranges, uint32_t patch,
                    const RGB& E, const RGB& rho, const std::vector<RGB>& H,
                    std::vector<RGB>& H_total, std::vector<RGB>& B,
-                   const RGB& H_in = RGB::Zero());
+                   const RGB& H_in = RGB::Zero(), const float* scale = nullptr);
 
 // X_total = X at the element plus X at all its ancestors (plus X_in), over the patch's tree.
 void push(const Elements& elements, const PatchRanges& ranges, uint32_t patch,
@@ -42,6 +44,7 @@ void pull(const Elements& elements, const PatchRanges& ranges, uint32_t patch,
 // clusters hand down to each patch (one entry a patch), or empty for nothing.
 LeafSums push_pull_all(const Scene& scene, const Elements& elements, const PatchRanges& ranges,
                        const std::vector<RGB>& H, std::vector<RGB>& H_total,
-                       std::vector<RGB>& B, const std::vector<RGB>& H_in = {});
+                       std::vector<RGB>& B, const std::vector<RGB>& H_in = {},
+                       const float* scale = nullptr);
 
 }  // namespace hrad

@@ -9,8 +9,10 @@
 #include <pybind11/stl.h>
 #include <tbb/global_control.h>
 
+#include <cmath>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <variant>
 
@@ -81,6 +83,11 @@ struct Result {
   py::object patches, leaves, links, tree;
 };
 
+// hrad.solve(..., strict=True) on an answer that cannot be trusted (solvers/trust.h).
+struct UntrustedError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 struct PyScene {
   std::shared_ptr<const hrad::Scene> scene;
 };
@@ -111,8 +118,15 @@ hrad::OptionValue option_value(const std::string& name, const py::handle& v) {
 Result solve(const PyScene& s, py::object progress, const py::kwargs& kwargs) {
   hrad::SolveOptions o;
   std::optional<hrad::SurfacePoints> points;
+  bool strict = false;
   for (const auto& [key, value] : kwargs) {
     const std::string name = py::str(key);
+    if (name == "strict") {
+      // An answer that cannot be trusted raises hrad.UntrustedError instead of returning.
+      if (!py::isinstance<py::bool_>(value)) throw hrad::input_error("strict", 0, "takes a bool");
+      strict = value.cast<bool>();
+      continue;
+    }
     if (name == "reference") {
       // B at its points by the method's own evaluation (the final gather), as --reference.
       if (!py::isinstance<hrad::Reference>(value)) {
@@ -148,8 +162,14 @@ Result solve(const PyScene& s, py::object progress, const py::kwargs& kwargs) {
       r.solution = solver->solution();
       if (points) solver->add_point_radiosity(*points, r.solution);
     }
-    hrad::check_energy_balance(*s.scene, r.solution, hrad::energy_balance_options(o));
-    hrad::record_conform(*s.scene, r.solution);
+    hrad::finish_solution(*s.scene, o, r.solution);
+  }
+  if (strict && !r.solution.trusted()) {
+    std::string what = "the answer cannot be trusted: ";
+    for (size_t k = 0; k < r.solution.untrusted_reasons.size(); ++k) {
+      what += (k ? "; " : "") + r.solution.untrusted_reasons[k];
+    }
+    throw UntrustedError(what);
   }
   const hrad::Scene& scene = *s.scene;
   std::vector<RGB> E, rho;
@@ -262,6 +282,7 @@ py::array_t<float> render(const Result& r, std::optional<std::pair<int, int>> si
 PYBIND11_MODULE(hrad, m) {
   m.doc() = "hrad: hierarchical radiosity with flat and analytic references";
   py::register_exception<hrad::InputError>(m, "InputError", PyExc_ValueError);
+  py::register_exception<UntrustedError>(m, "UntrustedError", PyExc_RuntimeError);
 
   py::class_<PyScene>(m, "Scene")
       .def_property_readonly("name", [](const PyScene& s) { return s.scene->name; })
@@ -292,7 +313,21 @@ PYBIND11_MODULE(hrad, m) {
   py::class_<hrad::LeafFactorSums>(m, "LeafFactorSums")
       .def_readonly("gather", &hrad::LeafFactorSums::gather)
       .def_readonly("shoot", &hrad::LeafFactorSums::shoot)
+      .def_readonly("leaves_above", &hrad::LeafFactorSums::leaves_above)
+      .def_readonly("area_above_fraction", &hrad::LeafFactorSums::area_above_fraction)
+      .def_property_readonly("above",
+                             [](const hrad::LeafFactorSums& s) {
+                               return from_json(hrad::to_json(s)["above"]);
+                             })
       .def("to_dict", [](const hrad::LeafFactorSums& s) { return from_json(hrad::to_json(s)); });
+  py::class_<hrad::FactorSumCheck>(m, "FactorSumCheck")
+      .def_readonly("passes", &hrad::FactorSumCheck::passes)
+      .def_readonly("leaves_flagged", &hrad::FactorSumCheck::leaves_flagged)
+      .def_readonly("links_refined", &hrad::FactorSumCheck::links_refined)
+      .def_readonly("guarded_leaves", &hrad::FactorSumCheck::guarded_leaves)
+      .def_readonly("guarded_area_fraction", &hrad::FactorSumCheck::guarded_area_fraction)
+      .def_readonly("smallest_scale", &hrad::FactorSumCheck::smallest_scale)
+      .def("to_dict", [](const hrad::FactorSumCheck& c) { return from_json(hrad::to_json(c)); });
   py::class_<hrad::EnergyBalanceStats>(m, "EnergyBalanceStats")
       .def_readonly("geometric_escape_fraction",
                     &hrad::EnergyBalanceStats::geometric_escape_fraction)
@@ -366,10 +401,20 @@ PYBIND11_MODULE(hrad, m) {
       .def_readonly("budget", &hrad::HierarchicalStats::budget)
       .def_readonly("power_imbalance", &hrad::HierarchicalStats::power_imbalance)
       .def_readonly("leaf_factor_sums", &hrad::HierarchicalStats::leaf_factor_sums)
+      .def_readonly("factor_sum_check", &hrad::HierarchicalStats::factor_sum_check)
+      .def_property_readonly("error_estimate",
+                             [](const hrad::HierarchicalStats& s) -> py::object {
+                               // JSON null where unbounded, as "stats" has it.
+                               if (!std::isfinite(s.error_estimate)) return py::none();
+                               return py::float_(s.error_estimate);
+                             })
       .def("to_dict", [](const hrad::HierarchicalStats& s) { return from_json(hrad::to_json(s)); });
 
   py::class_<Result>(m, "Result")
       .def_property_readonly("method", [](const Result& r) { return r.solution.method; })
+      .def_property_readonly("trusted", [](const Result& r) { return r.solution.trusted(); })
+      .def_property_readonly("untrusted_reasons",
+                             [](const Result& r) { return r.solution.untrusted_reasons; })
       .def_readonly("patches", &Result::patches)
       .def_readonly("leaves", &Result::leaves)
       .def_readonly("links", &Result::links)
@@ -419,7 +464,8 @@ PYBIND11_MODULE(hrad, m) {
   m.def("solve", &solve, py::arg("scene"), py::kw_only(), py::arg("progress") = py::none(),
         "solve; keyword arguments are the options of hrad.options() (min_area for --min-area), "
         "and reference=R: B at R's points by the final gather, which error(result, R) then "
-        "measures, as `hrad solve --reference`");
+        "measures, as `hrad solve --reference`; strict=True raises hrad.UntrustedError where "
+        "the answer cannot be trusted (result.trusted, result.untrusted_reasons)");
   m.def("options", [] { return from_json(hrad::options_json()); },
         "the options table: name, type, range, default, methods, help");
   m.def(

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "hierarchy/push_pull.h"
@@ -83,6 +84,18 @@ std::string ConvergenceMonitor::add(double residual, double size) {
   if (n >= max_) return "max_iterations";
   if (budget_ != nullptr && budget_->out_of_time()) return "time_limit";
   return "";
+}
+
+double error_estimate(const std::vector<double>& history) {
+  const size_t k = history.size();
+  if (k == 0) return 0;
+  const double r = history.back();
+  if (k < 3 || !(r > 0)) return r;
+  const size_t m = std::min<size_t>(10, k - 1);
+  const double before = history[k - 1 - m];
+  if (!(before > r)) return std::numeric_limits<double>::infinity();
+  const double q = std::pow(r / before, 1.0 / static_cast<double>(m));
+  return r * q / (1 - q);
 }
 
 double radiosity_bound(const Scene& scene) {
@@ -184,7 +197,7 @@ IterationResult gather(Hierarchy& h, bool gauss_seidel, const IterationParams& p
         Stopwatch push_pull_time;
         for (uint32_t p = p0; p < p1; ++p) {
           const LeafSums s = push_pull(el, ranges, p, scene.patches[p].E, scene.patches[p].rho,
-                                       state.H, state.H_total, B, state.H_in[p]);
+                                       state.H, state.H_total, B, state.H_in[p], state.scale());
           sums.area_B += s.area_B;
           sums.area_change += s.area_change;
           sums.max_B = std::max(sums.max_B, s.max_B);
@@ -200,7 +213,8 @@ IterationResult gather(Hierarchy& h, bool gauss_seidel, const IterationParams& p
                         });
       result.seconds_solve += solve.seconds();
       Stopwatch push_pull_time;
-      sums = push_pull_all(scene, el, ranges, state.H, state.H_total, B, state.H_in);
+      sums = push_pull_all(scene, el, ranges, state.H, state.H_total, B, state.H_in,
+                           state.scale());
       result.seconds_push_pull += push_pull_time.seconds();
     }
     if (C > 0) {

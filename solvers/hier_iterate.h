@@ -27,6 +27,13 @@ struct IterationResult {
   double seconds_push_pull = 0;
 };
 
+// What a solve that stopped short of tol may still be off by, relative to B: the last change
+// r times q / (1 - q), the bound of a contraction of rate q, q measured over the last sweeps
+// of the history (at most ten). A change per sweep is no error bound where q is near 1 (rho
+// near 1 in a closed room: 1e-4 a sweep at q = 0.999 leaves B 10% short). Infinity where the
+// history does not shrink; the last change itself where it is too short to measure q.
+double error_estimate(const std::vector<double>& history);
+
 // Radiosity state besides Hierarchy::B: H is the irradiance gathered at each element's own
 // level (sum over its links of F B_s), H_total the same summed down from its ancestors,
 // clusters included. Oriented clusters hold theirs per lobe (H_lobe, H_lobe_total; one entry
@@ -35,6 +42,13 @@ struct GatherState {
   std::vector<RGB> H, H_total;
   std::vector<LobeRGB> H_lobe, H_lobe_total;
   std::vector<RGB> H_in;
+  // The contraction guard: per element, 1 / S for a leaf whose gathering factor sum S times
+  // its largest reflectance is at least 1 after the factor-sum check
+  // (HierarchicalSolver::check_factor_sums), else 1; empty when there is none. A leaf's
+  // irradiance is multiplied by it, so that every leaf's rho S is below 1 and each sweep a
+  // contraction in the maximum norm.
+  std::vector<float> leaf_scale;
+  const float* scale() const { return leaf_scale.empty() ? nullptr : leaf_scale.data(); }
 };
 
 // The clusters' part of a sweep: every cluster gathers from the radiosity held now (in

@@ -19,6 +19,11 @@
 
 namespace hrad {
 
+namespace {
+// Below this many patches touched by a shot, they receive it serially.
+constexpr size_t kSerialReceives = 16;
+}  // namespace
+
 IterationResult shoot(Hierarchy& h, const IterationParams& params, GatherState& state) {
   const Elements& el = h.elements();
   const Links& links = h.links();
@@ -50,6 +55,7 @@ IterationResult shoot(Hierarchy& h, const IterationParams& params, GatherState& 
     result.seconds_push_pull += push_pull_time.seconds();
   }
   std::vector<RGB> U = B;
+  const float* scale = state.scale();
   auto unshot_power = [&](uint32_t p) {
     return U[ranges.root(p)].sum() * el.area(ranges.root(p));
   };
@@ -81,7 +87,7 @@ IterationResult shoot(Hierarchy& h, const IterationParams& params, GatherState& 
       state.H[e] += dH[e];
       dH[e] = RGB::Zero();
       if (el.is_leaf(e)) {
-        const RGB dB = rho * dH_total[e];
+        const RGB dB = rho * dH_total[e] * (scale != nullptr ? double(scale[e]) : 1.0);
         B[e] += dB;
         check_radiosity(el, e, B[e], "a shot: rho dH at a leaf");
         U[e] += dB;
@@ -146,8 +152,15 @@ IterationResult shoot(Hierarchy& h, const IterationParams& params, GatherState& 
       result.seconds_solve += solve.seconds();
 
       Stopwatch push_pull_time;
-      tbb::parallel_for(size_t(0), touched_list.size(),
-                        [&](size_t t) { receive(touched_list[t], RGB::Zero()); });
+      // Each patch receives on its own data, so the order does not matter; a few patches are
+      // cheaper received in turn than handed to the scheduler (a shot at rho near 1 in a small
+      // room, hundreds of thousands of them, spent most of its time there).
+      if (touched_list.size() < kSerialReceives) {
+        for (const uint32_t p : touched_list) receive(p, RGB::Zero());
+      } else {
+        tbb::parallel_for(size_t(0), touched_list.size(),
+                          [&](size_t t) { receive(touched_list[t], RGB::Zero()); });
+      }
       result.seconds_push_pull += push_pull_time.seconds();
     }
     if (clusters_pending) {
@@ -202,6 +215,11 @@ IterationResult shoot(Hierarchy& h, const IterationParams& params, GatherState& 
   if (C > 0) hand_down_clusters(h, state);
   for (uint32_t p = 0; p < num_patches; ++p) {
     push(el, ranges, p, state.H, state.H_total, C > 0 ? state.H_in[p] : RGB(RGB::Zero()));
+  }
+  if (scale != nullptr) {
+    for (uint32_t e = C; e < n; ++e) {
+      if (el.is_leaf(e)) state.H_total[e] *= static_cast<double>(scale[e]);
+    }
   }
   result.seconds_push_pull += push_pull_time.seconds();
   return result;

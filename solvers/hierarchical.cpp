@@ -82,8 +82,11 @@ void write_links_obj(const std::string& path, const Hierarchy& h) {
 // the fraction of the view that reaches surfaces.
 // shoot, if given, gets every element's shooting sum (size elements; the leaves' are what
 // their power's share the links carry: 1 - it escapes).
+// The summaries, and per element (0 for inner elements and clusters) the gathering sums in
+// *gather and the shooting sums in *shoot where given.
 LeafFactorSums leaf_factor_sums(const Scene& scene, const Hierarchy& h,
-                                std::vector<double>* shoot = nullptr) {
+                                std::vector<double>* shoot = nullptr,
+                                std::vector<double>* gather_out = nullptr) {
   const Elements& el = h.elements();
   const Links& links = h.links();
   const uint32_t C = static_cast<uint32_t>(el.num_clusters());
@@ -181,7 +184,56 @@ LeafFactorSums leaf_factor_sums(const Scene& scene, const Hierarchy& h,
     shoot->resize(el.size());
     for (uint32_t e = 0; e < el.size(); ++e) (*shoot)[e] = shoot_total[e][0];
   }
-  return {summary(gather_total), summary(shoot_total)};
+  if (gather_out != nullptr) {
+    gather_out->assign(el.size(), 0.0);
+    for (uint32_t e = 0; e < el.size(); ++e) {
+      if (el.is_leaf(e)) (*gather_out)[e] = gather_total[e][0];
+    }
+  }
+  LeafFactorSums sums;
+  sums.gather = summary(gather_total);
+  sums.shoot = summary(shoot_total);
+  return sums;
+}
+
+// The leaves whose gathering sum is above 1 + kFactorSumTolerance, the largest first (at most
+// kListedExcesses listed), each with the largest link at it or an ancestor.
+void list_excesses(const Scene& scene, const Hierarchy& h, const std::vector<double>& gather,
+                   LeafFactorSums& sums) {
+  const Elements& el = h.elements();
+  const Links& links = h.links();
+  std::vector<uint32_t> above;
+  for (uint32_t e = 0; e < el.size(); ++e) {
+    if (el.is_leaf(e) && gather[e] > 1 + kFactorSumTolerance) above.push_back(e);
+  }
+  sums.leaves_above = above.size();
+  double area = 0;
+  for (const uint32_t e : above) area += el.area(e);
+  sums.area_above_fraction = scene.total_area() > 0 ? area / scene.total_area() : 0;
+  std::stable_sort(above.begin(), above.end(),
+                   [&](uint32_t a, uint32_t b) { return gather[a] > gather[b]; });
+  if (above.size() > kListedExcesses) above.resize(kListedExcesses);
+  const auto face_of = [&](uint32_t e) {
+    return el.is_cluster(e) ? -1 : scene.patches[el.patch[e]].face;
+  };
+  for (const uint32_t leaf : above) {
+    FactorSumExcess x;
+    x.leaf = leaf;
+    x.face = face_of(leaf);
+    x.line = scene.faces[static_cast<size_t>(x.face)].line;
+    x.sum = gather[leaf];
+    for (uint32_t a = leaf; a != kNoElement; a = el.parent[a]) {
+      for (uint32_t i = links.receiver_begin[a]; i < links.receiver_begin[a + 1]; ++i) {
+        if (links.F[i] > x.factor) {
+          x.factor = links.F[i];
+          x.source = links.source[i];
+        }
+      }
+    }
+    x.source_face = x.factor > 0 ? face_of(static_cast<uint32_t>(x.source)) : -1;
+    x.source_line = x.source_face >= 0 ? scene.faces[static_cast<size_t>(x.source_face)].line : 0;
+    sums.above.push_back(x);
+  }
 }
 
 }  // namespace
@@ -234,6 +286,8 @@ void HierarchicalSolver::build() {
   HRAD_CHECK(!hierarchy_);
   hierarchy_ = std::make_unique<Hierarchy>(scene_, params_);
   rounds_ = hierarchy_->link_and_refine() > 0 ? 1 : 0;
+  check_factor_sums(!oracle_->uses_radiosity() || options_.max_refinements == 0 ||
+                    !hierarchy_->counters().stopped_by.empty());
   iteration_.tol = options_.tol;
   iteration_.max_iterations = options_.max_iterations;
   iteration_.budget = &hierarchy_->params().budget;
@@ -292,7 +346,9 @@ uint64_t HierarchicalSolver::refine() {
   HRAD_CHECK(!done());
   Hierarchy& h = *hierarchy_;
   const size_t links_before = h.links().size();
-  const uint64_t refined = h.refine_again();
+  // The leaves whose factor sums the last round left above the tolerance send the links above
+  // them back in this round's pass (check_factor_sums marked them).
+  const uint64_t refined = h.refine_again(marked_.empty() ? nullptr : &marked_);
   if (progress_) {
     char line[200];
     std::snprintf(line, sizeof line,
@@ -314,7 +370,58 @@ uint64_t HierarchicalSolver::refine() {
     // the classroom's time, 3% of the hall's, and moved face luminances by 2e-6).
     last_round_ = static_cast<double>(refined) < options_.refine_tol * links_before;
   }
+  check_factor_sums(oracle_done_ || last_round_ || solves_ >= options_.max_refinements ||
+                    !h.counters().stopped_by.empty());
   return refined;
+}
+
+void HierarchicalSolver::check_factor_sums(bool before_last_solve) {
+  HRAD_CHECK(hierarchy_);
+  // Without visibility nothing hides: a sum past 1 is the model's (overlapping sources all
+  // seen), not a factor computed wrong, and the flat method solves the same system unguarded.
+  if (!options_.factor_check || options_.rays == 0) return;
+  Hierarchy& h = *hierarchy_;
+  std::vector<double> gather;
+  for (int pass = 0;; ++pass) {
+    leaf_factor_sums(scene_, h, nullptr, &gather);
+    // Above each leaf past the tolerance: its ancestors, surfaces and clusters.
+    const Elements& el = h.elements();
+    marked_.assign(el.size(), 0);
+    uint64_t n = 0;
+    for (uint32_t e = 0; e < el.size(); ++e) {
+      if (!el.is_leaf(e) || !(gather[e] > 1 + kFactorSumTolerance)) continue;
+      ++n;
+      for (uint32_t a = el.parent[e]; a != kNoElement && !marked_[a]; a = el.parent[a]) {
+        marked_[a] = 1;
+      }
+    }
+    factor_sum_check_.leaves_flagged += n;
+    if (n == 0) marked_.clear();
+    // A round's marks go with its next pass (refine); before the last solve, passes of their
+    // own.
+    if (n == 0 || !before_last_solve || pass == kFactorSumPasses ||
+        !h.counters().stopped_by.empty()) {
+      break;
+    }
+    const uint64_t refined = h.refine_into(marked_);
+    ++factor_sum_check_.passes;
+    factor_sum_check_.links_refined += refined;
+    if (refined == 0) break;
+  }
+  if (before_last_solve) marked_.clear();
+  // The guard, from the sums as they stand: a leaf where rho S >= 1 (it would give back at
+  // least what it gathers) has its irradiance scaled by 1 / S, so that every leaf's rho S is
+  // below 1 and a sweep a contraction in the maximum norm. Only there: elsewhere a sum a little
+  // above 1 beside one a little below is the constant elements' spread, which a closed scene
+  // averages out, and scaling every sum above 1 down lost light (scenes/hall.obj's loss went
+  // from 0.55% to 1.24% of the emission).
+  const Elements& el = h.elements();
+  state_.leaf_scale.clear();
+  for (uint32_t e = 0; e < gather.size(); ++e) {
+    if (!el.is_leaf(e) || !(scene_.patches[el.patch[e]].rho.maxCoeff() * gather[e] >= 1)) continue;
+    if (state_.leaf_scale.empty()) state_.leaf_scale.assign(gather.size(), 1.f);
+    state_.leaf_scale[e] = static_cast<float>(1 / gather[e]);
+  }
 }
 
 void HierarchicalSolver::run() {
@@ -413,6 +520,18 @@ Solution HierarchicalSolver::solution() const {
   if (!h.shares().empty()) {
     for (uint32_t e = 0; e < el.size(); ++e) carried += el.area(e) * h.shares().at(e, h.B);
   }
+  // What the contraction guard took from the leaves it scaled (GatherState::leaf_scale) the
+  // links carried but no leaf received: it leaves the solution as escaped power, where the
+  // energy balance sees it.
+  double guarded_leaves = 0, guarded_area = 0, smallest_scale = 1;
+  for (uint32_t e = 0; e < state.leaf_scale.size(); ++e) {
+    const double c = state.leaf_scale[e];
+    if (!el.is_leaf(e) || !(c < 1)) continue;
+    carried -= (1 / c - 1) * state.H_total[e] * el.area(e);
+    ++guarded_leaves;
+    guarded_area += el.area(e);
+    smallest_scale = std::min(smallest_scale, c);
+  }
   sol.power.escaped = leaving - carried;
   const double emitted = sol.power.emitted.sum();
   const double imbalance = (sol.power.emitted - sol.power.absorbed - sol.power.escaped).abs().sum();
@@ -460,6 +579,7 @@ Solution HierarchicalSolver::solution() const {
   st.residual_history = history_;
   st.converged = last.converged;
   st.stopped_by = last.stopped_by;
+  st.error_estimate = last.converged ? last.residual : error_estimate(last.history);
   st.refinement_rounds = rounds_;
   st.refinement_stopped_by = refinement_stopped_by;
   st.budget.max_links = budget.max_links;
@@ -473,8 +593,29 @@ Solution HierarchicalSolver::solution() const {
   st.power_imbalance = emitted > 0 ? imbalance / emitted : imbalance;
   // Each face's part of the escaped power: what its leaves send that the links do not carry
   // (the shooting sums hand a source's carried power to its leaves as the gathers take it).
-  std::vector<double> shoot_sum;
-  st.leaf_factor_sums = leaf_factor_sums(scene, h, &shoot_sum);
+  std::vector<double> shoot_sum, gather_sum;
+  st.leaf_factor_sums = leaf_factor_sums(scene, h, &shoot_sum, &gather_sum);
+  list_excesses(scene, h, gather_sum, st.leaf_factor_sums);
+  st.factor_sum_check = factor_sum_check_;
+  st.factor_sum_check.guarded_leaves = static_cast<uint64_t>(guarded_leaves);
+  st.factor_sum_check.guarded_area_fraction =
+      scene.total_area() > 0 ? guarded_area / scene.total_area() : 0;
+  st.factor_sum_check.smallest_scale = smallest_scale;
+  // Without visibility, or the check, a sum past 1 is no error of the method (the options say
+  // so): listed in the stats, not warned about.
+  if (st.leaf_factor_sums.leaves_above > 0 && options.factor_check && options.rays > 0) {
+    const FactorSumExcess& x = st.leaf_factor_sums.above.front();
+    std::ostringstream w;
+    w << st.leaf_factor_sums.leaves_above << " leaves gather a factor sum above "
+      << 1 + kFactorSumTolerance << " (where no sum may pass 1) after "
+      << factor_sum_check_.passes << " passes of refinement above them; the largest, "
+      << x.sum << ", at element " << x.leaf << " of the face at line " << x.line
+      << ", whose largest link (F = " << x.factor << ") is from "
+      << (x.source_face >= 0 ? "the face at line " + std::to_string(x.source_line)
+                             : std::string("a cluster"))
+      << " (stats.leaf_factor_sums.above lists them)";
+    warnings.push_back(w.str());
+  }
   sol.face_escaped.assign(scene.faces.size(), RGB::Zero());
   for (uint32_t e = 0; e < el.size(); ++e) {
     if (!el.is_leaf(e)) continue;

@@ -40,6 +40,8 @@ struct HierarchicalOptions {
   int gather_rays = kGatherRays;      // final gather at points (solvers/final_gather.h); 0: none
   int exposure_rays = 16;             // rays a patch measuring its exposure in oriented clusters
   bool leaf_shares = true;            // hierarchy/leaf_shares.h; false: every leaf the average
+  // HierarchicalSolver::check_factor_sums and the contraction guard (off without visibility).
+  bool factor_check = true;
   std::string dump_links;             // OBJ of link segments, if not empty
   // Budgets (0: none; max_memory 0: the default, half the physical memory and at most 8 GiB).
   // Reaching one stops refinement; the solve finishes on the hierarchy built so far and
@@ -57,6 +59,14 @@ struct HierarchicalOptions {
 
 // The default memory budget: half the physical memory, at most 8 GiB.
 uint64_t default_memory_budget();
+
+// A leaf's gathering factor sum (stats.leaf_factor_sums) is 1 in a closed scene with exact
+// factors and below 1 in an open one; the constant elements' coarse links spread it by a few
+// percent (the Cornell Box's leaves within 0.9 .. 1.03 at the defaults, the furnaces' within
+// 5e-3 with the leaf shares). Past this it is a factor or a visible fraction computed wrong
+// for that leaf, which rho near 1 turns into created light and a diverging iteration.
+constexpr double kFactorSumTolerance = 0.05;
+constexpr int kFactorSumPasses = 1;
 
 // The hierarchical method as steps, so that experiments and studies run exactly what
 // `hrad solve` runs and look inside between the steps:
@@ -85,6 +95,13 @@ class HierarchicalSolver {
   const IterationResult& iterate();
   uint64_t refine();
   bool done() const { return !refinement_stopped_by_.empty(); }
+  // build() and refine() end with it: a leaf whose gathering factor sum exceeds
+  // 1 + kFactorSumTolerance marks the links above it for refinement (Hierarchy::refine_into),
+  // which the next round's pass takes with the oracle's; before the last solve, up to
+  // kFactorSumPasses passes of their own. The sums still above the tolerance are reported
+  // (stats.leaf_factor_sums.above, a warning), and the contraction guard is set from the sums
+  // (GatherState::leaf_scale).
+  void check_factor_sums(bool before_last_solve);
   // The sequence above, and the --dump-links file if asked for.
   void run();
 
@@ -125,6 +142,8 @@ class HierarchicalSolver {
   bool oracle_done_ = false;        // the last refine() refined nothing: one more solve, to tol
   double seconds_solve_ = 0, seconds_push_pull_ = 0;
   std::string refinement_stopped_by_;
+  FactorSumCheck factor_sum_check_;  // what check_factor_sums did, over all rounds
+  std::vector<uint8_t> marked_;      // its marks for the next round (per element; empty: none)
 };
 
 // The whole method: HierarchicalSolver::run, then its solution; with points given, also B at

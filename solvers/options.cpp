@@ -8,6 +8,7 @@
 
 #include "hierarchy/cluster.h"
 #include "hierarchy/oracle.h"
+#include "solvers/trust.h"
 #include "util/check.h"
 
 namespace hrad {
@@ -141,6 +142,11 @@ std::vector<OptionSpec> make_table() {
            "source sends its ancestors' average, as before leaf shares (without them a closed "
            "scene's leaves' factor sums spread about 1: stats.leaf_factor_sums)",
            [](SolveOptions& o, const OptionValue& v) { o.hier.leaf_shares = !as_flag(v); }),
+      flag("no-factor-check", kHierarchical,
+           "no factor-sum check: leaves whose gathering sums pass 1.05 send nothing back to "
+           "refinement, and no contraction guard scales them (stats.factor_sum_check; off "
+           "anyway with --no-visibility, where sums past 1 are the model's: nothing hides)",
+           [](SolveOptions& o, const OptionValue& v) { o.hier.factor_check = !as_flag(v); }),
       integer(
           "max-refinements", 0, 1000, "12", kHierarchical, "multigridding rounds at most",
           [](SolveOptions& o, const OptionValue& v) { o.hier.max_refinements = int(as_int(v)); }),
@@ -349,8 +355,10 @@ HierarchicalOptions hierarchical_options(const SolveOptions& s) {
   return o;
 }
 
-void record_conform(const Scene& scene, Solution& solution) {
+void finish_solution(const Scene& scene, const SolveOptions& s, Solution& solution) {
+  check_energy_balance(scene, solution, energy_balance_options(s));
   std::visit([&](auto& method_stats) { method_stats.conform = scene.conform; }, solution.stats);
+  solution.untrusted_reasons = untrusted_reasons(solution);
 }
 
 Solution solve(const Scene& scene, const SolveOptions& s, ProgressCallback progress,
@@ -364,8 +372,7 @@ Solution solve(const Scene& scene, const SolveOptions& s, ProgressCallback progr
   } else {
     solution = solve_hierarchical(scene, hierarchical_options(s), std::move(progress), points);
   }
-  check_energy_balance(scene, solution, energy_balance_options(s));
-  record_conform(scene, solution);
+  finish_solution(scene, s, solution);
   return solution;
 }
 

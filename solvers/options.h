@@ -80,8 +80,11 @@ HierarchicalOptions hierarchical_options(const SolveOptions& options);
 // The energy-balance check's (solvers/energy_balance.h), which solve() runs after the method.
 EnergyBalanceOptions energy_balance_options(const SolveOptions& options);
 
-// Copies what conditioning did to the scene (Scene::conform) into the solution's stats.
-void record_conform(const Scene& scene, Solution& solution);
+// What solve() does after the method, for every caller that runs a method itself (the Python
+// module keeps the solver for its links): the energy-balance check, what conditioning did to
+// the scene (Scene::conform) into the stats, and whether the answer can be trusted
+// (Solution::untrusted_reasons, solvers/trust.h).
+void finish_solution(const Scene& scene, const SolveOptions& options, Solution& solution);
 
 // Solves by the chosen method (check_solve_options first). progress gets the long phases'
 // state, in words; the library itself never prints.

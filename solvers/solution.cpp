@@ -58,6 +58,8 @@ nlohmann::json solution_json(const Scene& scene, const Solution& s) {
       {"scene", scene.name},
       {"scene_hash", scene.content_hash},
       {"method", s.method},
+      {"trusted", s.trusted()},
+      {"untrusted_reasons", s.untrusted_reasons},
       {"patches", patches},
       {"power",
        {{"emitted", to_json(s.power.emitted)},

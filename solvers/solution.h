@@ -59,6 +59,10 @@ struct Solution {
   SurfacePoints point_at;  // the points of point_B
   MethodStats stats;  // FlatStats or HierarchicalStats, as method says
   nlohmann::json extra = nlohmann::json::object();  // method-specific results (per_emitter, ...)
+  // Why the answer cannot be trusted (solvers/trust.h), one sentence each; empty: trusted.
+  std::vector<std::string> untrusted_reasons;
+
+  bool trusted() const { return untrusted_reasons.empty(); }
 
   const CoreStats& core_stats() const { return hrad::core_stats(stats); }
   // The method's own stats; a CHECK failure for the other method.

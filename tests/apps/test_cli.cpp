@@ -161,16 +161,40 @@ TEST(Cli, FormFactorsReportPartialOcclusion) {
   }
 }
 
-// A budget stops refinement, not the run: exit 0, a warning, and the JSON names the budget.
+// A budget stops refinement, not the run: a warning, and the JSON names the budget. At 3,000
+// links the Cornell Box's answer loses 29% of its light (unresolved coarse links): written, but
+// untrusted (exit status 3).
 TEST(Cli, BudgetStopsRefinementWithAWarning) {
   const std::string out = temp("budget.json");
   const CmdResult r = hrad("solve cornell --max-links 3000 --json " + out);
-  ASSERT_EQ(r.status, 0) << r.out;
+  ASSERT_EQ(r.status, 3) << r.out;
   EXPECT_NE(r.out.find("warning: budget max_links reached"), std::string::npos) << r.out;
   const auto j = read_json(out);
   EXPECT_EQ(j["stats"]["refinement_stopped_by"], "max_links");
   EXPECT_LE(j["stats"]["links"].get<long>(), 3000);
   EXPECT_TRUE(j["stats"]["converged"].get<bool>()) << "the solve still finishes on what was built";
+  EXPECT_FALSE(j["trusted"].get<bool>());
+}
+
+// An answer that cannot be trusted is written but is no success: a memory budget far too small
+// for the closed hall leaves cluster links that carry nothing, the answer loses more than 5% of
+// its light, and hrad exits with status 3, its JSON saying why and its last line too.
+TEST(Cli, UntrustedAnswerExitsWithStatusThree) {
+  const std::string out = temp("untrusted.json");
+  const CmdResult r =
+      hrad("solve " + std::string(HRAD_SOURCE_DIR) + "/scenes/hall.obj --max-memory 1048576 --json " + out);
+  ASSERT_EQ(r.status, 3) << r.out;
+  std::string last = r.out.substr(0, r.out.size() - 1);
+  last = last.substr(last.rfind('\n') + 1);
+  EXPECT_EQ(last.rfind("hrad: untrusted answer (exit status 3): the answer loses", 0), 0u) << last;
+  const auto j = read_json(out);
+  EXPECT_FALSE(j["trusted"].get<bool>());
+  ASSERT_GE(j["untrusted_reasons"].size(), 1u);
+  // The same scene at the defaults is trusted, exit 0.
+  const CmdResult ok = hrad("solve " + std::string(HRAD_SOURCE_DIR) + "/scenes/hall.obj --json " + out);
+  ASSERT_EQ(ok.status, 0) << ok.out;
+  EXPECT_TRUE(read_json(out)["trusted"].get<bool>());
+  EXPECT_TRUE(read_json(out)["untrusted_reasons"].empty());
 }
 
 // Same input and seed, same answer with any number of threads (costs aside).

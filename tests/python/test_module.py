@@ -210,7 +210,7 @@ def test_typed_stats_to_dict_is_the_cli_stats(tmp_path, cornell, kwargs):
     renamed = JSON_KEY_ATTRIBUTE[r.method]
     for key, value in d.items():
         attr = getattr(st, renamed.get(key, key))
-        if key in ("budget", "leaf_factor_sums", "leaf_shares", "energy_balance"):
+        if key in ("budget", "leaf_factor_sums", "leaf_shares", "energy_balance", "factor_sum_check"):
             assert attr.to_dict() == value
         elif key == "warning":
             assert attr == [value]
@@ -337,3 +337,20 @@ def test_peak_memory_is_hrad_own_not_its_parents(tmp_path):
     peak = json.loads(out.read_text())["stats"]["peak_memory_bytes"]
     assert 1 << 20 < peak < 150 << 20, peak
     assert len(ballast) == 300 << 20
+
+
+def test_untrusted_answer_is_flagged_and_strict_raises():
+    """A memory budget far too small for the closed hall: the answer loses more than 5% of its
+    light; the result says so, and strict=True raises hrad.UntrustedError (as hrad solve exits
+    with status 3)."""
+    hall = hrad.load(os.path.join(SOURCE, "scenes", "hall.obj"))
+    r = hrad.solve(hall, max_memory=1 << 20)
+    assert r.trusted is False
+    assert any("loses" in reason for reason in r.untrusted_reasons)
+    assert r.to_json()["trusted"] is False
+    with pytest.raises(hrad.UntrustedError, match="cannot be trusted: the answer loses"):
+        hrad.solve(hall, max_memory=1 << 20, strict=True)
+    ok = hrad.solve(hall, strict=True)
+    assert ok.trusted is True and ok.untrusted_reasons == []
+    with pytest.raises(ValueError, match="strict"):
+        hrad.solve(hall, strict=1)

@@ -115,7 +115,10 @@ TEST(Hierarchical, UnevenFurnaceAtTheDefaultsOfEveryOracle) {
       const LeafFactorSums& sums = s.hierarchical_stats().leaf_factor_sums;
       EXPECT_LT(sums.gather.max - sums.gather.min, 1e-2) << "rho " << rho << " " << oracle;
       if (rho == 0.9 && std::string(oracle) == "f") {
+        // Without them, and without the factor-sum check, whose refinement would otherwise
+        // take the spread away as the shares do, at the cost of links.
         o.leaf_shares = false;
+        o.factor_check = false;
         const Solution without = solve_hierarchical(scene, o);
         double off = 0;
         for (const RGB& B : without.face_B) off = std::max(off, (B / exact - 1).abs().maxCoeff());
@@ -278,6 +281,10 @@ TEST(Hierarchical, RefineTolEndsAfterTheSolveOfAQuietRound) {
   static const Scene scene = load_scene("cornell");
   HierarchicalOptions o;  // bf at its defaults
   o.refine_tol = 0;
+  // The rounds alone: the factor-sum check adds passes of its own before the last solve, so a
+  // round that is the last under refine_tol leaves more links than the same round followed by
+  // others.
+  o.factor_check = false;
   HierarchicalSolver full(scene, o);
   full.build();
   std::vector<double> fraction;     // what each refine() refined, over the links it started from
