@@ -5,7 +5,10 @@
 // geometry real files are full of: polygons coplanar with, overlapping, sharing an edge or a
 // vertex with, or parallel at a tiny gap to the one before; exact and reversed duplicates;
 // slivers; quads bent off their plane by 1e-12 to 1e-5 of their size; everything scaled and
-// moved far from the origin. One input in four is instead a closed box (its faces possibly
+// moved far from the origin; and, as real exports have them, a small face piercing a large
+// one, reflectances within 1e-6 of 1, every polygon written again reversed (a two-sided
+// export) and the scene conditioned (cut along its contacts and crossings) before the checks.
+// One input in four is instead a closed box (its faces possibly
 // cut in two, bent and moved), where the form factors of every face must add up to one. The
 // scene goes through the OBJ import as text, then every kernel, one refinement and a short
 // solve of both methods run on it, and check_geometry returns the first property broken:
@@ -16,7 +19,8 @@
 //   - in a closed box, every face's factors add up to 1 within the kernel's tolerance, and
 //     every pair is exactly visible;
 //   - visible fractions in [0, 1]; link factors in [0, 1]; B finite and >= 0 everywhere, and
-//     a converged iteration on a physical scene (every reflectance below 1).
+//     a converged iteration on a physical scene (every reflectance below 1), or one stopped at
+//     the iteration budget with a finite error estimate; the hierarchy never diverging.
 // A refusal of the OBJ (InputError) is not a finding.
 #pragma once
 
@@ -30,6 +34,7 @@
 #include <vector>
 
 #include "hierarchy/numerical_guard.h"
+#include "kernels/conform.h"
 #include "kernels/form_factor.h"
 #include "kernels/random.h"
 #include "kernels/visibility.h"
@@ -63,6 +68,7 @@ struct GeometryInput {
   std::string obj, mtl;
   bool closed = false;  // a closed box: row sums 1, every pair visible
   const char* solver = "gather-gs";  // the hierarchical solver to run
+  bool conform = false;  // the scene conditioned (cut along contacts) before the checks
 };
 
 namespace detail {
@@ -184,14 +190,52 @@ inline GeometryInput decode_geometry(const uint8_t* data, size_t size) {
     if (in.below(3) == 0) bend(v, std::pow(10.0, (g.closed ? -7.0 : -5.0) - in.below(8)));
   }
   // Materials: one emitter at least; reflectances below 1, so every system converges.
+  std::vector<double> rho(polys.size()), Ke(polys.size());
+  for (size_t k = 0; k < polys.size(); ++k) {
+    rho[k] = in.below(4) == 0 ? 0.99 : in.range(0, 0.95);
+    Ke[k] = k == 0 || in.below(4) == 0 ? in.range(0.01, 10) : 0.0;
+  }
+  static const char* const kSolvers[3] = {"gather-gs", "gather-jacobi", "shoot"};
+  g.solver = kSolvers[in.below(3)];
+  // What real exports add, chosen by one byte after all the above (an input that ends before
+  // it reads 0 there and decodes as it did before these were added): conditioning before the
+  // checks; a small face
+  // piercing the first polygon through its interior; every reflectance that is not an
+  // emitter's within 1e-6 of 1 (RenderPark's rule for rd + rs >= 1); every polygon written
+  // again reversed, as two-sided exports do.
+  const uint32_t extra = in.byte();
+  g.conform = (extra & 1) != 0;
+  if ((extra & 2) != 0 && polys.size() < 8 && polys[0].size() >= 3) {
+    const std::vector<Vec3>& p0 = polys[0];
+    const Vec3 pu = p0[1] - p0[0], pw = p0[2] - p0[1];
+    const Vec3 nrm = pu.cross(pw).normalized();
+    const double s = in.range(0.2, 0.6), t = in.range(0.2, 0.6), size = in.range(0.01, 0.3);
+    const Vec3 centre = p0[0] + s * pu + t * pw;
+    const Vec3 along = size * pu, up = size * pu.norm() * nrm;
+    polys.push_back({centre - 0.5 * along - 0.5 * up, centre + 0.5 * along - 0.5 * up,
+                     centre + 0.5 * along + 0.5 * up, centre - 0.5 * along + 0.5 * up});
+    rho.push_back(in.range(0, 0.95));
+    Ke.push_back(0);
+  }
+  if ((extra & 4) != 0) {
+    for (size_t k = 0; k < rho.size(); ++k) {
+      if (!(Ke[k] > 0)) rho[k] = 0.999999;
+    }
+  }
+  if ((extra & 8) != 0 && polys.size() <= 4) {
+    const size_t m = polys.size();
+    for (size_t k = 0; k < m; ++k) {
+      polys.push_back({polys[k].rbegin(), polys[k].rend()});
+      rho.push_back(rho[k]);
+      Ke.push_back(Ke[k]);
+    }
+  }
   std::ostringstream obj, mtl;
   obj << "mtllib fuzz.mtl\n";
   char line[256];
   for (size_t k = 0; k < polys.size(); ++k) {
-    const double rho = in.below(4) == 0 ? 0.99 : in.range(0, 0.95);
-    const double Ke = k == 0 || in.below(4) == 0 ? in.range(0.01, 10) : 0.0;
     std::snprintf(line, sizeof line, "newmtl m%zu\nKd %.17g %.17g %.17g\nKe %.17g %.17g %.17g\n", k,
-                  rho, rho, rho, Ke, Ke, Ke);
+                  rho[k], rho[k], rho[k], Ke[k], Ke[k], Ke[k]);
     mtl << line;
   }
   for (size_t k = 0; k < polys.size(); ++k) {
@@ -210,15 +254,15 @@ inline GeometryInput decode_geometry(const uint8_t* data, size_t size) {
   }
   g.obj = obj.str();
   g.mtl = mtl.str();
-  static const char* const kSolvers[3] = {"gather-gs", "gather-jacobi", "shoot"};
-  g.solver = kSolvers[in.below(3)];
   return g;
 }
 
 inline Scene import_geometry(const GeometryInput& g) {
-  return import_obj(NamedText{"fuzz.obj", g.obj}, [&](const std::string&, std::string*) {
+  Scene scene = import_obj(NamedText{"fuzz.obj", g.obj}, [&](const std::string&, std::string*) {
     return std::optional<NamedText>(NamedText{"fuzz.mtl", g.mtl});
   });
+  if (g.conform) conform_scene(scene);
+  return scene;
 }
 
 namespace detail {
@@ -380,9 +424,18 @@ inline std::string check_geometry(const Scene& scene, bool closed,
       if (contraction && !(sol.leaves.B[k] >= 0).all())
         return std::string(method) + ": leaf radiosity negative in a contraction";
     }
-    if (contraction && !sol.core_stats().converged)
+    // A contraction converges, or (rho within 1e-6 of 1: thousands of sweeps a decade) stops at
+    // the iteration budget with a finite error estimate.
+    const bool hierarchical = sol.method == "hierarchical";
+    const bool honest_stop = hierarchical && sol.hierarchical_stats().stopped_by == "max_iterations" &&
+                             std::isfinite(sol.hierarchical_stats().error_estimate);
+    if (contraction && !sol.core_stats().converged && !honest_stop)
       return std::string(method) + ": a contraction did not converge (" +
-             (sol.method == "hierarchical" ? sol.hierarchical_stats().stopped_by : "?") + ")";
+             (hierarchical ? sol.hierarchical_stats().stopped_by : "?") + ")";
+    // The hierarchy keeps every sweep a contraction whatever its sums (the guard), so it never
+    // diverges where visibility is traced.
+    if (hierarchical && sol.hierarchical_stats().stopped_by == "diverged")
+      return std::string(method) + ": diverged, with the contraction guard on";
     return {};
   };
   {
