@@ -205,7 +205,9 @@ inline GeometryInput decode_geometry(const uint8_t* data, size_t size) {
   // again reversed, as two-sided exports do.
   const uint32_t extra = in.byte();
   g.conform = (extra & 1) != 0;
-  if ((extra & 2) != 0 && polys.size() < 8 && polys[0].size() >= 3) {
+  // A closed box keeps its own faces only (its rows must add up to 1): no piercing face and no
+  // outward twins there.
+  if ((extra & 2) != 0 && !g.closed && polys.size() < 8 && polys[0].size() >= 3) {
     const std::vector<Vec3>& p0 = polys[0];
     const Vec3 pu = p0[1] - p0[0], pw = p0[2] - p0[1];
     const Vec3 nrm = pu.cross(pw).normalized();
@@ -222,7 +224,7 @@ inline GeometryInput decode_geometry(const uint8_t* data, size_t size) {
       if (!(Ke[k] > 0)) rho[k] = 0.999999;
     }
   }
-  if ((extra & 8) != 0 && polys.size() <= 4) {
+  if ((extra & 8) != 0 && !g.closed && polys.size() <= 4) {
     const size_t m = polys.size();
     for (size_t k = 0; k < m; ++k) {
       polys.push_back({polys[k].rbegin(), polys[k].rend()});
