@@ -19,11 +19,6 @@
 
 namespace hrad {
 
-namespace {
-// Below this many patches touched by a shot, they receive it serially.
-constexpr size_t kSerialReceives = 16;
-}  // namespace
-
 IterationResult shoot(Hierarchy& h, const IterationParams& params, GatherState& state) {
   const Elements& el = h.elements();
   const Links& links = h.links();
@@ -152,15 +147,8 @@ IterationResult shoot(Hierarchy& h, const IterationParams& params, GatherState& 
       result.seconds_solve += solve.seconds();
 
       Stopwatch push_pull_time;
-      // Each patch receives on its own data, so the order does not matter; a few patches are
-      // cheaper received in turn than handed to the scheduler (a shot at rho near 1 in a small
-      // room, hundreds of thousands of them, spent most of its time there).
-      if (touched_list.size() < kSerialReceives) {
-        for (const uint32_t p : touched_list) receive(p, RGB::Zero());
-      } else {
-        tbb::parallel_for(size_t(0), touched_list.size(),
-                          [&](size_t t) { receive(touched_list[t], RGB::Zero()); });
-      }
+      tbb::parallel_for(size_t(0), touched_list.size(),
+                        [&](size_t t) { receive(touched_list[t], RGB::Zero()); });
       result.seconds_push_pull += push_pull_time.seconds();
     }
     if (clusters_pending) {

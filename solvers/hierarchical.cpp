@@ -81,9 +81,8 @@ void write_links_obj(const std::string& path, const Hierarchy& h) {
 // what is left is the rule the shares take the leaves' factors by. In an open scene both are
 // the fraction of the view that reaches surfaces.
 // shoot, if given, gets every element's shooting sum (size elements; the leaves' are what
-// their power's share the links carry: 1 - it escapes).
-// The summaries, and per element (0 for inner elements and clusters) the gathering sums in
-// *gather and the shooting sums in *shoot where given.
+// their power's share the links carry: 1 - it escapes); gather_out every leaf's gathering sum
+// (0 for inner elements and clusters).
 LeafFactorSums leaf_factor_sums(const Scene& scene, const Hierarchy& h,
                                 std::vector<double>* shoot = nullptr,
                                 std::vector<double>* gather_out = nullptr) {
@@ -523,7 +522,8 @@ Solution HierarchicalSolver::solution() const {
   // What the contraction guard took from the leaves it scaled (GatherState::leaf_scale) the
   // links carried but no leaf received: it leaves the solution as escaped power, where the
   // energy balance sees it.
-  double guarded_leaves = 0, guarded_area = 0, smallest_scale = 1;
+  uint64_t guarded_leaves = 0;
+  double guarded_area = 0, smallest_scale = 1;
   for (uint32_t e = 0; e < state.leaf_scale.size(); ++e) {
     const double c = state.leaf_scale[e];
     if (!el.is_leaf(e) || !(c < 1)) continue;
@@ -597,7 +597,7 @@ Solution HierarchicalSolver::solution() const {
   st.leaf_factor_sums = leaf_factor_sums(scene, h, &shoot_sum, &gather_sum);
   list_excesses(scene, h, gather_sum, st.leaf_factor_sums);
   st.factor_sum_check = factor_sum_check_;
-  st.factor_sum_check.guarded_leaves = static_cast<uint64_t>(guarded_leaves);
+  st.factor_sum_check.guarded_leaves = guarded_leaves;
   st.factor_sum_check.guarded_area_fraction =
       scene.total_area() > 0 ? guarded_area / scene.total_area() : 0;
   st.factor_sum_check.smallest_scale = smallest_scale;
