@@ -29,6 +29,15 @@ nlohmann::json scene_info(const Scene& scene, double seconds) {
     inputs = std::max<long>(inputs, f.input_face + 1);
   }
   if (inputs == 0) inputs = static_cast<long>(scene.faces.size());  // built-in scenes
+  // What the MGF import skipped and repaired (zero for other formats).
+  const MgfReport mgf = scene.mgf.value_or(MgfReport());
+  nlohmann::json unknown = nlohmann::json::array();
+  for (const auto& u : mgf.unknown) {
+    unknown.push_back({{"entity", u.entity},
+                       {"count", u.count},
+                       {"file", scene.files.at(u.file)},
+                       {"line", u.line}});
+  }
   return {{"scene", scene.name},
           {"scene_hash", scene.content_hash},
           {"faces", scene.faces.size()},
@@ -44,6 +53,10 @@ nlohmann::json scene_info(const Scene& scene, double seconds) {
           {"emitted_power", rgb(power)},
           {"reflectance_area", rgb(reflectance)},
           {"seconds", seconds},
+          {"unknown_entities", mgf.unknown_entities},
+          {"unknown", unknown},
+          {"colours_clipped", mgf.colours_clipped},
+          {"materials_scaled", mgf.materials_scaled},
           {"conform", scene.conform ? to_json(*scene.conform) : nlohmann::json(nullptr)},
           {"warnings", scene.warnings}};
 }
@@ -67,6 +80,17 @@ void print_table(const nlohmann::json& j) {
   std::printf("emitting area     %.6g\n", j["emitting_area"].get<double>());
   std::printf("emitted power     %s (sum of A E, R G B)\n", triple(j["emitted_power"]).c_str());
   std::printf("reflectance area  %s (sum of A rho)\n", triple(j["reflectance_area"]).c_str());
+  if (j["unknown_entities"].get<long>() + j["colours_clipped"].get<long>() +
+          j["materials_scaled"].get<long>() > 0) {
+    std::printf("MGF repairs       %ld unknown entities skipped, %ld colours clipped, %ld materials "
+              "scaled below rd + rs = 1\n",
+              j["unknown_entities"].get<long>(), j["colours_clipped"].get<long>(),
+              j["materials_scaled"].get<long>());
+  for (const auto& u : j["unknown"]) {
+    std::printf("  unknown '%s'    %ld, the first at %s:%d\n", u["entity"].get<std::string>().c_str(),
+                u["count"].get<long>(), u["file"].get<std::string>().c_str(), u["line"].get<int>());
+    }
+  }
   if (!j["conform"].is_null()) {
     const nlohmann::json& c = j["conform"];
     std::printf("conditioning      %ld segments cut %ld patches of %ld faces into %ld patches; "

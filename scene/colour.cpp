@@ -65,7 +65,11 @@ Chromaticity spectrum_chromaticity(double lo, double hi, const std::vector<doubl
     const double f = u - static_cast<double>(i);
     return (1 - f) * v[i] + f * v[i + 1];
   });
-  if (!(xyz.y() > 0) || !(xyz.sum() > 0)) throw std::invalid_argument("no visible power");
+  // Negative samples may give a negative luminance (a basis spectrum, to be mixed): kept, with
+  // xy = XYZ / (X + Y + Z) as ever; only a zero Y or X + Y + Z leaves no chromaticity.
+  if (!(std::abs(xyz.y()) > 0) || !(std::abs(xyz.sum()) > 0)) {
+    throw std::invalid_argument("no visible luminance");
+  }
   return to_xy(xyz);
 }
 
@@ -80,6 +84,9 @@ Chromaticity blackbody_chromaticity(double kelvin) {
 Chromaticity mix_chromaticities(const std::vector<double>& w, const std::vector<Chromaticity>& c) {
   Eigen::Vector3d xyz = Eigen::Vector3d::Zero();
   for (std::size_t i = 0; i < w.size(); ++i) xyz += to_xyz(c[i], w[i]);
+  if (!(std::abs(xyz.y()) > 0) || !(std::abs(xyz.sum()) > 0) || !xyz.allFinite()) {
+    throw std::invalid_argument("the mix has no luminance");
+  }
   return to_xy(xyz);
 }
 

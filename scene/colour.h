@@ -33,8 +33,9 @@ struct Chromaticity {
 Eigen::Vector3d colour_matching(double lambda_nm);
 
 // The chromaticity of a spectrum sampled evenly from lambda_min to lambda_max nm (MGF `cspec`),
-// linear between samples and zero outside. Throws std::invalid_argument if it has no luminous
-// power (every sample zero, or only outside the visible range).
+// linear between samples and zero outside. Samples may be negative (a basis spectrum, to be
+// mixed); its luminance may then be negative too. Throws std::invalid_argument if its luminance
+// or X + Y + Z is zero (every sample zero, or only outside the visible range).
 Chromaticity spectrum_chromaticity(double lambda_min, double lambda_max,
                                    const std::vector<double>& samples);
 
@@ -42,7 +43,8 @@ Chromaticity spectrum_chromaticity(double lambda_min, double lambda_max,
 Chromaticity blackbody_chromaticity(double kelvin);
 
 // Colours of luminance weights[i] and chromaticities c[i], added (MGF `cmix`: the weights are
-// luminances, the sum is taken in XYZ).
+// luminances, the sum is taken in XYZ; as mixing the spectra, since both are linear). Throws
+// std::invalid_argument if the sum has no luminance.
 Chromaticity mix_chromaticities(const std::vector<double>& weights,
                                 const std::vector<Chromaticity>& c);
 

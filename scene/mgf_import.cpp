@@ -87,8 +87,12 @@ struct Vertex {
   bool has_p = false;
 };
 
+// RenderPark's rule for a material that would reflect all it receives: when the largest channel
+// of Rd + Rs reaches 1, both are scaled so that it is 1 - 1e-6.
+constexpr double kMostReflectance = 1 - 1e-6;
+
 struct MgfMaterial {
-  Chromaticity rd_c, ed_c;
+  Chromaticity rd_c, ed_c, rs_c;
   double rd = 0, td = 0, rs = 0, ts = 0, ed = 0;
   int sides = 2;  // MGF's default
   int scene_index = -1;  // its Scene::materials entry while unchanged
@@ -113,6 +117,8 @@ class Reader {
                                      "needs surfaces");
     }
     report_dropped();
+    report_unknown();
+    scene_.mgf = report_;
     b_.finish();
   }
 
@@ -321,11 +327,10 @@ class Reader {
     } else if (e == "cspec") {
       if (t.size() < 4) throw b_.error(at, "'cspec' needs l_min l_max and at least one value");
       const double lo = number(at, t[1]), hi = number(at, t[2]);
+      // Negative samples are allowed (MGF's illums.mgf has the CIE daylight basis spectra, made
+      // to be mixed by cmix): only a colour a material ends up with must be in the gamut.
       std::vector<double> v;
-      for (std::size_t k = 3; k < t.size(); ++k) {
-        v.push_back(number(at, t[k]));
-        if (v.back() < 0) throw b_.error(at, "spectral value " + t[k] + " is negative");
-      }
+      for (std::size_t k = 3; k < t.size(); ++k) v.push_back(number(at, t[k]));
       if (v.size() == 1) v.push_back(v[0]);
       if (!(lo > 0 && hi > lo)) {
         throw b_.error(at, "'cspec' needs 0 < l_min < l_max (nm), got " + t[1] + " " + t[2]);
@@ -333,8 +338,8 @@ class Reader {
       try {
         colour() = spectrum_chromaticity(lo, hi, v);
       } catch (const std::invalid_argument&) {
-        throw b_.error(at, "the spectrum has no power in the visible range (380-780 nm), so it "
-                           "has no colour");
+        throw b_.error(at, "the spectrum has no luminance in the visible range (380-780 nm), so "
+                           "it has no colour");
       }
     } else if (e == "cct") {
       expect(at, t, 1, 1, "one temperature (K)");
@@ -351,15 +356,19 @@ class Reader {
       std::vector<Chromaticity> c;
       double sum = 0;
       for (std::size_t k = 1; k < t.size(); k += 2) {
+        // Negative weights too (daylight as S0 + M1 S1 + M2 S2): the mix is checked where used.
         w.push_back(number(at, t[k]));
-        if (w.back() < 0) throw b_.error(at, "mixing weight " + t[k] + " is negative");
         sum += w.back();
         const auto it = colours_.find(t[k + 1]);
         if (it == colours_.end()) throw b_.error(at, "unknown colour '" + t[k + 1] + "'");
         c.push_back(it->second);
       }
-      if (!(sum > 0)) throw b_.error(at, "the mixing weights add up to zero");
-      colour() = mix_chromaticities(w, c);
+      if (sum == 0) throw b_.error(at, "the mixing weights add up to zero");
+      try {
+        colour() = mix_chromaticities(w, c);
+      } catch (const std::invalid_argument&) {
+        throw b_.error(at, "the mixed colour has no luminance, so it has no chromaticity");
+      }
     } else if (e == "m") {
       context(at, t, materials_, material_name_, unnamed_material_, MgfMaterial());
     } else if (e == "sides") {
@@ -390,7 +399,13 @@ class Reader {
       const double x = number(at, t[1]);
       number(at, t[2]);
       if (x < 0 || x > 1) throw b_.error(at, "'" + e + "' " + t[1] + " is outside [0, 1]");
-      (e == "rs" ? change().rs : change().ts) = x;
+      MgfMaterial& m = change();
+      if (e == "rs") {
+        m.rs = x;
+        m.rs_c = colour();
+      } else {
+        m.ts = x;
+      }
     } else if (e == "ir") {
       expect(at, t, 2, 2, "two numbers (real and imaginary index of refraction)");
       number(at, t[1]);
@@ -424,8 +439,8 @@ class Reader {
       throw b_.error(at, "IES luminaires ('ies') are not supported; model the luminaire with "
                          "emitting faces");
     } else {
-      throw b_.error(at, "unknown entity '" + e + "'; hrad reads MGF 2.0: o xf i c cxy cspec cct "
-                         "cmix m sides rd td ed rs ts ir v p n f fh sph cyl cone ring torus prism");
+      // As MGF's parser and RenderPark do: an entity not known is skipped, and reported.
+      unknown(at, e);
     }
   }
 
@@ -492,21 +507,39 @@ class Reader {
     if (m.scene_index >= 0) return m.scene_index;
     Material out;
     out.name = material_name_.empty() ? "(unnamed)" : material_name_;
-    const RGB rho = chromaticity_to_rgb(m.rd_c, m.rd);
-    out.rho = rho.max(0.0).min(1.0);
-    const RGB E = chromaticity_to_rgb(m.ed_c, m.ed / kWhiteEfficacy).max(0.0);
-    out.Ke = E / kPi;
-    const int index = static_cast<int>(scene_.materials.size());
-    scene_.materials.push_back(out);
-    dropped_.push_back(m.rs + m.ts + m.td);
-    m.scene_index = index;
     const Site at = current_site_;
-    if ((rho - out.rho).abs().maxCoeff() > 1e-9) {
+    // Colours are clipped to the gamut first, then Rd + Rs is kept below 1 (RenderPark's order).
+    const RGB rd = chromaticity_to_rgb(m.rd_c, m.rd), rs = chromaticity_to_rgb(m.rs_c, m.rs);
+    const RGB E = chromaticity_to_rgb(m.ed_c, m.ed / kWhiteEfficacy);
+    RGB rho = rd.max(0.0), spec = rs.max(0.0);
+    const bool clipped = (rd - rho).abs().maxCoeff() > 1e-9 || (rs - spec).abs().maxCoeff() > 1e-9 ||
+                         (E - E.max(0.0)).abs().maxCoeff() > 1e-9 * std::max(1.0, E.abs().maxCoeff());
+    if (clipped) {
+      ++report_.colours_clipped;
       std::ostringstream s;
-      s << "material '" << out.name << "': its colour at rd " << m.rd << " is outside the RGB "
-        << "gamut (" << rho[0] << ", " << rho[1] << ", " << rho[2] << "); clamped to [0, 1]";
+      s << "material '" << out.name << "': a colour is outside the RGB gamut (rd " << m.rd
+        << " is (" << rd[0] << ", " << rd[1] << ", " << rd[2] << ")); negative channels are "
+        << "clipped to 0";
       b_.warn(at, s.str());
     }
+    const double most = (rho + spec).maxCoeff();
+    double scale = 1;
+    if (most >= 1) {
+      scale = kMostReflectance / most;
+      rho *= scale;
+      ++report_.materials_scaled;
+      std::ostringstream s;
+      s << "material '" << out.name << "': rd + rs reaches " << most << " in a channel; rd and "
+        << "rs are scaled by " << scale << " so that it is " << kMostReflectance
+        << " (RenderPark's rule: a surface never reflects all it receives)";
+      b_.warn(at, s.str());
+    }
+    out.rho = rho.min(1.0);
+    out.Ke = E.max(0.0) / kPi;
+    const int index = static_cast<int>(scene_.materials.size());
+    scene_.materials.push_back(out);
+    dropped_.push_back(m.rs * scale + m.ts + m.td);
+    m.scene_index = index;
     if (out.rho.maxCoeff() > kHighReflectance) {
       std::ostringstream s;
       s << "reflectance " << out.rho.maxCoeff() << " of material '" << out.name << "' is above "
@@ -711,6 +744,27 @@ class Reader {
     depth_ = depth;
   }
 
+  void unknown(const Site& at, const std::string& entity) {
+    ++report_.unknown_entities;
+    for (auto& u : report_.unknown) {
+      if (u.entity == entity) {
+        ++u.count;
+        return;
+      }
+    }
+    report_.unknown.push_back({entity, 1, at.file, at.line});
+  }
+
+  void report_unknown() {
+    if (report_.unknown.empty()) return;
+    const auto& first = report_.unknown.front();
+    std::ostringstream s;
+    s << report_.unknown_entities << " entities of " << report_.unknown.size()
+      << " kind(s) hrad does not know were skipped, as MGF's parser does; the first, '"
+      << first.entity << "'" << (report_.unknown.size() > 1 ? " (hrad info lists them all)" : "");
+    b_.warn({first.file, first.line}, s.str());
+  }
+
   void report_dropped() {
     double area = 0, lost = 0, most = 0;
     long faces = 0;
@@ -755,6 +809,7 @@ class Reader {
   std::string material_name_;
   MgfMaterial unnamed_material_;
   std::vector<double> dropped_;  // per Scene material: rs + ts + td
+  MgfReport report_;
   Site current_site_;
   bool warned_unnamed_ = false;
 };

@@ -13,6 +13,11 @@
 // The non-diffuse parts (`rs`, `ts`, `td`) are left out, with one warning saying how much
 // reflectance that drops. A material with `sides 2` (MGF's default) makes two-sided surfaces:
 // two faces back to back.
+//
+// As MGF's own parser and RenderPark read a file: an entity not known is skipped (counted in
+// Scene::mgf, one warning); `cspec` samples and `cmix` weights may be negative, and only a
+// material's final colour is clipped to the gamut; where the largest channel of Rd + Rs reaches
+// 1, both are scaled so that it is 1 - 1e-6 (a warning per material).
 #pragma once
 
 #include <string>

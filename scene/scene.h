@@ -94,6 +94,21 @@ struct ConformReport {
   std::vector<double> face_area_dropped;  // per face, in scene units
 };
 
+// What the MGF import met and repaired, following its reference parser and RenderPark (whose
+// rules: docs/formats.md): entities it does not know (ignored), material colours clipped to
+// the RGB gamut, and materials whose rd + rs reached 1 in a channel, scaled below it.
+struct MgfReport {
+  struct Unknown {
+    std::string entity;
+    long count = 0;
+    int file = 0, line = 0;  // the first one (Scene::files index, line)
+  };
+  long unknown_entities = 0;
+  std::vector<Unknown> unknown;  // per entity name, in the order first met
+  long colours_clipped = 0;      // materials whose reflectance or emission left the gamut
+  long materials_scaled = 0;     // materials whose max over RGB of Rd + Rs was >= 1
+};
+
 struct Scene {
   std::string name;         // built-in name or OBJ path
   std::string content_hash; // hash of the patches and materials (hex), for reference files
@@ -105,6 +120,7 @@ struct Scene {
   std::vector<std::string> warnings;  // reported repairs and risks, in the order found
   std::optional<Camera> camera;
   std::optional<ConformReport> conform;  // set once the scene is conditioned
+  std::optional<MgfReport> mgf;          // set by the MGF import
 
   double total_area() const;
   bool has_emitter() const;

@@ -390,6 +390,33 @@ TEST(Cli, InfoCountsWhatTheImporterMade) {
   EXPECT_EQ(c["patches"], j["patches"]);
 }
 
+// What the MGF import skipped and repaired is counted in `hrad info --json` and listed in its
+// table: an unknown entity (skipped), a material whose rd + rs reaches 1 (scaled below it).
+TEST(Cli, InfoCountsMgfRepairs) {
+  const std::string scene = temp("repairs.mgf");
+  write_file(scene,
+             "# a note\n/usr/people/office/table.rad\nm shiny =\n\tc\n\trd 0.7\n\trs 0.4 0\n"
+             "\tsides 1\nv a =\n\tp 0 0 0\nv b =\n\tp 1 0 0\nv c =\n\tp 1 1 0\nf a b c\n"
+             "lamp 3\n");
+  const std::string out = temp("repairs.json");
+  ASSERT_EQ(hrad("info " + scene + " --json " + out).status, 0);
+  const auto j = read_json(out);
+  EXPECT_EQ(j["unknown_entities"], 2);
+  ASSERT_EQ(j["unknown"].size(), 2u);
+  EXPECT_EQ(j["unknown"][0]["entity"], "/usr/people/office/table.rad");
+  EXPECT_EQ(j["unknown"][0]["line"], 2);
+  EXPECT_EQ(j["unknown"][1]["entity"], "lamp");
+  EXPECT_EQ(j["unknown"][1]["line"], 15);
+  EXPECT_EQ(j["materials_scaled"], 1);
+  EXPECT_EQ(j["colours_clipped"], 0);
+  const CmdResult table = hrad("info " + scene);
+  EXPECT_EQ(table.status, 0);
+  EXPECT_NE(table.out.find("2 unknown entities skipped, 0 colours clipped, 1 materials scaled"),
+            std::string::npos)
+      << table.out;
+  EXPECT_NE(table.out.find("unknown 'lamp'"), std::string::npos) << table.out;
+}
+
 TEST(Cli, MgfErrorsExitWithStatusTwo) {
   const std::string inc = temp("bad_inc.mgf");
   write_file(inc, "v a =\n\tp 0 0 0\nf a a2 a3\n");

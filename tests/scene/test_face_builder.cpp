@@ -49,7 +49,7 @@ constexpr double kOnPlane = 8;  // roundings of the coordinates
 // coordinates near 3 on quads of size 0.15), still quads.
 TEST(FaceBuilder, NearPlanarReproducerIsMadePlanar) {
   const Scene s = load_scene(std::string(HRAD_SOURCE_DIR) +
-                             "/../shared/reproducers/near_planar_crash.obj");
+                             "/tests/data/reproducers/near_planar_crash.obj");
   ASSERT_EQ(s.patches.size(), 3u);
   for (const auto& p : s.patches) EXPECT_EQ(p.poly.n, 4);
   EXPECT_LT(worst_off_plane(s), kOnPlane);

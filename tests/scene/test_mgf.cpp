@@ -14,6 +14,7 @@
 #include "scene/mgf_import.h"
 #include "scene/scene.h"
 #include "tests/scene/bad_input_cases.h"
+#include "tests/shared_data.h"
 
 namespace hrad {
 namespace {
@@ -95,9 +96,9 @@ TEST(MgfScenes, ImportAsRenderParkCountsThem) {
     ImportOptions o;
     o.one_sided = true;       // as RenderPark solves
     o.keep_duplicates = true;  // RenderPark keeps the classroom's 16 duplicates
-    const Scene s = load_scene(std::string(HRAD_SOURCE_DIR) + "/../shared/scenes/mgf/" +
-                                   peer.name + ".mgf",
-                               o);
+    const std::string path = testing::shared_path(std::string("scenes/mgf/") + peer.name + ".mgf");
+    HRAD_SKIP_UNLESS_PRESENT(path);
+    const Scene s = load_scene(path, o);
     EXPECT_EQ(static_cast<long>(s.faces.size()), peer.faces);
     // The classroom has 564 quads up to 0.006 off their plane, which hrad cuts into two
     // triangles: folded, they have more area than the quad's projection (its Newell area),
@@ -111,7 +112,8 @@ TEST(MgfScenes, ImportAsRenderParkCountsThem) {
 // An independent count of office3's faces: its f lines plus each primitive's facets at 16
 // segments (sphere 16 x 8, cylinder, cone and ring 16), from the file's keywords alone.
 TEST(MgfScenes, Office3FacesAreItsFacesPlusTessellatedPrimitives) {
-  const std::string path = std::string(HRAD_SOURCE_DIR) + "/../shared/scenes/mgf/office3.mgf";
+  const std::string path = testing::shared_path("scenes/mgf/office3.mgf");
+  HRAD_SKIP_UNLESS_PRESENT(path);
   std::ifstream in(path);
   std::map<std::string, long> n;
   for (std::string line; std::getline(in, line);) {
@@ -425,6 +427,94 @@ TEST(MgfColour, NonDiffusePartsAreReported) {
   EXPECT_TRUE(contains(s.warnings[0], "at most 0.3 of the light")) << s.warnings[0];
 }
 
+// ---- RenderPark's reading rules ----
+
+// An entity MGF's parser does not know is skipped, as RenderPark does (a real office file has a
+// bare path inside a comment block): the rest is read, one warning gives the count and the first.
+TEST(MgfRules, UnknownEntitiesAreSkippedCountedAndListed) {
+  const Scene s = mgf(kGrey + "/usr/people/room_table.rad\n" + kSquare + "bogus 1 2\n" +
+                      "f a b c d\nbogus\n");
+  ASSERT_EQ(s.faces.size(), 1u);
+  ASSERT_TRUE(s.mgf);
+  EXPECT_EQ(s.mgf->unknown_entities, 3);
+  ASSERT_EQ(s.mgf->unknown.size(), 2u);
+  EXPECT_EQ(s.mgf->unknown[0].entity, "/usr/people/room_table.rad");
+  EXPECT_EQ(s.mgf->unknown[0].count, 1);
+  EXPECT_EQ(s.mgf->unknown[0].line, 5);
+  EXPECT_EQ(s.mgf->unknown[1].entity, "bogus");
+  EXPECT_EQ(s.mgf->unknown[1].count, 2);
+  EXPECT_EQ(s.mgf->unknown[1].line, 14);
+  ASSERT_EQ(s.warnings.size(), 1u) << all(s.warnings);
+  EXPECT_TRUE(contains(s.warnings[0], "dir/main.mgf:5: 3 entities of 2 kind(s)")) << s.warnings[0];
+}
+
+// cspec samples may be negative (MGF's illums.mgf: the CIE daylight basis S1, S2, to be mixed
+// by cmix with weights of either sign); only the colour a material uses must be in the gamut.
+TEST(MgfRules, NegativeSpectralSamplesAndWeightsAreAccepted) {
+  // A nearly flat spectrum whose last sample, at 780 nm where the matching functions are below
+  // 1e-4 of their peak, is negative: white to the fit's 0.002.
+  const Chromaticity c = spectrum_chromaticity(380, 780, {1, 1, 1, 1, -0.8});
+  EXPECT_NEAR(c.x, 1.0 / 3, 2e-3);
+  EXPECT_NEAR(c.y, 1.0 / 3, 2e-3);
+  // A spectrum of negative luminance keeps X / (X + Y + Z): the same xy as its negative.
+  const Chromaticity n = spectrum_chromaticity(380, 780, {-0.2, -1, -0.4});
+  const Chromaticity p = spectrum_chromaticity(380, 780, {0.2, 1, 0.4});
+  EXPECT_NEAR(n.x, p.x, 1e-12);
+  EXPECT_NEAR(n.y, p.y, 1e-12);
+  EXPECT_THROW(spectrum_chromaticity(380, 780, {0, 0, 0}), std::invalid_argument);
+  // 1.2 parts white less 0.2 parts red, in XYZ at those luminances.
+  const Chromaticity m = mix_chromaticities({1.2, -0.2}, {{1.0 / 3, 1.0 / 3}, {0.6, 0.3}});
+  const double X = 1.2 - 0.2 * 0.6 / 0.3, Z = 1.2 - 0.2 * 0.1 / 0.3;
+  EXPECT_NEAR(m.x, X / (X + 1 + Z), 1e-15);
+  EXPECT_NEAR(m.y, 1 / (X + 1 + Z), 1e-15);
+  // Through the file: a basis spectrum with negative samples, mixed, used; no warning.
+  const Scene s = mgf(
+      "c s0 =\n\tcspec 380 780 1 1 1\nc s1 =\n\tcspec 380 780 0.5 0.1 -0.3\nm day =\n\tc\n"
+      "\t\tcmix 1 s0 0.05 s1\n\trd 0.5\n\tsides 1\n" + kSquare + "f a b c d\n");
+  ASSERT_EQ(s.faces.size(), 1u);
+  EXPECT_TRUE(s.warnings.empty()) << all(s.warnings);
+  EXPECT_EQ(s.mgf->colours_clipped, 0);
+  EXPECT_GT(s.patches[0].rho.minCoeff(), 0.4);
+  // The same basis spectrum alone as a material's colour leaves the gamut: clipped at 0, reported.
+  const Scene clipped = mgf("m b =\n\tc\n\t\tcspec 380 780 -1 0.2 1\n\trd 0.1\n\tsides 1\n" +
+                            kSquare + "f a b c d\n");
+  EXPECT_EQ(clipped.mgf->colours_clipped, 1);
+  EXPECT_GE(clipped.patches[0].rho.minCoeff(), 0.0);
+  ASSERT_EQ(clipped.warnings.size(), 1u) << all(clipped.warnings);
+  EXPECT_TRUE(contains(clipped.warnings[0], "dir/main.mgf:14: material 'b': a colour is outside "
+                                            "the RGB gamut"))
+      << clipped.warnings[0];
+}
+
+// RenderPark: where the largest channel of Rd + Rs reaches 1, Rd and Rs are scaled so that it is
+// 1 - 1e-6. cube.mgf's red wall: rd 0.29 of (0.5, 0.3) with a white rs 0.4.
+TEST(MgfRules, ReflectanceReachingOneIsScaledBelowIt) {
+  const Scene s = mgf(
+      "m red =\n\tc\n\t\tcxy 0.5 0.3\n\trd 0.29\n\tc\n\t\tcxy 0.333333 0.333333\n\trs 0.4 "
+      "0.01\n\tsides 1\nm grey =\n\tc\n\trd 0.6\n\trs 0.4 0\n\tsides 1\nm dull =\n\tc\n\trd "
+      "0.6\n\trs 0.3 0\n\tsides 1\n" + kSquare + "m red\nf a b c d\nm grey\nf a d c b\nm dull\n"
+      "v e =\n\tp 0 0 1\nf a b e\n");
+  ASSERT_EQ(s.faces.size(), 3u);
+  const RGB rd = chromaticity_to_rgb({0.5, 0.3}, 0.29);
+  const RGB rs = chromaticity_to_rgb({0.333333, 0.333333}, 0.4);
+  const double most = (rd + rs).maxCoeff();
+  ASSERT_GT(most, 1.2);  // the red channel: 0.824 + 0.4
+  EXPECT_LT((s.patches[0].rho - rd * (1 - 1e-6) / most).abs().maxCoeff(), 1e-12);
+  // RenderPark's figure for this wall, to its 3 digits (docs: peers).
+  EXPECT_NEAR(s.patches[0].rho[0], 0.673, 5e-4);
+  EXPECT_NEAR(s.patches[0].rho[1], 0.072, 5e-4);
+  EXPECT_NEAR(s.patches[0].rho[2], 0.156, 5e-4);
+  // Grey 0.6 + 0.4 is exactly 1: scaled to 0.6 (1 - 1e-6); 0.6 + 0.3 is left alone.
+  EXPECT_LT((s.patches[1].rho - RGB::Constant(0.6 * (1 - 1e-6))).abs().maxCoeff(), 1e-12);
+  EXPECT_LT((s.patches[2].rho - RGB::Constant(0.6)).abs().maxCoeff(), 1e-12);
+  EXPECT_EQ(s.mgf->materials_scaled, 2);
+  int scaled = 0;
+  for (const auto& w : s.warnings) scaled += contains(w, "rd + rs reaches");
+  EXPECT_EQ(scaled, 2) << all(s.warnings);
+  EXPECT_TRUE(contains(all(s.warnings), "dir/main.mgf:28: material 'red': rd + rs reaches"))
+      << all(s.warnings);
+}
+
 // ---- errors ----
 
 TEST(MgfErrors, NameFileAndLine) {
@@ -437,7 +527,7 @@ TEST(MgfErrors, NameFileAndLine) {
       {kGrey + "xf -t 1 2\n", "main.mgf:5: transform option '-t' needs 3 values"},
       {kGrey + "xf\n", "main.mgf:5: 'xf' ends a transform context, but none is open"},
       {kGrey + "o\n", "main.mgf:5: 'o' ends an object, but none is open"},
-      {kGrey + "bogus 1\n", "main.mgf:5: unknown entity 'bogus'"},
+      {kGrey + "cspec 380 780 0 0\n", "main.mgf:5: the spectrum has no luminance"},
       {kGrey + "m nope\n", "main.mgf:5: 'nope' is not defined"},
       {kGrey + kSquare + "ring a 0 1\n", "main.mgf:13: vertex 'a' needs a normal"},
       {kGrey + kSquare + "cyl a 1 a\n", "main.mgf:13: the two end vertices coincide"},
