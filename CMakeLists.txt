@@ -32,7 +32,7 @@ if(HRAD_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# One static library per folder of DESIGN.md ("Layout"), each linking only the folders to its
+# One static library per folder (docs/design.md, "Layering"), each linking only the folders to its
 # left, in the order data flows. Each library's include root holds nothing but a link to its own
 # folder (build/include/<folder>/<folder> -> <folder>), and the roots reach a target only through
 # those links, so a folder that includes one to its right does not compile. Position-independent,

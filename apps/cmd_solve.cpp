@@ -1,4 +1,4 @@
-// hrad solve: one radiosity solution, as JSON (DESIGN.md's patches, power, stats).
+// hrad solve: one radiosity solution, as JSON (patches, power, stats: docs/design.md, "Solvers").
 #include "apps/commands.h"
 #include "apps/solve_options.h"
 

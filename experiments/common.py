@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Shared helpers of the experiment scripts: running hrad with its cost measured, atomic
-files, the git revision, references made once and reused, and reading error figures out of
-a run's manifest.
+files, the git revision, references made once and reused, reading error figures out of a
+run's manifest, and paths written portably into the files the repository keeps (portable).
 
 Time: `stats.seconds.total` is hrad's own wall clock. On a shared machine wall time grows
 with the load, so every run also records the CPU seconds of its process (user + system,
@@ -11,6 +11,7 @@ from wait4); with --threads 1 that is the time the run would take on an idle cor
 import hashlib
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -18,6 +19,44 @@ import tempfile
 import time
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+# Where the system puts temporary folders (tempfile.mkdtemp, TemporaryDirectory), and /tmp.
+_TEMPORARY_ROOTS = sorted({tempfile.gettempdir().rstrip("/"), "/tmp"}, key=len, reverse=True)
+
+
+def _portable_text(text, temporary):
+    """portable() of one string: the checkout's folder taken out of every path in it, and the
+    temporary folders written <tmp>."""
+    for folder in temporary:
+        text = text.replace(folder.rstrip("/") + "/", "<tmp>/")
+    text = text.replace(REPO + "/", "")
+    for root in _TEMPORARY_ROOTS:
+        # A path that starts at the temporary root (after a blank, =, a quote or nothing): its
+        # first folder there is the run's own (TMP/tmpab12cd/solve.json -> <tmp>/solve.json).
+        text = re.sub(r"(?<![^\s=:'\"(,])" + re.escape(root) + r"/(?:[^/\s'\"]+/)?", "<tmp>/",
+                      text)
+    return text
+
+
+def portable(value, temporary=()):
+    """value (a string, or lists and dicts of them) as a file kept in the repository should
+    record it, without what is particular to one machine: the repository's own folder is taken
+    out of every path (REPO/build/hrad -> build/hrad), each folder of `temporary` and any
+    folder under the system's temporary root becomes <tmp> (TMP/tmpab12cd/solve.json ->
+    <tmp>/solve.json), and a string that is one absolute path elsewhere becomes relative to the
+    repository root (../shared/scenes/mgf/classroom.mgf). Dictionary keys are kept. A command
+    is best given as its list of arguments, so that each absolute path in it is one string."""
+    temporary = [temporary] if isinstance(temporary, str) else list(temporary)
+    if isinstance(value, dict):
+        return {k: portable(v, temporary) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [portable(v, temporary) for v in value]
+    if not isinstance(value, str):
+        return value
+    text = _portable_text(value, temporary)
+    if os.path.isabs(text) and not any(c.isspace() for c in text):
+        text = os.path.relpath(text, REPO)
+    return text
 
 
 def fail(message):

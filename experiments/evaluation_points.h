@@ -1,5 +1,5 @@
-// The evaluation points every method and every reference is measured at (DESIGN.md,
-// "Evaluation points"): for each patch a deterministic stratified set, the count
+// The evaluation points every method and every reference is measured at (docs/design.md,
+// "Experiments and references"): for each patch a deterministic stratified set, the count
 // proportional to area with a minimum per patch. Each point stands for an equal share of its
 // patch's area, so area-weighted errors are sums over the points.
 #pragma once

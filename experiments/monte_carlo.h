@@ -1,5 +1,6 @@
 // An independent estimate of B at the evaluation points by Monte Carlo path tracing over
-// Embree (DESIGN.md, "Monte Carlo reference"), sharing no mesh with any radiosity method.
+// Embree (docs/design.md, "Experiments and references"), sharing no mesh with any radiosity
+// method.
 //
 // B(x) = E(x) + rho(x) H(x), where H(x) = integral of L_in cos(theta) d(omega) is estimated by
 // next-event estimation to the emitters (area sampling, power-proportional choice of the

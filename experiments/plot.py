@@ -23,7 +23,8 @@ cost at which each curve first reaches the target error, from the measured runs 
 run at or below it) and by log-log interpolation between the two front points around it;
 and the ratio flat / hierarchical of those costs for every pair of a flat and a hierarchical
 curve. A flat curve that never reaches the target gives a lower bound: its most expensive
-run is still above the target.
+run is still above the target. The reference it names is a path relative to the repository
+root (a temporary folder written <tmp>), so the summary can be kept in the repository.
 
 --error names the figure (experiments/common.py, ERRORS): a hierarchical run's error is that of
 B at the reference's points by the final gather (solvers/final_gather.h), a flat run's that of
@@ -287,7 +288,7 @@ def main():
 
     write_csv(os.path.join(out, "points.csv"), runs)
     summary = summarise(with_error, error_path, args.target)
-    summary["reference"] = ref
+    summary["reference"] = common.portable(ref)  # its file relative to the repository, or <tmp>
     summary["noise"] = noise
     summary["runs"] = len(runs)
     summary["timeouts"] = [{"run": m["id"], "label": common.curve_label(m["config"]),

@@ -8,7 +8,8 @@
 
 A grid is a list of groups; a group maps option names to one value or a list of values, and
 stands for every combination of them (the cartesian product); the sweep runs the union of
-its groups. A spec file is JSON: {"scene", "reference" (a path, relative to the spec file),
+its groups. A spec file is JSON: {"scene" (a built-in name, or a file: relative to the
+repository root, else to the current folder), "reference" (a path, relative to the spec file),
 "import": [import options of the scene file, e.g. "--one-sided"], "base": {options of every
 group}, "grid": [groups]}; command-line --scene, --reference and --grid take its place. Option names are hrad solve's, without the dashes, as its table lists them (`hrad options`;
 every option but threads, which the sweep sets, and dump-links), for instance:
@@ -378,6 +379,9 @@ def main():
     scene = args.scene or spec.get("scene")
     if not scene:
         common.fail("no scene: give --scene or \"scene\" in the spec")
+    in_repo = os.path.join(common.REPO, scene)
+    if not args.scene and not os.path.isabs(scene) and os.path.exists(in_repo):
+        scene = in_repo  # a spec's scene file is relative to the repository root
     if os.path.exists(scene):
         scene = os.path.abspath(scene)
     reference = args.reference

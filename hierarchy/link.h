@@ -1,6 +1,6 @@
 // Links between element pairs (Hanrahan, Salzman and Aupperle 1991): a link r <- s carries
 // F_rs, the form factor from receiver r to source s times their visible fraction, so that
-// gathering over it adds rho_r F_rs B_s to r (DESIGN.md, "Algorithms, precisely").
+// gathering over it adds rho_r F_rs B_s to r (docs/design.md, "Form factors").
 //
 // Structure of arrays, float storage for per-link data, grouped by receiver: after
 // group_by_receiver() the links of receiver r are [receiver_begin[r], receiver_begin[r+1]),

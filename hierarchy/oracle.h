@@ -2,9 +2,9 @@
 // r <- s, from cheap estimates only, answer keep, split the receiver or split the source.
 //
 // Every oracle computes one measure of the link and compares it with eps; the split rule is
-// shared (DESIGN.md): split the element that subtends the larger solid angle from the other,
-// i.e. the source when the estimated F_rs exceeds F_sr, and never an element whose children
-// would fall below the minimum area.
+// shared (docs/design.md, "Hierarchy"): split the element that subtends the larger solid
+// angle from the other, i.e. the source when the estimated F_rs exceeds F_sr, and never an
+// element whose children would fall below the minimum area.
 //
 // A new oracle is one file defining make_oracle_NAME() plus the name in HRAD_ORACLES
 // (hierarchy/oracle_registry.cpp).

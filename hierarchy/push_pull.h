@@ -3,8 +3,9 @@
 // every inner element takes the area-weighted average of its children.
 //
 // The gather stores H, the irradiance sum_s F_rs B_s at each element's own level; rho is one
-// per patch, so pushing H and applying rho at the leaves is DESIGN.md's push_pull with
-// gathered_p = rho H_p. Works on one patch's range (see renumber_by_patch), parents first.
+// per patch, so pushing H and applying rho at the leaves is push-pull with the gathered
+// radiosity rho H (docs/design.md, "Hierarchy"). Works on one patch's range (see
+// renumber_by_patch), parents first.
 #pragma once
 
 #include <vector>

@@ -1,4 +1,4 @@
-// Seeded random numbers keyed by geometric identity (DESIGN.md): a stream is named by the
+// Seeded random numbers keyed by geometric identity (docs/design.md): a stream is named by the
 // seed and what it samples (patch ids, quadtree paths), never by array positions or threads,
 // so the same input gives the same answer with any number of threads.
 #pragma once

@@ -1,6 +1,6 @@
 // The input model: materials, OBJ faces and the planar patches they become.
 //
-// Units and conventions (DESIGN.md): one OBJ face is one input patch, counter-clockwise seen
+// Units and conventions (docs/design.md): one OBJ face is one input patch, counter-clockwise seen
 // from its front; surfaces are one-sided. Kd is the reflectance rho, Ke the emitted radiance,
 // so the emitted radiosity is E = pi * Ke.
 #pragma once
@@ -95,7 +95,7 @@ struct ConformReport {
 };
 
 // What the MGF import met and repaired, following its reference parser and RenderPark (whose
-// rules: docs/formats.md): entities it does not know (ignored), material colours clipped to
+// rules: README.md, "MGF 2.0"): entities it does not know (ignored), material colours clipped to
 // the RGB gamut, and materials whose rd + rs reached 1 in a channel, scaled below it.
 struct MgfReport {
   struct Unknown {

@@ -19,7 +19,7 @@ namespace hrad {
 
 namespace {
 
-// A leaf's identity for its random stream: its patch and its vertices (DESIGN.md: geometric
+// A leaf's identity for its random stream: its patch and its vertices (docs/design.md: geometric
 // identity, never array positions).
 uint64_t leaf_key(uint64_t seed, int patch, const Polygon& p) {
   uint64_t h = hash_combine(mix64(seed ^ 0x656e65726779ull), static_cast<uint64_t>(patch));

@@ -15,7 +15,8 @@ peak resident size, by wait4) and its JSON gives the seconds per phase (stats.se
 elements, hrad's own peak memory, the power balance. A run stopped by --timeout or failing is
 recorded as such (and drawn as a cross), not dropped.
 
-Outputs in DIR: scale.csv (one row a run), scale.json (the settings, the rows, and per mode the
+Outputs in DIR: scale.csv (one row a run), scale.json (the settings, their paths relative to the
+repository root and temporary folders written <tmp>, the rows, and per mode the
 least-squares log-log slopes of wall time, CPU time, links, elements and memory against faces,
 over the sizes >= 10^4 if at least two of them finished, else over all), scale.png / .pdf (time
 per phase and in all, memory, links against faces, log-log, one line style per mode, slopes in
@@ -447,7 +448,8 @@ def write_tables(records, modes, out, settings):
         w.writerows(rows)
     os.replace(tmp, os.path.join(out, "scale.csv"))
     common.write_json_atomic(os.path.join(out, "scale.json"),
-                             {"settings": settings, "rows": rows, "slopes": slopes,
+                             {"settings": common.portable(settings), "rows": rows,
+                              "slopes": slopes,
                               "fit": f"least squares of log10 y on log10 faces, over faces >= "
                                      f"{FIT_FROM} where at least two finished, else all"})
     plot(rows, modes, slopes, out, settings)

@@ -94,7 +94,7 @@ def main():
                 warnings = [w[len("hrad: warning: "):] for w in proc.stderr.splitlines()
                             if w.startswith("hrad: warning: ")]
                 if cond == "no-conform":  # the scene checks, without conditioning's warnings
-                    checks[variant] = [w.replace(SOURCE + "/", "") for w in warnings]
+                    checks[variant] = [common.portable(w, tmp) for w in warnings]
                 st = result["stats"]
                 row = {"variant": variant, "method": method, "config": label,
                        "conditioning": cond,
@@ -102,7 +102,7 @@ def main():
                        "geometric_escape": st["energy_balance"]["geometric_escape_fraction"],
                        "elements": st["elements"], "links": st.get("links", ""),
                        "seconds": st["seconds"]["total"], "warnings": len(warnings),
-                       "command": " ".join(cmd[:-2]).replace(SOURCE + "/", "")}
+                       "command": " ".join(common.portable(cmd[:-2], tmp))}
                 row.update(leak_of(result, names))
                 rows.append(row)
             for cond, copts in CONDITIONING:
@@ -116,7 +116,7 @@ def main():
                                stderr=subprocess.DEVNULL)
                 renders.setdefault(variant, {})[cond] = {
                     "png": os.path.basename(png),
-                    "command": " ".join(cmd).replace(SOURCE + "/", "")}
+                    "command": " ".join(common.portable(cmd, tmp))}
             print("%s done" % variant, file=sys.stderr)
 
     keys = ["variant", "method", "config", "conditioning", "escaped", "geometric_escape",

@@ -105,7 +105,7 @@ def main():
                "--exr", os.path.join(tmp, "render.exr"), "--png", stem + ".png"]
         subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         renders.append({"label": label, "png": os.path.basename(stem + ".png"),
-                        "command": " ".join(cmd).replace(SOURCE + "/", "")})
+                        "command": " ".join(common.portable(cmd, tmp))})
     shutil.rmtree(tmp)
 
     with open(os.path.join(args.out, "thin_occluder.json"), "w") as f:

@@ -1,7 +1,7 @@
 // Stability study (e): float against double storage of link form factors.
 //
-// The hierarchy stores per-link data as float (hierarchy/link.h, DESIGN.md "float storage for
-// per-link data"); the kernels and the gather's accumulation are double. Rounding a factor to
+// The hierarchy stores per-link data as float (hierarchy/link.h; docs/design.md, "Coordinates
+// and precision"); the kernels and the gather's accumulation are double. Rounding a factor to
 // float moves it by up to 2^-24 relative, so the row sums sum_j F_ij of a closed scene stop
 // being 1 by ~1e-8, and in a closed scene of reflectance rho the radiosity moves by
 // rho / (1 - rho) times that (Neumann series of the row-sum error): harmless at rho = 0.5,
