@@ -181,6 +181,17 @@ class Hierarchy {
   // Returns the links refined. marked: one entry per element.
   uint64_t refine_into(const std::vector<uint8_t>& marked);
 
+  // For leaves whose factor sums stay above 1 where refinement can do no more (cut pieces at
+  // the minimum area under sources that cross each other at a small angle: surfaces closer
+  // than the visibility rays resolve, each source seen whole): each leaf's own surface links
+  // are integrated again by first hits, F = the fraction of `rays` cosine-distributed rays from
+  // stratified points of the leaf whose first hit is the front of that link's source (Malley's
+  // method, Malley 1988). Overlapping sources then share the directions instead of each being
+  // counted whole, so the leaf's own links add up to at most 1 (the estimate's standard error
+  // is sqrt(F (1 - F) / rays)). Only the receiver's side changes: its sources gather from it
+  // as before. Seeded by (seed, leaf). Returns the links changed.
+  uint64_t reintegrate_by_first_hits(const std::vector<uint32_t>& leaves, int rays, uint64_t seed);
+
   const Scene& scene() const { return scene_; }
   const Elements& elements() const { return elements_; }
   const Links& links() const { return links_; }

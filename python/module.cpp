@@ -324,6 +324,8 @@ PYBIND11_MODULE(hrad, m) {
       .def_readonly("passes", &hrad::FactorSumCheck::passes)
       .def_readonly("leaves_flagged", &hrad::FactorSumCheck::leaves_flagged)
       .def_readonly("links_refined", &hrad::FactorSumCheck::links_refined)
+      .def_readonly("leaves_reintegrated", &hrad::FactorSumCheck::leaves_reintegrated)
+      .def_readonly("links_reintegrated", &hrad::FactorSumCheck::links_reintegrated)
       .def_readonly("guarded_leaves", &hrad::FactorSumCheck::guarded_leaves)
       .def_readonly("guarded_area_fraction", &hrad::FactorSumCheck::guarded_area_fraction)
       .def_readonly("smallest_scale", &hrad::FactorSumCheck::smallest_scale)

@@ -407,7 +407,23 @@ void HierarchicalSolver::check_factor_sums(bool before_last_solve) {
     factor_sum_check_.links_refined += refined;
     if (refined == 0) break;
   }
-  if (before_last_solve) marked_.clear();
+  if (before_last_solve) {
+    marked_.clear();
+    // What refinement could not bring down (leaves at the minimum area, or a budget reached):
+    // those leaves' own links by first hits, which share the directions among sources that
+    // overlap in the leaf's view.
+    std::vector<uint32_t> above;
+    const Elements& el = h.elements();
+    for (uint32_t e = 0; e < el.size(); ++e) {
+      if (el.is_leaf(e) && gather[e] > 1 + kFactorSumTolerance) above.push_back(e);
+    }
+    if (!above.empty()) {
+      factor_sum_check_.leaves_reintegrated += above.size();
+      factor_sum_check_.links_reintegrated +=
+          h.reintegrate_by_first_hits(above, kFirstHitRays, options_.seed);
+      leaf_factor_sums(scene_, h, nullptr, &gather);
+    }
+  }
   // The guard, from the sums as they stand: a leaf where rho S >= 1 (it would give back at
   // least what it gathers) has its irradiance scaled by 1 / S, so that every leaf's rho S is
   // below 1 and a sweep a contraction in the maximum norm. Only there: elsewhere a sum a little

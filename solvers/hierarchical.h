@@ -67,6 +67,9 @@ uint64_t default_memory_budget();
 // for that leaf, which rho near 1 turns into created light and a diverging iteration.
 constexpr double kFactorSumTolerance = 0.05;
 constexpr int kFactorSumPasses = 1;
+// Rays a leaf still above the tolerance after those passes is integrated again with, by first
+// hits (Hierarchy::reintegrate_by_first_hits): a standard error of at most 0.8% on a factor.
+constexpr int kFirstHitRays = 4096;
 
 // The hierarchical method as steps, so that experiments and studies run exactly what
 // `hrad solve` runs and look inside between the steps:
@@ -98,7 +101,8 @@ class HierarchicalSolver {
   // build() and refine() end with it: a leaf whose gathering factor sum exceeds
   // 1 + kFactorSumTolerance marks the links above it for refinement (Hierarchy::refine_into),
   // which the next round's pass takes with the oracle's; before the last solve, up to
-  // kFactorSumPasses passes of their own. The sums still above the tolerance are reported
+  // kFactorSumPasses passes of their own, and then the leaves still above have their own links
+  // integrated again by first hits. The sums still above the tolerance are reported
   // (stats.leaf_factor_sums.above, a warning), and the contraction guard is set from the sums
   // (GatherState::leaf_scale).
   void check_factor_sums(bool before_last_solve);

@@ -113,6 +113,8 @@ nlohmann::json to_json(const FactorSumCheck& c) {
   return {{"passes", c.passes},
           {"leaves_flagged", c.leaves_flagged},
           {"links_refined", c.links_refined},
+          {"leaves_reintegrated", c.leaves_reintegrated},
+          {"links_reintegrated", c.links_reintegrated},
           {"guarded_leaves", c.guarded_leaves},
           {"guarded_area_fraction", c.guarded_area_fraction},
           {"smallest_scale", c.smallest_scale}};

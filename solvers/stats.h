@@ -125,6 +125,10 @@ struct FactorSumCheck {
   int passes = 0;               // Hierarchy::refine_into passes of their own (before the last solve)
   uint64_t leaves_flagged = 0;  // leaves above the tolerance at each check, summed over the checks
   uint64_t links_refined = 0;   // links refined by those passes (a round's marks go in its own pass)
+  // Leaves still above after them, before the last solve, whose own links were integrated
+  // again by first hits (Hierarchy::reintegrate_by_first_hits), and the links that changed.
+  uint64_t leaves_reintegrated = 0;
+  uint64_t links_reintegrated = 0;
   // The contraction guard (GatherState::leaf_scale) on the final links: the leaves whose
   // irradiance it scaled by 1 / S (S > 1), their share of the scene's area, the smallest scale.
   uint64_t guarded_leaves = 0;

@@ -40,6 +40,7 @@
 #include "kernels/visibility.h"
 #include "scene/obj_import.h"
 #include "solvers/flat.h"
+#include "solvers/form_factor_matrix.h"
 #include "solvers/hierarchical.h"
 
 namespace hrad::fuzz {
@@ -292,6 +293,22 @@ constexpr double kFuzzFFAbs = 1e-7;
 // which the checks below allow for. At the library's 4 million a single such pair took 40 s
 // under the sanitizers and coverage, which libFuzzer reports as a hang.
 constexpr long kFuzzMaxEvaluations = 50'000;
+// A conditioned scene can have dozens of pieces, and every pair of them (the checks below, the
+// flat method's matrix) may be a near pair: the evaluations of one input are bounded in total,
+// as if 8 x 8 pairs at the limit above (a conditioned twin scene of 60 pieces took 4 minutes
+// with the per-pair limit alone), and no pair gets fewer than kFuzzLeastEvaluations.
+constexpr long kFuzzTotalEvaluations = 64 * kFuzzMaxEvaluations;
+constexpr long kFuzzLeastEvaluations = 800;
+// Past this many patches (or flat elements) the pairwise checks and the flat method are left
+// out: 64 x 64 pairs at the least evaluations above is the budget. Such scenes (conditioning
+// cut the 8 faces into that many pieces) still get the hierarchical solve and its checks.
+constexpr size_t kFuzzMostPairwise = 64;
+
+inline long fuzz_evaluations(size_t pairs) {
+  if (pairs == 0) return kFuzzMaxEvaluations;
+  const long share = kFuzzTotalEvaluations / static_cast<long>(pairs);
+  return std::clamp(share, kFuzzLeastEvaluations, kFuzzMaxEvaluations);
+}
 
 // The first property the scene breaks, or an empty string. See the top of the file.
 inline std::string check_geometry(const Scene& scene, bool closed,
@@ -299,9 +316,16 @@ inline std::string check_geometry(const Scene& scene, bool closed,
   using detail::at_pair;
   using detail::unit_interval;
   const size_t n = scene.patches.size();
+  // One limit for every factor below, the flat method's too, so that its rows stay within the
+  // bound these factors and their errors give.
+  FlatOptions f;
+  f.subdiv = 1;
+  const size_t most = std::max(n, flat_elements(scene, f.subdiv).size());
+  const long evaluations = fuzz_evaluations(most * most);
+  const bool pairwise = most <= kFuzzMostPairwise;
   std::vector<std::vector<double>> F(n, std::vector<double>(n, 0.0));
   std::vector<std::vector<double>> F_err(n, std::vector<double>(n, 0.0));
-  for (size_t i = 0; i < n; ++i) {
+  for (size_t i = 0; pairwise && i < n; ++i) {
     const Polygon& r = scene.patches[i].poly;
     for (size_t j = 0; j < n; ++j) {
       if (i == j) continue;
@@ -332,7 +356,14 @@ inline std::string check_geometry(const Scene& scene, bool closed,
         reach = std::max(reach, r.v[k].cwiseAbs().maxCoeff());
       }
       const double rounding = 64 * std::numeric_limits<double>::epsilon() * reach * perimeter;
-      if (!(piece_area <= r.area * (1 + 1e-9) + rounding))
+      // Not for a sliver thinner than the plane tolerance (the width scene conditioning drops
+      // pieces below): s's plane cuts its long edges at grazing angles, where the crossing
+      // point is anywhere within the tolerance, and the clipped area with it (a quad 8.6e-12
+      // wide and 0.14 long, 86 from the origin: pieces 1.5 times its 1.2e-12, crash-6e837cb5...).
+      double longest = 0;
+      for (int k = 0; k < r.n; ++k) longest = std::max(longest, (r.v[(k + 1) % r.n] - r.v[k]).norm());
+      const bool sliver = r.area <= plane_tolerance(r, s) * longest;
+      if (!sliver && !(piece_area <= r.area * (1 + 1e-9) + rounding))
         return at_pair("front pieces larger than the polygon", i, j, piece_area / r.area);
       const FFEstimate e = estimate_ff(r, s);
       // Ordered within rounding: F is an area-weighted mean of pieces whose areas add up to
@@ -348,7 +379,7 @@ inline std::string check_geometry(const Scene& scene, bool closed,
       }
       const double avg = average_point_ff(r, s, 3);
       if (!unit_interval(avg)) return at_pair("average point factor outside [0, 1]", i, j, avg);
-      const AreaFF a = area_form_factor(r, s, kFuzzFFTol, kFuzzFFAbs, kFuzzMaxEvaluations);
+      const AreaFF a = area_form_factor(r, s, kFuzzFFTol, kFuzzFFAbs, evaluations);
       if (!unit_interval(a.F, kFuzzFFTol)) return at_pair("area factor outside [0, 1]", i, j, a.F);
       if (!std::isfinite(a.error) || a.error < 0)
         return at_pair("area factor error not finite", i, j, a.error);
@@ -388,7 +419,7 @@ inline std::string check_geometry(const Scene& scene, bool closed,
                        std::abs(ij - ji) / std::max(ij, ji));
     }
   }
-  if (closed) {
+  if (closed && pairwise) {
     for (size_t i = 0; i < n; ++i) {
       double sum = 0, err = 0;
       for (size_t j = 0; j < n; ++j) sum += F[i][j], err += F_err[i][j];
@@ -452,7 +483,7 @@ inline std::string check_geometry(const Scene& scene, bool closed,
     h.min_area = 1e-2;
     h.max_iterations = 3000;
     h.near_tol = kFuzzFFTol;
-    h.near_max_evaluations = kFuzzMaxEvaluations;
+    h.near_max_evaluations = evaluations;
     Solution sol;
     try {
       sol = solve_hierarchical(scene, h);
@@ -463,6 +494,7 @@ inline std::string check_geometry(const Scene& scene, bool closed,
     const std::string broken = check_solution(sol, solver, sums);
     if (!broken.empty()) return broken;
   }
+  if (!pairwise) return {};
   // The flat method's rows are the patches': bounded by the patch-level
   // unoccluded sums, which exceed 1 only where faces overlap.
   double max_row = 0;
@@ -471,11 +503,9 @@ inline std::string check_geometry(const Scene& scene, bool closed,
     for (size_t j = 0; j < n; ++j) row += F[i][j] + F_err[i][j];
     max_row = std::max(max_row, row);
   }
-  FlatOptions f;
-  f.subdiv = 1;
   f.ff_tol = kFuzzFFTol;
   f.ff_abs = kFuzzFFAbs;
-  f.ff_max_evaluations = kFuzzMaxEvaluations;
+  f.ff_max_evaluations = evaluations;
   return check_solution(solve_flat(scene, f), "flat", max_row * (1 + 4 * kFuzzFFTol));
 }
 

@@ -67,14 +67,14 @@ TEST(RealScenes, VertexDivergenceReproducerConvergesWithEverySolver) {
     }
     EXPECT_TRUE(h.converged) << what;
     EXPECT_TRUE(s.trusted()) << what;
-    // Conditioned, one cut piece of 3.9e-6 m^2 beside the shared vertex still gathers 1.14
-    // (two pieces of crossing chair parts, both seen unoccluded from it); it is reported
-    // and, where rho S reaches 1, guarded. What matters is that such leaves are few and
-    // small: at most the listed ones, on at most 1e-4 of the area.
-    EXPECT_LE(h.leaf_factor_sums.leaves_above, kListedExcesses) << what;
-    EXPECT_LT(h.leaf_factor_sums.area_above_fraction, 1e-4) << what;
-    EXPECT_LE(h.leaf_factor_sums.gather.max, 1.2) << what;
-    if (!conform) EXPECT_LE(h.leaf_factor_sums.gather.max, 1 + kFactorSumTolerance) << what;
+    // Conditioned, three cut pieces beside the shared vertex (one of 3.9e-6 m^2) saw two
+    // pieces of crossing chair parts, nearly coincident, each whole: 1.14 until their own
+    // links were integrated again by first hits, which share the directions between the two.
+    EXPECT_LE(h.leaf_factor_sums.gather.max, 1 + kFactorSumTolerance) << what;
+    EXPECT_EQ(h.leaf_factor_sums.leaves_above, 0u) << what;
+    if (conform) {
+      EXPECT_GE(h.factor_sum_check.leaves_reintegrated, 1u) << what;
+    }
     ASSERT_TRUE(h.energy_balance);
     // The lamps are slabs 0.5 mm thick whose faces are written with their reverses: made
     // one two-sided surface each, nothing reaches the back of a one-sided face (32% of the
@@ -210,9 +210,9 @@ Scene furnished(long faces, uint64_t seed, bool conform) {
 // solver, conditioned and not: converged, or stopped at the iteration budget with an error
 // estimate under 5% (a closed room at rho 0.999999 converges slowly), never diverged; trusted;
 // and energy within 2% of what the geometry lets escape (a closed room lets nothing escape: the
-// departure is the method's own). A leaf the factor-sum check could not bring under the
-// tolerance (a lamp slab's side, 0.5 mm high, at the minimum area, or a piece beside a vertex
-// that crossing parts share) is reported and guarded: such leaves are few and small. "Slow":
+// departure is the method's own); every leaf's factor sum within the tolerance (where
+// refinement cannot bring one down, a lamp slab's side 0.5 mm high at the minimum area or a
+// piece beside a vertex that crossing parts share, its own links by first hits do). "Slow":
 // the sanitizer run leaves them out (scripts/sanitize).
 void solve_furnished_rooms(const char* solver) {
   for (uint64_t seed = 1; seed <= 20; ++seed) {
@@ -227,8 +227,8 @@ void solve_furnished_rooms(const char* solver) {
       EXPECT_TRUE(s.trusted()) << what;
       ASSERT_TRUE(h.energy_balance) << what;
       EXPECT_LT(std::abs(h.energy_balance->departure), 0.02) << what;
-      EXPECT_LE(h.leaf_factor_sums.leaves_above, kListedExcesses) << what;
-      EXPECT_LT(h.leaf_factor_sums.area_above_fraction, 3e-3) << what;
+      EXPECT_LE(h.leaf_factor_sums.gather.max, 1 + kFactorSumTolerance) << what;
+      EXPECT_EQ(h.leaf_factor_sums.leaves_above, 0u) << what;
     }
   }
 }
