@@ -107,7 +107,9 @@ void add_render(CLI::App& app, Action& action) {
   auto s = std::make_shared<SolveSettings>();
   auto r = std::make_shared<RenderSettings>();
   add_solve_options(cmd, *s);
-  cmd->add_option("--camera-from", r->from, "eye point x,y,z (default: the scene's camera)");
+  cmd->add_option("--camera-from", r->from,
+                  "eye point x,y,z (default: the scene's camera, or a view across the room found "
+                  "from its geometry)");
   cmd->add_option("--camera-at", r->at, "point looked at x,y,z");
   cmd->add_option("--camera-up", r->up, "up direction x,y,z");
   cmd->add_option("--fov", r->fov, "vertical field of view in degrees")

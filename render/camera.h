@@ -30,8 +30,14 @@ class PinholeCamera {
 };
 
 // The camera a scene would be seen with when the user gives none: its own (the Cornell Box
-// has the one of its data page), else one just inside the bounding box's -z side looking at
-// its centre (scenes are rooms seen from inside).
+// has the one of its data page), else one read off the geometry (camera.cpp has the rules):
+// up is the axis of the largest horizontal area (floors, ceilings, table tops), signed by the
+// lights (on the ceiling, shining down), then the furniture (standing on the floor), then
+// the one-sided facing area; the eye stands inside the room, near a corner or a wall at 60%
+// of its height, looking across it, wherever probe rays see the most front faces (not from
+// inside furniture, where they meet back faces); a scene that is an object, not a room, is
+// seen from outside, above. Deterministic: the same scene gives the same camera. Builds a
+// Visibility of its own.
 Camera default_camera(const Scene& scene);
 
 }  // namespace hrad

@@ -2,7 +2,9 @@
 #include <tbb/global_control.h>
 
 #include <fstream>
+#include <set>
 
+#include "kernels/conform.h"
 #include "kernels/visibility.h"
 #include "render/camera.h"
 #include "render/compare.h"
@@ -12,6 +14,7 @@
 #include "solvers/flat.h"
 #include "solvers/hierarchical.h"
 #include "tests/render/helpers.h"
+#include "tests/shared_data.h"
 
 namespace hrad {
 namespace {
@@ -255,6 +258,233 @@ TEST(Render, CommandWritesExrAndPng) {
         << bad;
     EXPECT_FALSE(file_exists(exr)) << bad;
   }
+}
+
+// ---- the default camera (render/camera.cpp) ----
+
+// A quad facing `facing` (unit), so wound; its corners are given in either order.
+Polygon quad_facing(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d,
+                    const Vec3& facing) {
+  const Polygon p = make_quad(a, b, c, d);
+  return p.normal.dot(facing) > 0 ? p : make_quad(d, c, b, a);
+}
+
+// The six faces of the box lo..hi, one-sided, facing in (a room) or out (furniture); `skip`
+// leaves out the face of axis k on side s (k * 2 + s, s 1 the hi side), -1 none.
+void add_box(std::vector<Patch>& out, const Vec3& lo, const Vec3& hi, bool inward, int skip = -1) {
+  for (int k = 0; k < 3; ++k) {
+    const int a = (k + 1) % 3, b = (k + 2) % 3;
+    for (int side = 0; side < 2; ++side) {
+      if (k * 2 + side == skip) continue;
+      const double at = side ? hi[k] : lo[k];
+      auto corner = [&](double u, double v) {
+        Vec3 x;
+        x[k] = at;
+        x[a] = u;
+        x[b] = v;
+        return x;
+      };
+      const Vec3 outward = (side ? 1.0 : -1.0) * Vec3::Unit(k);
+      out.push_back(test::make_patch(
+          quad_facing(corner(lo[a], lo[b]), corner(hi[a], lo[b]), corner(hi[a], hi[b]),
+                      corner(lo[a], hi[b]), inward ? Vec3(-outward) : outward),
+          RGB::Constant(0.5)));
+    }
+  }
+}
+
+// A room 8 x 6 x 2.5, z up, seen from inside: what the flags ask for of a ceiling light facing
+// down, a table standing on the floor (a closed box), and a ceiling; and cabinets (closed
+// boxes standing on the floor, lo..hi each).
+struct Room {
+  bool light = true, table = true, ceiling = true;
+  std::vector<std::array<Vec3, 2>> cabinets;
+};
+const Vec3 kRoomLo(0, 0, 0), kRoomHi(8, 6, 2.5);
+
+std::vector<Patch> room_patches(const Room& r) {
+  std::vector<Patch> p;
+  add_box(p, kRoomLo, kRoomHi, /*inward=*/true, r.ceiling ? -1 : 2 * 2 + 1);
+  if (r.light) {
+    p.push_back(
+        test::make_patch(quad_facing(Vec3(3.5, 2.5, 2.49), Vec3(4.5, 2.5, 2.49),
+                                     Vec3(4.5, 3.5, 2.49), Vec3(3.5, 3.5, 2.49), -Vec3::UnitZ()),
+                         RGB::Constant(0.5), RGB::Constant(10)));
+  }
+  if (r.table) add_box(p, Vec3(3, 2, 0), Vec3(4.5, 3, 0.75), /*inward=*/false);
+  for (const auto& c : r.cabinets) add_box(p, c[0], c[1], /*inward=*/false);
+  return p;
+}
+
+// The room moved by the rotation R (about the origin) and then by t.
+Scene room(const Room& r, const Eigen::Matrix3d& R = Eigen::Matrix3d::Identity(),
+           const Vec3& t = Vec3::Zero()) {
+  std::vector<Patch> patches = room_patches(r);
+  for (Patch& p : patches) {
+    std::array<Vec3, 4> v;
+    for (int k = 0; k < p.poly.n; ++k) v[k] = R * p.poly.v[k] + t;
+    p.poly = make_polygon(v.data(), p.poly.n);
+  }
+  return test::scene_of(std::move(patches));
+}
+
+bool inside_box(const Vec3& x, const Vec3& lo, const Vec3& hi) {
+  return (x.array() > lo.array()).all() && (x.array() < hi.array()).all();
+}
+
+// The share of a 32 x 32 grid of rays over the camera's view that meet a front face.
+double front_share(const Scene& scene, const Camera& camera) {
+  const Visibility vis(scene);
+  Camera c = camera;
+  c.width = c.height = 32;
+  const PinholeCamera pinhole(c);
+  int front = 0;
+  for (int y = 0; y < 32; ++y) {
+    for (int x = 0; x < 32; ++x) {
+      const Ray ray = pinhole.ray(x + 0.5, y + 0.5);
+      const auto hit = vis.intersect(ray.origin, ray.dir);
+      front += hit && ray.dir.dot(scene.patches[hit->patch].poly.normal) < 0;
+    }
+  }
+  return front / 1024.0;
+}
+
+// What every default view of the room must be, in the room's own frame (x = R^T (world - t)):
+// up along +z, the eye inside the room above its middle height and outside every cabinet,
+// looking across the room and not up, with most of the view on front faces.
+void expect_room_view(const Scene& scene, const Room& r, const Camera& c,
+                      const Eigen::Matrix3d& R = Eigen::Matrix3d::Identity(),
+                      const Vec3& t = Vec3::Zero()) {
+  const Vec3 up = R.transpose() * c.up.normalized();
+  EXPECT_NEAR(up.dot(Vec3::UnitZ()), 1.0, 1e-9) << "up " << up.transpose();
+  const Vec3 eye = R.transpose() * (c.from - t), at = R.transpose() * (c.at - t);
+  EXPECT_TRUE(inside_box(eye, kRoomLo, kRoomHi)) << "eye " << eye.transpose();
+  EXPECT_GT(eye.z(), 0.5 * kRoomHi.z());
+  for (const auto& cabinet : r.cabinets) {
+    EXPECT_FALSE(inside_box(eye, cabinet[0], cabinet[1])) << "eye " << eye.transpose();
+  }
+  const Vec3 view = (at - eye).normalized();
+  EXPECT_LE(view.z(), 0);                 // not up at the ceiling
+  EXPECT_GT(view.head<2>().norm(), 0.7);  // across the room, not down at the floor
+  EXPECT_TRUE(inside_box(at, kRoomLo, kRoomHi)) << "at " << at.transpose();
+  EXPECT_GT(front_share(scene, c), 0.9);
+}
+
+TEST(Camera, DefaultViewOfAZUpRoomIsZUpFromInside) {
+  const Room r;
+  const Scene scene = room(r);
+  const Camera c = default_camera(scene);
+  EXPECT_EQ(c.up, Vec3::UnitZ());  // exactly: snapped to the axis
+  expect_room_view(scene, r, c);
+  EXPECT_EQ(default_camera(scene).from, c.from);  // deterministic
+}
+
+TEST(Camera, DefaultViewFollowsTheRoomRotated) {
+  const Room r;
+  // z to y: the same room y up (a proper rotation, so faces keep facing in).
+  Eigen::Matrix3d to_y;
+  to_y << 1, 0, 0, 0, 0, 1, 0, -1, 0;
+  const Vec3 t(10, -3, 7);
+  const Scene y_up = room(r, to_y, t);
+  const Camera cy = default_camera(y_up);
+  EXPECT_EQ(cy.up, Vec3::UnitY());
+  expect_room_view(y_up, r, cy, to_y, t);
+  // Off every axis: up follows the floor's normal.
+  const Eigen::Matrix3d tilted = Eigen::AngleAxisd(0.5, Vec3(1, 2, 3).normalized()).matrix();
+  const Scene off = room(r, tilted, t);
+  expect_room_view(off, r, default_camera(off), tilted, t);
+  // Upside down, the sign follows the room, not the axes: up is -z.
+  const Eigen::Matrix3d flip = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  const Scene down = room(r, flip);
+  const Camera cd = default_camera(down);
+  EXPECT_EQ(cd.up, -Vec3::UnitZ());
+  expect_room_view(down, r, cd, flip);
+}
+
+TEST(Camera, UpSignWithoutLightsFromTheFurnitureThenTheFacingArea) {
+  const Eigen::Matrix3d flip = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  // No light: the table stands on the floor. No light, no furniture, no ceiling: the floor
+  // faces up and nothing faces down.
+  for (const Room& r : {Room{false, true, true, {}}, Room{false, false, false, {}}}) {
+    SCOPED_TRACE(r.table ? "table" : "open room");
+    const Scene z_up = room(r), z_down = room(r, flip);
+    EXPECT_EQ(default_camera(z_up).up, Vec3::UnitZ());
+    EXPECT_EQ(default_camera(z_down).up, -Vec3::UnitZ());
+  }
+}
+
+TEST(Camera, DefaultEyeIsNotInsideFurniture) {
+  // A cabinet standing where the eye was, twice: the eye must move out of each.
+  Room r;
+  for (int k = 0; k < 2; ++k) {
+    SCOPED_TRACE(k);
+    const Vec3 eye = default_camera(room(r)).from;
+    const Vec3 lo(std::max(eye.x() - 0.6, 0.0), std::max(eye.y() - 0.5, 0.0), 0);
+    const Vec3 hi(std::min(eye.x() + 0.6, kRoomHi.x()), std::min(eye.y() + 0.5, kRoomHi.y()),
+                  0.9 * kRoomHi.z());
+    r.cabinets.push_back({lo, hi});
+    const Scene scene = room(r);
+    const Camera c = default_camera(scene);
+    expect_room_view(scene, r, c);
+    EXPECT_GT((c.from - eye).norm(), 0.5);
+  }
+}
+
+TEST(Camera, SceneWithItsOwnCameraKeepsIt) {
+  const Scene& scene = cornell().scene;
+  ASSERT_TRUE(scene.camera);
+  const Camera c = default_camera(scene);
+  EXPECT_EQ(c.from, scene.camera->from);
+  EXPECT_EQ(c.at, scene.camera->at);
+  EXPECT_EQ(c.up, scene.camera->up);
+  EXPECT_EQ(c.fov_deg, scene.camera->fov_deg);
+}
+
+TEST(Render, DefaultViewOfOffice2ShowsTheRoom) {
+  // office2 is z up; a camera that took y for up looked at a close-up of one wall.
+  const std::string path = testing::shared_path("scenes/mgf/office2.mgf");
+  HRAD_SKIP_UNLESS_PRESENT(path);
+  ImportOptions io;
+  io.one_sided = true;  // as `hrad render office2.mgf --one-sided`
+  Scene scene = load_scene(path, io);
+  conform_scene(scene);  // as every command conditions it
+  // What the image shows does not depend on the radiosity: one leaf a patch, B = E + rho,
+  // instead of a solve.
+  LeafMesh leaves;
+  for (size_t i = 0; i < scene.patches.size(); ++i) {
+    const Patch& p = scene.patches[i];
+    leaves.add(p.poly, p.E + p.rho, static_cast<int32_t>(i), 0, static_cast<int64_t>(i));
+  }
+  const Visibility vis(scene);
+  const Reconstruction rec(scene, leaves);
+  Camera cam = default_camera(scene);
+  cam.width = cam.height = 128;
+  RenderOptions o;
+  o.spp = 1;
+  o.layers = true;
+  const Image img = render(vis, rec, PinholeCamera(cam), o);
+  ASSERT_TRUE(img.has_layers);
+  size_t inputs = 0;
+  for (const Face& f : scene.faces) inputs += f.side == 0;
+  std::set<int> seen;
+  size_t shown = 0;
+  for (uint32_t id : img.patch_id) {
+    if (id == Image::kNone) continue;
+    ++shown;
+    ASSERT_LT(id, scene.patches.size());
+    const int face = scene.patches[id].face;
+    seen.insert(scene.faces[face].input_face >= 0 ? scene.faces[face].input_face : face);
+  }
+  EXPECT_EQ(inputs, 422u);  // RenderPark's count (tests/scene/test_mgf.cpp)
+  EXPECT_GE(seen.size() * 10, inputs) << seen.size() << " of " << inputs << " faces seen";
+  EXPECT_GT(shown * 2, img.pixels()) << shown << " of " << img.pixels() << " pixels";
+  // Up is +z, the eye inside the room's box.
+  EXPECT_EQ(cam.up, Vec3::UnitZ());
+  Vec3 lo = Vec3::Constant(1e300), hi = -lo;
+  for (const Patch& p : scene.patches) {
+    for (int k = 0; k < p.poly.n; ++k) lo = lo.cwiseMin(p.poly.v[k]), hi = hi.cwiseMax(p.poly.v[k]);
+  }
+  EXPECT_TRUE(inside_box(cam.from, lo, hi)) << cam.from.transpose();
 }
 
 }  // namespace
