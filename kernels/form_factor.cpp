@@ -266,7 +266,11 @@ FrontPieces front_pieces(const Polygon& p, const Polygon& q) {
     const int j = (i + 1) % p.n;
     if (d[i] > tol) v[m++] = p.v[i];
     if ((d[i] > tol) != (d[j] > tol) && std::abs(d[i] - d[j]) > 0) {
-      const double t = d[i] / (d[i] - d[j]);
+      // Where the edge meets the plane, kept on the edge: the test is against the tolerance,
+      // so both ends may lie on one side of the plane itself (within the tolerance of it) and
+      // the crossing extrapolate past an end, which made a piece larger than p (a patch 1e7
+      // from the origin clipped by a coplanar one: 1.037 times its area, crash-5d100bd6...).
+      const double t = std::clamp(d[i] / (d[i] - d[j]), 0.0, 1.0);
       v[m++] = p.v[i] + t * (p.v[j] - p.v[i]);
     }
   }
