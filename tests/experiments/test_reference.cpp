@@ -15,8 +15,8 @@ namespace hrad {
 namespace {
 
 std::string temp_path(const std::string& name) {
-  return (::testing::TempDir().empty() ? std::string("/tmp/") : ::testing::TempDir()) + "hrad_" +
-         name;
+  // gtest's TempDir ends with a separator (the system's temporary folder by default).
+  return ::testing::TempDir() + "hrad_" + name;
 }
 
 // A flat reference of the furnace, cheap: 2 x 2 elements a patch, 16 points a patch.

@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <filesystem>
 #include <fstream>
 #include <stdexcept>
 #include <string>
@@ -88,7 +89,7 @@ inline std::vector<BadInput> bad_inputs() {
 class TempDir {
  public:
   TempDir() {
-    std::string pattern = "/tmp/hrad_test_XXXXXX";
+    std::string pattern = (std::filesystem::temp_directory_path() / "hrad_test_XXXXXX").string();
     if (!mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed");
     path_ = pattern;
   }
