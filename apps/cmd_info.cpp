@@ -57,6 +57,7 @@ nlohmann::json scene_info(const Scene& scene, double seconds) {
           {"unknown", unknown},
           {"colours_clipped", mgf.colours_clipped},
           {"materials_scaled", mgf.materials_scaled},
+          {"faces_skipped", mgf.faces_skipped},
           {"conform", scene.conform ? to_json(*scene.conform) : nlohmann::json(nullptr)},
           {"warnings", scene.warnings}};
 }
@@ -81,14 +82,15 @@ void print_table(const nlohmann::json& j) {
   std::printf("emitted power     %s (sum of A E, R G B)\n", triple(j["emitted_power"]).c_str());
   std::printf("reflectance area  %s (sum of A rho)\n", triple(j["reflectance_area"]).c_str());
   if (j["unknown_entities"].get<long>() + j["colours_clipped"].get<long>() +
-          j["materials_scaled"].get<long>() > 0) {
+          j["materials_scaled"].get<long>() + j["faces_skipped"].get<long>() > 0) {
     std::printf("MGF repairs       %ld unknown entities skipped, %ld colours clipped, %ld materials "
-              "scaled below rd + rs = 1\n",
-              j["unknown_entities"].get<long>(), j["colours_clipped"].get<long>(),
-              j["materials_scaled"].get<long>());
-  for (const auto& u : j["unknown"]) {
-    std::printf("  unknown '%s'    %ld, the first at %s:%d\n", u["entity"].get<std::string>().c_str(),
-                u["count"].get<long>(), u["file"].get<std::string>().c_str(), u["line"].get<int>());
+                "scaled below rd + rs = 1, %ld faces that make no polygon skipped\n",
+                j["unknown_entities"].get<long>(), j["colours_clipped"].get<long>(),
+                j["materials_scaled"].get<long>(), j["faces_skipped"].get<long>());
+    for (const auto& u : j["unknown"]) {
+      std::printf("  unknown '%s'    %ld, the first at %s:%d\n",
+                  u["entity"].get<std::string>().c_str(), u["count"].get<long>(),
+                  u["file"].get<std::string>().c_str(), u["line"].get<int>());
     }
   }
   if (!j["conform"].is_null()) {

@@ -166,9 +166,9 @@ void write_solve_outputs(const SolveSettings& s, const SolveRun& run, bool to_st
     // Percent to three figures; "null" where the reference has no signal.
     const auto percent = [](const nlohmann::json& v) {
       if (!v.is_number()) return std::string("null");
-      char text[32];
-      std::snprintf(text, sizeof text, "%.3g%%", 100 * v.get<double>());
-      return std::string(text);
+      char figure[32];
+      std::snprintf(figure, sizeof figure, "%.3g%%", 100 * v.get<double>());
+      return std::string(figure);
     };
     const nlohmann::json& e = j["error"];
     std::string line =

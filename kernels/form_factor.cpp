@@ -281,6 +281,16 @@ FrontPieces front_pieces(const Polygon& p, const Polygon& q) {
     const Polygon piece = make_polygon(w, n);
     if (piece.area > 0) out.p[out.count++] = piece;
   }
+  // A needle thinner than its vertices' skew (a quad 2.8e-11 wide and 5.5e-3 long whose short
+  // edges run 8e-10 along it) is not resolved by the clip: its pieces twist, and their areas,
+  // each a norm, came out 6.6 times its own (crash-03d9cbda...). Such a polygon is taken whole
+  // or not at all, by where its centroid lies.
+  double area = 0;
+  for (int k = 0; k < out.count; ++k) area += out.p[k].area;
+  if (area > p.area * (1 + 1e-6)) {
+    out.count = 0;
+    if (plane_distance(q, p.centroid) > 0) out.p[out.count++] = p;
+  }
   return out;
 }
 

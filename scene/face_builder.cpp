@@ -318,12 +318,13 @@ void FaceBuilder::add(const Site& at, const std::vector<Vec3>& given, int materi
     }
     reason = r.str();
   }
+  // Cut before the duplicate check records the face: a face that cannot be cut throws with
+  // nothing of it kept, so an importer may skip it (MGF, as RenderPark does).
+  std::vector<std::array<int, 3>> cut;
+  if (!reason.empty()) cut = ear_clip(*this, at, q, n, shape.size);
   int back_of = -1;
   if (is_duplicate(at, q, two_sided, &back_of)) return;
-
-  std::vector<std::array<int, 3>> cut;
   if (!reason.empty()) {
-    cut = ear_clip(*this, at, q, n, shape.size);
     if (!repeats && ++splits_ <= kListedSplits) {
       warn(at, "face split into " + std::to_string(cut.size()) + " triangles because " + reason);
     }

@@ -118,6 +118,7 @@ class Reader {
     }
     report_dropped();
     report_unknown();
+    report_skipped();
     scene_.mgf = report_;
     b_.finish();
   }
@@ -426,7 +427,10 @@ class Reader {
         v.n = x;
       }
     } else if (e == "f") {
-      if (t.size() < 4) throw b_.error(at, "a face needs at least three vertices");
+      if (t.size() < 4) {
+        skip_face(at, b_.error(at, "a face needs at least three vertices").what());
+        return;
+      }
       std::vector<Vec3> p;
       for (std::size_t k = 1; k < t.size(); ++k) p.push_back(point(at, t[k]));
       emit(at, p, /*seams=*/true);
@@ -567,7 +571,22 @@ class Reader {
       throw b_.error(at, "the scene has more than " + std::to_string(options_.max_faces) +
                              " faces; hrad stops reading here");
     }
-    b_.add(at, p, m, groups_.empty() ? -1 : groups_.back(), material().sides == 2, seams);
+    // A polygon the builder cannot make (zero area, fewer than three distinct vertices, an
+    // outline crossing itself) is skipped, as RenderPark skips a degenerate face and reads on;
+    // it throws before keeping anything of the face.
+    try {
+      b_.add(at, p, m, groups_.empty() ? -1 : groups_.back(), material().sides == 2, seams);
+    } catch (const InputError& error) {
+      skip_face(at, error.what());
+    }
+  }
+
+  void skip_face(const Site& at, const std::string& why) {
+    if (report_.faces_skipped++ == 0) {
+      report_.skipped_file = at.file;
+      report_.skipped_line = at.line;
+      report_.skipped_why = why;
+    }
   }
 
   void face_with_holes(const Site& at, const std::vector<std::string>& t) {
@@ -753,6 +772,15 @@ class Reader {
       }
     }
     report_.unknown.push_back({entity, 1, at.file, at.line});
+  }
+
+  void report_skipped() {
+    if (report_.faces_skipped == 0) return;
+    std::ostringstream s;
+    s << report_.faces_skipped << " face(s) make no polygon and were skipped, as RenderPark skips "
+      << "them; the first: " << report_.skipped_why;
+    // The builder's message already names the file and line.
+    scene_.warnings.push_back(s.str());
   }
 
   void report_unknown() {

@@ -107,6 +107,11 @@ struct MgfReport {
   std::vector<Unknown> unknown;  // per entity name, in the order first met
   long colours_clipped = 0;      // materials whose reflectance or emission left the gamut
   long materials_scaled = 0;     // materials whose max over RGB of Rd + Rs was >= 1
+  // Faces that make no polygon (fewer than three vertices, zero area, self-intersecting),
+  // skipped; the first one's site and why.
+  long faces_skipped = 0;
+  int skipped_file = 0, skipped_line = 0;
+  std::string skipped_why;
 };
 
 struct Scene {

@@ -411,6 +411,7 @@ TEST(Cli, InfoCountsMgfRepairs) {
   EXPECT_EQ(j["colours_clipped"], 0);
   const CmdResult table = hrad("info " + scene);
   EXPECT_EQ(table.status, 0);
+  EXPECT_EQ(j["faces_skipped"], 0);
   EXPECT_NE(table.out.find("2 unknown entities skipped, 0 colours clipped, 1 materials scaled"),
             std::string::npos)
       << table.out;

@@ -448,6 +448,22 @@ TEST(MgfRules, UnknownEntitiesAreSkippedCountedAndListed) {
   EXPECT_TRUE(contains(s.warnings[0], "dir/main.mgf:5: 3 entities of 2 kind(s)")) << s.warnings[0];
 }
 
+// A face that makes no polygon is skipped and counted, as RenderPark skips a degenerate face
+// and reads on: fewer than three vertices, fewer than three distinct ones, collinear ones.
+TEST(MgfRules, FacesThatMakeNoPolygonAreSkipped) {
+  const Scene s = mgf(kGrey + kSquare + "f a b\nf a b a\nv e =\n\tp 2 0 0\nf a b e\nf a b c d\n");
+  ASSERT_EQ(s.faces.size(), 1u);
+  EXPECT_EQ(s.faces[0].line, 18);
+  EXPECT_EQ(s.mgf->faces_skipped, 3);
+  EXPECT_EQ(s.mgf->skipped_line, 13);
+  ASSERT_EQ(s.warnings.size(), 1u) << all(s.warnings);
+  EXPECT_TRUE(contains(s.warnings[0], "3 face(s) make no polygon and were skipped")) << s.warnings[0];
+  EXPECT_TRUE(contains(s.warnings[0], "dir/main.mgf:13: a face needs at least three vertices"))
+      << s.warnings[0];
+  // Nothing else: still an error.
+  EXPECT_TRUE(contains(error_of(kGrey + kSquare + "f a b a\n"), "dir/main.mgf: the file has no faces"));
+}
+
 // cspec samples may be negative (MGF's illums.mgf: the CIE daylight basis S1, S2, to be mixed
 // by cmix with weights of either sign); only the colour a material uses must be in the gamut.
 TEST(MgfRules, NegativeSpectralSamplesAndWeightsAreAccepted) {
@@ -531,7 +547,6 @@ TEST(MgfErrors, NameFileAndLine) {
       {kGrey + "m nope\n", "main.mgf:5: 'nope' is not defined"},
       {kGrey + kSquare + "ring a 0 1\n", "main.mgf:13: vertex 'a' needs a normal"},
       {kGrey + kSquare + "cyl a 1 a\n", "main.mgf:13: the two end vertices coincide"},
-      {kGrey + kSquare + "f a b a\n", "main.mgf:13: face has fewer than three distinct vertices"},
       {kGrey + kSquare + "sides 3\n", "main.mgf:13: 'sides' is 1 or 2"},
       {kGrey + "c\n\tcxy 0.7 0.5\n", "main.mgf:6: chromaticity (0.7, 0.5) is not a colour"},
       {kGrey + kSquare + "xf -a 0 -t 1 0 0\n", "main.mgf:13: -a needs a whole number"},
