@@ -300,10 +300,13 @@ void FaceBuilder::add(const Site& at, const std::vector<Vec3>& given, int materi
       Vec3 plane_c = Vec3::Zero(), plane_n = Vec3::Zero();
       for (const auto& v : order) plane_c += Vec3(v[0], v[1], v[2]);
       plane_c *= 0.25;
+      // Newell's sum about the centroid, not the origin: far from the origin the terms
+      // a x b are |a|^2 and cancel to the area, leaving a normal wrong by eps |a|^2 / area (a
+      // box 2e-4 wide 1e7 from the origin had a wall projected onto a line).
       for (std::size_t i = 0; i < order.size(); ++i) {
         const auto& a = order[i];
         const auto& b = order[(i + 1) % order.size()];
-        plane_n += Vec3(a[0], a[1], a[2]).cross(Vec3(b[0], b[1], b[2]));
+        plane_n += (Vec3(a[0], a[1], a[2]) - plane_c).cross(Vec3(b[0], b[1], b[2]) - plane_c);
       }
       plane_n.normalize();
       if (flip) plane_n = -plane_n;
