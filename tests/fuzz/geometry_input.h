@@ -419,8 +419,29 @@ inline std::string check_geometry(const Scene& scene, bool closed,
                        std::abs(ij - ji) / std::max(ij, ji));
     }
   }
+  // The closed box's identities (rows of 1, every pair seen whole) are not asked of a cut piece
+  // thinner than 1e-5 of the box (conditioning cut it at a corner): the box's walls are bent by
+  // up to 1e-7 of their size, and whether such a piece is in front of the wall it meets at the
+  // corner is decided at that scale (a piece 4.7e-10 wide, 6e-7 of a 7.5e-4 box, found itself
+  // behind its neighbour wall and summed 0.515, crash-a6103a65...). Uncut walls and their
+  // halves keep them.
+  std::vector<uint8_t> unresolved(n, 0);
+  if (closed) {
+    Eigen::AlignedBox3d box;
+    for (const Patch& p : scene.patches) {
+      for (int k = 0; k < p.poly.n; ++k) box.extend(p.poly.v[k]);
+    }
+    const double resolved = 1e-5 * box.diagonal().norm();
+    for (size_t i = 0; i < n; ++i) {
+      const Polygon& r = scene.patches[i].poly;
+      double longest = 0;
+      for (int k = 0; k < r.n; ++k) longest = std::max(longest, (r.v[(k + 1) % r.n] - r.v[k]).norm());
+      unresolved[i] = scene.patches[i].cut_from_area > 0 && r.area < resolved * longest;
+    }
+  }
   if (closed && pairwise) {
     for (size_t i = 0; i < n; ++i) {
+      if (unresolved[i]) continue;
       double sum = 0, err = 0;
       for (size_t j = 0; j < n; ++j) sum += F[i][j], err += F_err[i][j];
       if (std::abs(sum - 1) > 2 * err + 2 * kFuzzFFTol + 2 * n * kFuzzFFAbs)
@@ -435,7 +456,7 @@ inline std::string check_geometry(const Scene& scene, bool closed,
       const double V = visibility.fraction(scene.patches[i].poly, scene.patches[j].poly, 16,
                                            pair_key(1, i, j));
       if (!unit_interval(V, 0)) return at_pair("visible fraction outside [0, 1]", i, j, V);
-      if (closed && F[i][j] > 0 && V != 1)
+      if (closed && F[i][j] > 0 && V != 1 && !unresolved[i] && !unresolved[j])
         return at_pair("closed box: pair not exactly visible", i, j, V);
     }
   }
