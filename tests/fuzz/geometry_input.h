@@ -472,10 +472,18 @@ inline std::string check_geometry(const Scene& scene, bool closed,
   const auto check_solution = [&](const Solution& sol, const char* method,
                                   double max_factor_sum) -> std::string {
     const bool contraction = max_rho * max_factor_sum < 1 - 1e-9;
+    // Non-negative up to rounding: shooting and push-pull subtract, so a leaf that gets nothing
+    // ends at the rounding of the values it was made from (-3.4e-18 beside radiosities of order
+    // 1, crash-62ff4247...).
+    double largest = 0;
     for (size_t k = 0; k < sol.leaves.size(); ++k) {
       if (!sol.leaves.B[k].isFinite().all())
         return std::string(method) + ": leaf radiosity not finite";
-      if (contraction && !(sol.leaves.B[k] >= 0).all())
+      largest = std::max(largest, static_cast<double>(sol.leaves.B[k].abs().maxCoeff()));
+    }
+    const double rounding = 64 * std::numeric_limits<double>::epsilon() * largest;
+    for (size_t k = 0; k < sol.leaves.size(); ++k) {
+      if (contraction && !(sol.leaves.B[k] >= -rounding).all())
         return std::string(method) + ": leaf radiosity negative in a contraction";
     }
     // A contraction converges, or (rho within 1e-6 of 1: thousands of sweeps a decade) stops at
