@@ -287,7 +287,7 @@ FrontPieces front_pieces(const Polygon& p, const Polygon& q) {
   // or not at all, by where its centroid lies.
   double area = 0;
   for (int k = 0; k < out.count; ++k) area += out.p[k].area;
-  if (area > p.area * (1 + 1e-6)) {
+  if (area > p.area * (1 + kFrontPiecesAreaSlack)) {
     out.count = 0;
     if (plane_distance(q, p.centroid) > 0) out.p[out.count++] = p;
   }

@@ -24,10 +24,14 @@ namespace hrad {
 // polygon off its plane by rounding, which can cross q's plane four times) leaves at most 8
 // vertices, at most three pieces, so no input overruns the array. Vertices within
 // plane_tolerance(p, q) of q's plane count as on it.
+// The pieces' areas add up to at most p's times 1 + kFrontPiecesAreaSlack: a polygon whose
+// clip would give more (a needle its vertices' rounding cannot resolve) is taken whole or not
+// at all, by where its centroid lies.
 struct FrontPieces {
   std::array<Polygon, 3> p;
   int count = 0;
 };
+constexpr double kFrontPiecesAreaSlack = 1e-6;
 FrontPieces front_pieces(const Polygon& p, const Polygon& q);
 
 // Exact form factor from the differential area at x (unit normal nx) to polygon s, counting

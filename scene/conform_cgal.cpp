@@ -374,11 +374,7 @@ std::vector<Polygon> cut_patch(const Polygon& a, const std::vector<Segment2>& se
     for (const auto& f : fan(v)) {
       for (const auto& g : square_up(f, min_piece_area)) {
         const Polygon poly = make_polygon(g.data(), static_cast<int>(g.size()));
-        double longest = 0;
-        for (int i = 0; i < poly.n; ++i) {
-          longest = std::max(longest, (poly.v[(i + 1) % poly.n] - poly.v[i]).norm());
-        }
-        if (poly.area > tol * longest) {
+        if (polygon_width(poly) > tol) {
           out.push_back(poly);
         } else {
           ++slivers;

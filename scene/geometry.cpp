@@ -38,6 +38,12 @@ Polygon make_polygon(const Vec3* vin, int n) {
   return p;
 }
 
+double polygon_width(const Polygon& p) {
+  double longest = 0;
+  for (int i = 0; i < p.n; ++i) longest = std::max(longest, (p.v[(i + 1) % p.n] - p.v[i]).norm());
+  return longest > 0 ? p.area / longest : 0;
+}
+
 std::array<Polygon, 4> split4(const Polygon& p) {
   const auto& v = p.v;
   if (p.n == 4) {

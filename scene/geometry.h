@@ -79,6 +79,10 @@ bool has_part_in_front(const Polygon& a, const Polygon& b);
 // True if p has vertices beyond plane_tolerance(p, q) on both sides of q's plane.
 bool straddles(const Polygon& p, const Polygon& q);
 
+// Area over the longest edge: how thin p is (about its width across the longest edge). A piece
+// whose width is below a length tolerance is a sliver (scene conditioning drops those).
+double polygon_width(const Polygon& p);
+
 // How far inside the convex polygon p the point x lies, measured in the plane of the unit
 // normal n (p's vertices counter-clockwise about it): the smallest signed distance from x to
 // p's edge lines, positive inside, negative outside (0 on the boundary). Which leaf of a patch

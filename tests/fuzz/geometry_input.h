@@ -212,9 +212,9 @@ inline GeometryInput decode_geometry(const uint8_t* data, size_t size) {
     const std::vector<Vec3>& p0 = polys[0];
     const Vec3 pu = p0[1] - p0[0], pw = p0[2] - p0[1];
     const Vec3 nrm = pu.cross(pw).normalized();
-    const double s = in.range(0.2, 0.6), t = in.range(0.2, 0.6), size = in.range(0.01, 0.3);
+    const double s = in.range(0.2, 0.6), t = in.range(0.2, 0.6), extent = in.range(0.01, 0.3);
     const Vec3 centre = p0[0] + s * pu + t * pw;
-    const Vec3 along = size * pu, up = size * pu.norm() * nrm;
+    const Vec3 along = extent * pu, up = extent * pu.norm() * nrm;
     polys.push_back({centre - 0.5 * along - 0.5 * up, centre + 0.5 * along - 0.5 * up,
                      centre + 0.5 * along + 0.5 * up, centre - 0.5 * along + 0.5 * up});
     rho.push_back(in.range(0, 0.95));
@@ -318,9 +318,9 @@ inline std::string check_geometry(const Scene& scene, bool closed,
   const size_t n = scene.patches.size();
   // One limit for every factor below, the flat method's too, so that its rows stay within the
   // bound these factors and their errors give.
-  FlatOptions f;
-  f.subdiv = 1;
-  const size_t most = std::max(n, flat_elements(scene, f.subdiv).size());
+  FlatOptions flat;
+  flat.subdiv = 1;
+  const size_t most = std::max(n, flat_elements(scene, flat.subdiv).size());
   const long evaluations = fuzz_evaluations(most * most);
   const bool pairwise = most <= kFuzzMostPairwise;
   std::vector<std::vector<double>> F(n, std::vector<double>(n, 0.0));
@@ -356,14 +356,10 @@ inline std::string check_geometry(const Scene& scene, bool closed,
         reach = std::max(reach, r.v[k].cwiseAbs().maxCoeff());
       }
       const double rounding = 64 * std::numeric_limits<double>::epsilon() * reach * perimeter;
-      // Not for a sliver thinner than the plane tolerance (the width scene conditioning drops
-      // pieces below): s's plane cuts its long edges at grazing angles, where the crossing
-      // point is anywhere within the tolerance, and the clipped area with it (a quad 8.6e-12
-      // wide and 0.14 long, 86 from the origin: pieces 1.5 times its 1.2e-12, crash-6e837cb5...).
-      double longest = 0;
-      for (int k = 0; k < r.n; ++k) longest = std::max(longest, (r.v[(k + 1) % r.n] - r.v[k]).norm());
-      const bool sliver = r.area <= plane_tolerance(r, s) * longest;
-      if (!sliver && !(piece_area <= r.area * (1 + 1e-9) + rounding))
+      // Within what front_pieces promises (kFrontPiecesAreaSlack: a needle it cannot clip, a
+      // quad 8.6e-12 wide and 0.14 long 86 from the origin whose pieces came out 1.5 times its
+      // area, crash-6e837cb5..., is taken whole or not at all).
+      if (!(piece_area <= r.area * (1 + kFrontPiecesAreaSlack) + rounding))
         return at_pair("front pieces larger than the polygon", i, j, piece_area / r.area);
       const FFEstimate e = estimate_ff(r, s);
       // Ordered within rounding: F is an area-weighted mean of pieces whose areas add up to
@@ -434,9 +430,7 @@ inline std::string check_geometry(const Scene& scene, bool closed,
     const double resolved = 1e-5 * box.diagonal().norm();
     for (size_t i = 0; i < n; ++i) {
       const Polygon& r = scene.patches[i].poly;
-      double longest = 0;
-      for (int k = 0; k < r.n; ++k) longest = std::max(longest, (r.v[(k + 1) % r.n] - r.v[k]).norm());
-      unresolved[i] = scene.patches[i].cut_from_area > 0 && r.area < resolved * longest;
+      unresolved[i] = scene.patches[i].cut_from_area > 0 && polygon_width(r) < resolved;
     }
   }
   if (closed && pairwise) {
@@ -532,10 +526,10 @@ inline std::string check_geometry(const Scene& scene, bool closed,
     for (size_t j = 0; j < n; ++j) row += F[i][j] + F_err[i][j];
     max_row = std::max(max_row, row);
   }
-  f.ff_tol = kFuzzFFTol;
-  f.ff_abs = kFuzzFFAbs;
-  f.ff_max_evaluations = evaluations;
-  return check_solution(solve_flat(scene, f), "flat", max_row * (1 + 4 * kFuzzFFTol));
+  flat.ff_tol = kFuzzFFTol;
+  flat.ff_abs = kFuzzFFAbs;
+  flat.ff_max_evaluations = evaluations;
+  return check_solution(solve_flat(scene, flat), "flat", max_row * (1 + 4 * kFuzzFFTol));
 }
 
 }  // namespace hrad::fuzz
