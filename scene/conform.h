@@ -26,6 +26,14 @@ namespace hrad {
 // other stage, are kPlaneTolerance's.)
 inline constexpr double kContactTolerance = 1e-7;
 
+// The contact tolerance of a patch as a length: kContactTolerance of its size, and never less
+// than the rounding of its coordinates (far from the origin a cut piece that thin is a shape
+// the doubles cannot hold).
+inline double contact_tolerance(const Polygon& a) {
+  const double relative = kContactTolerance * polygon_size(a), rounding = coordinate_rounding(a);
+  return relative > rounding ? relative : rounding;
+}
+
 // The least area of a strip when a long piece is cut into strips about as long as wide, as a
 // fraction of the scene's area: the hierarchy's default minimum element area (--min-area), so
 // that squaring up never makes pieces the default refinement could not have made.

@@ -249,7 +249,7 @@ std::vector<std::vector<Vec3>> square_up(const std::vector<Vec3>& q, double min_
 // Where patch b meets patch a's plane, as a segment in a's frame (an edge of b lying on the
 // plane, or b's crossing of it); for b in the plane, its edges. True if b lies in the plane.
 bool segments_on(const Polygon& a, const Frame& frame, const Polygon& b, std::vector<Segment2>& out) {
-  const double tol = kContactTolerance * std::max(polygon_size(a), polygon_size(b));
+  const double tol = std::max(contact_tolerance(a), contact_tolerance(b));
   int s[4];
   bool all_on = true;
   for (int i = 0; i < b.n; ++i) {
@@ -309,7 +309,7 @@ std::vector<Polygon> cut_patch(const Polygon& a, const std::vector<Segment2>& se
                                double min_piece_area, bool& was_cut, size_t& slivers,
                                double& sliver_area) {
   const Frame frame(a);
-  const double tol = kContactTolerance * polygon_size(a);
+  const double tol = contact_tolerance(a);
   std::vector<P2> outline;
   for (int i = 0; i < a.n; ++i) outline.push_back(frame.to2(a.v[i]));
   // Counter-clockwise in the frame (dropping an axis may mirror it).
@@ -409,7 +409,7 @@ std::vector<HiddenTest> cut_along_contacts(Scene& scene, ConformReport& report) 
         lo[d] = std::min(lo[d], p.v[k][d]);
         hi[d] = std::max(hi[d], p.v[k][d]);
       }
-      const double grow = kContactTolerance * polygon_size(p) + 1e-300;
+      const double grow = contact_tolerance(p) + 1e-300;
       lo[d] -= grow;
       hi[d] += grow;
     }
@@ -452,7 +452,7 @@ std::vector<HiddenTest> cut_along_contacts(Scene& scene, ConformReport& report) 
       for (int k = 0; k < pa.n; ++k) outline.push_back(frame.to2(pa.v[k]));
       if (frame.n[frame.drop] < 0) std::reverse(outline.begin(), outline.end());
       const std::vector<D2> rounded = approx(outline);
-      const double tol = kContactTolerance * polygon_size(pa);
+      const double tol = contact_tolerance(pa);
       bool any = false;
       for (const Segment2& s : found) {
         if (!sliver_cut(rounded, approx(s.p), approx(s.q), tol) && cuts(outline, s)) {

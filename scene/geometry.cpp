@@ -44,6 +44,12 @@ double polygon_width(const Polygon& p) {
   return longest > 0 ? p.area / longest : 0;
 }
 
+double coordinate_rounding(const Polygon& p) {
+  double reach = 0;
+  for (int i = 0; i < p.n; ++i) reach = std::max(reach, p.v[i].cwiseAbs().maxCoeff());
+  return kRoundingUlps * std::numeric_limits<double>::epsilon() * reach;
+}
+
 std::array<Polygon, 4> split4(const Polygon& p) {
   const auto& v = p.v;
   if (p.n == 4) {

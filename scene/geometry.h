@@ -83,6 +83,13 @@ bool straddles(const Polygon& p, const Polygon& q);
 // whose width is below a length tolerance is a sliver (scene conditioning drops those).
 double polygon_width(const Polygon& p);
 
+// The rounding a polygon's vertices carry: kRoundingUlps ulps of its largest absolute
+// coordinate. A width or distance below it is not resolved by the doubles that store the
+// vertices (a piece 1.5 ulps wide, cut at 7e6 from the origin, had a normal and factors that
+// were noise: an area factor of 8 to its neighbour).
+inline constexpr double kRoundingUlps = 64;
+double coordinate_rounding(const Polygon& p);
+
 // How far inside the convex polygon p the point x lies, measured in the plane of the unit
 // normal n (p's vertices counter-clockwise about it): the smallest signed distance from x to
 // p's edge lines, positive inside, negative outside (0 on the boundary). Which leaf of a patch

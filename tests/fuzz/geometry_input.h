@@ -350,12 +350,9 @@ inline std::string check_geometry(const Scene& scene, bool closed,
       // Within rounding: a clipped vertex is off by a few ulps of the coordinates, which moves
       // the area by that times the perimeter, a relative 2e-9 for a sliver 1e-6 wide at 35
       // from the origin (a finding of the fuzzer, crash-1e1e30b5...).
-      double perimeter = 0, reach = 0;
-      for (int k = 0; k < r.n; ++k) {
-        perimeter += (r.v[(k + 1) % r.n] - r.v[k]).norm();
-        reach = std::max(reach, r.v[k].cwiseAbs().maxCoeff());
-      }
-      const double rounding = 64 * std::numeric_limits<double>::epsilon() * reach * perimeter;
+      double perimeter = 0;
+      for (int k = 0; k < r.n; ++k) perimeter += (r.v[(k + 1) % r.n] - r.v[k]).norm();
+      const double rounding = coordinate_rounding(r) * perimeter;
       // Within what front_pieces promises (kFrontPiecesAreaSlack: a needle it cannot clip, a
       // quad 8.6e-12 wide and 0.14 long 86 from the origin whose pieces came out 1.5 times its
       // area, crash-6e837cb5..., is taken whole or not at all).
