@@ -5,17 +5,9 @@
 
 #include <cstdint>
 
+#include "util/hash.h"
+
 namespace hrad {
-
-// SplitMix64 finaliser (Steele, Lea and Flood 2014): a bijective 64-bit mix.
-inline uint64_t mix64(uint64_t z) {
-  z += 0x9e3779b97f4a7c15ull;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  return z ^ (z >> 31);
-}
-
-inline uint64_t hash_combine(uint64_t h, uint64_t v) { return mix64(h ^ mix64(v)); }
 
 // Identity of an element of the hierarchy: its patch and its quadtree path (2 bits a level).
 inline uint64_t element_key(uint32_t patch, uint64_t path, uint32_t level) {

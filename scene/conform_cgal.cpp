@@ -4,9 +4,10 @@
 // cut it into convex pieces.
 //
 // Cutting: a binary space partition of the patch by the segments' lines, each line cutting
-// only the pieces its segment passes through (an autopartition, as SPLASH-2 cuts every polygon
-// with a BSP tree; Paterson and Yao 1990 bound its size); every cut segment then lies along
-// piece boundaries, so no piece straddles a contact.
+// only the pieces its segment passes through, in an order drawn from the input (a random
+// autopartition, as SPLASH-2 cuts every polygon with a BSP tree; Paterson and Yao 1990 bound
+// its expected size by O(n log n)); every cut segment then lies along piece boundaries, so no
+// piece straddles a contact.
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/box_intersection_d.h>
 
@@ -20,6 +21,7 @@
 #include "scene/cgal_lock.h"
 #include "scene/conform.h"
 #include "util/check.h"
+#include "util/hash.h"
 #include "util/timer.h"
 
 namespace hrad {
@@ -100,10 +102,6 @@ bool sliver_cut(const std::vector<D2>& poly, const D2& p, const D2& q, double to
   return false;
 }
 
-// (e1 - e0) x (x - e0): positive left of e0 -> e1.
-FT side(const P2& e0, const P2& e1, const P2& x) {
-  return (e1.x() - e0.x()) * (x.y() - e0.y()) - (e1.y() - e0.y()) * (x.x() - e0.x());
-}
 
 bool strictly_inside(const std::vector<P2>& poly, const P2& x) {
   for (size_t i = 0; i < poly.size(); ++i) {
@@ -135,26 +133,65 @@ bool cuts(const std::vector<P2>& poly, const Segment2& s) {
   return left && right;
 }
 
-// The convex polygon split by the line through s: left and right parts, both convex.
-std::pair<std::vector<P2>, std::vector<P2>> split(const std::vector<P2>& poly, const Segment2& s) {
-  std::vector<P2> left, right;
-  const size_t n = poly.size();
+// A convex piece of a patch being cut: its vertices, and for each edge (v[i] to v[i + 1]) the
+// line it lies on, an index into the lines of the cut (the patch's outline edges, then the
+// segments). A new vertex is made where two of those lines meet, by one lazy construction from
+// the lines: made from the vertices of the edge it splits, as a dozen lazy operations, each cut
+// built on the last, and the exact evaluation that rounds the vertices went deeper with every
+// cut (a floor under 141 x 141 jittered boxes: 5.7 s and 1.1 GB that way, 2.0 s and 0.5 GB
+// this).
+struct CutPolygon {
+  std::vector<P2> v;
+  std::vector<uint32_t> line;
+};
+
+// The lines of a cut: the segments they run through, and each as a CGAL line, made once.
+struct CutLines {
+  std::vector<Segment2> through;
+  std::vector<EK::Line_2> line;
+  void add(const P2& p, const P2& q) {
+    through.push_back({p, q});
+    line.emplace_back(p, q);
+  }
+  // Where lines a and b meet (they cross: not parallel), one lazy construction from the two.
+  P2 meet(uint32_t a, uint32_t b) const {
+    const auto x = CGAL::intersection(line[a], line[b]);
+    const P2* p = x ? boost::get<P2>(&*x) : nullptr;
+    HRAD_CHECK(p != nullptr);
+    return *p;
+  }
+};
+
+// The convex polygon split by the line `k` of `lines`: left and right parts, both convex, each
+// edge with its line (an edge along the cut, the cut's).
+std::pair<CutPolygon, CutPolygon> split(const CutPolygon& poly, const CutLines& lines, uint32_t k) {
+  const Segment2& s = lines.through[k];
+  CutPolygon left, right;
+  const size_t n = poly.v.size();
   for (size_t i = 0; i < n; ++i) {
-    const P2& u = poly[i];
-    const P2& v = poly[(i + 1) % n];
-    const CGAL::Orientation ou = CGAL::orientation(s.p, s.q, u), ov = CGAL::orientation(s.p, s.q, v);
-    if (ou != CGAL::RIGHT_TURN) left.push_back(u);
-    if (ou != CGAL::LEFT_TURN) right.push_back(u);
-    if ((ou == CGAL::LEFT_TURN && ov == CGAL::RIGHT_TURN) ||
-        (ou == CGAL::RIGHT_TURN && ov == CGAL::LEFT_TURN)) {
-      const FT fu = side(s.p, s.q, u), fv = side(s.p, s.q, v);
-      const FT t = fu / (fu - fv);
-      const P2 x(u.x() + t * (v.x() - u.x()), u.y() + t * (v.y() - u.y()));
-      left.push_back(x);
-      right.push_back(x);
+    const P2& u = poly.v[i];
+    const P2& w = poly.v[(i + 1) % n];
+    const CGAL::Orientation ou = CGAL::orientation(s.p, s.q, u), ow = CGAL::orientation(s.p, s.q, w);
+    const uint32_t edge = poly.line[i];
+    if (ou != CGAL::RIGHT_TURN) {
+      left.v.push_back(u);
+      left.line.push_back(ou == CGAL::COLLINEAR && ow == CGAL::RIGHT_TURN ? k : edge);
+    }
+    if (ou != CGAL::LEFT_TURN) {
+      right.v.push_back(u);
+      right.line.push_back(ou == CGAL::COLLINEAR && ow == CGAL::LEFT_TURN ? k : edge);
+    }
+    if ((ou == CGAL::LEFT_TURN && ow == CGAL::RIGHT_TURN) ||
+        (ou == CGAL::RIGHT_TURN && ow == CGAL::LEFT_TURN)) {
+      const P2 x = lines.meet(edge, k);
+      const bool leaving_left = ou == CGAL::LEFT_TURN;
+      left.v.push_back(x);
+      left.line.push_back(leaving_left ? k : edge);
+      right.v.push_back(x);
+      right.line.push_back(leaving_left ? edge : k);
     }
   }
-  return {left, right};
+  return {std::move(left), std::move(right)};
 }
 
 // Without the vertices where the boundary goes straight on (cuts of neighbouring pieces).
@@ -292,6 +329,13 @@ bool segments_on(const Polygon& a, const Frame& frame, const Polygon& b, std::ve
 // True if the piece (of the patch whose frame this is) lies on patch b, coplanar with it: its
 // centroid strictly inside b, in the frame.
 bool lies_on(const Frame& frame, const Polygon& piece, const Polygon& b) {
+  // Outside b's box in the frame's two coordinates, which the points take exactly from the
+  // doubles: not inside (a ceiling's pieces against each of its lamps, without the exact test).
+  for (const int d : {frame.a, frame.b}) {
+    double lo = b.v[0][d], hi = lo;
+    for (int k = 1; k < b.n; ++k) lo = std::min(lo, b.v[k][d]), hi = std::max(hi, b.v[k][d]);
+    if (piece.centroid[d] < lo || piece.centroid[d] > hi) return false;
+  }
   std::vector<P2> outline;
   for (int k = 0; k < b.n; ++k) outline.push_back(frame.to2(b.v[k]));
   if (CGAL::orientation(outline[0], outline[1], outline[2]) == CGAL::RIGHT_TURN) {
@@ -318,13 +362,13 @@ std::vector<Polygon> cut_patch(const Polygon& a, const std::vector<Segment2>& se
   // Each piece with its bounding box (rounded outwards by a relative 1e-9), so that a
   // segment is tested exactly only against the pieces it may pass through.
   struct Piece {
-    std::vector<P2> v;
+    CutPolygon poly;
     std::vector<D2> rounded;
     double lo[2], hi[2];
   };
-  const auto boxed = [](std::vector<P2> v) {
-    Piece p{std::move(v), {}, {1e300, 1e300}, {-1e300, -1e300}};
-    p.rounded = approx(p.v);
+  const auto boxed = [](CutPolygon poly) {
+    Piece p{std::move(poly), {}, {1e300, 1e300}, {-1e300, -1e300}};
+    p.rounded = approx(p.poly.v);
     for (const D2& c : p.rounded) {
       for (int d = 0; d < 2; ++d) {
         p.lo[d] = std::min(p.lo[d], c[d] - 1e-9 * std::abs(c[d]) - 1e-300);
@@ -333,31 +377,78 @@ std::vector<Polygon> cut_patch(const Polygon& a, const std::vector<Segment2>& se
     }
     return p;
   };
-  std::vector<Piece> pieces = {boxed(outline)};
-  for (const Segment2& s : segments) {
-    const D2 sp = approx(s.p), sq = approx(s.q);
-    std::vector<Piece> next;
-    next.reserve(pieces.size() + 2);
-    for (auto& piece : pieces) {
-      bool apart = false;
-      for (int d = 0; d < 2; ++d) {
-        apart = apart || std::max(sp[d], sq[d]) < piece.lo[d] || std::min(sp[d], sq[d]) > piece.hi[d];
-      }
-      if (!apart && !sliver_cut(piece.rounded, sp, sq, tol) && cuts(piece.v, s)) {
-        auto [left, right] = split(piece.v, s);
-        next.push_back(boxed(std::move(left)));
-        next.push_back(boxed(std::move(right)));
-      } else {
-        next.push_back(std::move(piece));
+  // An autopartition in the segments' order, computed as a recursion: a piece holds the
+  // segments, in order, whose boxes meet its box; the first of them that cuts it splits it, and
+  // each half goes on with the rest of that list that meets its own box. A segment that did not
+  // cut a piece cannot cut a part of it, so the pieces, and their order (the left half's before
+  // the right's), are those of cutting every piece by every segment in turn; but a segment is
+  // looked at only where it lies, and the cost follows the segments instead of their product
+  // with the pieces (a floor under 141 x 141 boxes, 79,524 segments: 9 s before).
+  // The lines pieces' edges lie on: the outline's edges, then the segments'.
+  const uint32_t first_segment = static_cast<uint32_t>(outline.size());
+  CutLines lines;
+  for (size_t i = 0; i < outline.size(); ++i) lines.add(outline[i], outline[(i + 1) % outline.size()]);
+  for (const Segment2& s : segments) lines.add(s.p, s.q);
+  std::vector<D2> sp(segments.size()), sq(segments.size());
+  for (size_t k = 0; k < segments.size(); ++k) sp[k] = approx(segments[k].p), sq[k] = approx(segments[k].q);
+  const auto meets = [&](const Piece& piece, uint32_t k) {
+    for (int d = 0; d < 2; ++d) {
+      if (std::max(sp[k][d], sq[k][d]) < piece.lo[d] || std::min(sp[k][d], sq[k][d]) > piece.hi[d]) {
+        return false;
       }
     }
-    pieces = std::move(next);
+    return true;
+  };
+  struct Work {
+    Piece piece;
+    std::vector<uint32_t> segments;  // indices into `segments`, in the order of the cuts
+  };
+  std::vector<Piece> pieces;
+  std::vector<Work> stack;
+  {
+    CutPolygon whole{outline, {}};
+    for (uint32_t i = 0; i < first_segment; ++i) whole.line.push_back(i);
+    Work root{boxed(std::move(whole)), {}};
+    for (uint32_t k = 0; k < segments.size(); ++k) {
+      if (meets(root.piece, k)) root.segments.push_back(k);
+    }
+    // In an order that looks random and follows from the input: a random autopartition of
+    // disjoint segments has O(n log n) pieces expected (Paterson and Yao 1990). In the order of
+    // the cutting patches each box's outline ran on through the pieces of the row not yet cut
+    // (141 x 141 jittered boxes on one floor, 84,424 segments: 2.3 million pieces in 96 s and
+    // 14 GB; 265,000 in this order). Each object's segments taken together, in a random order
+    // of the objects, made 1.8 times as many pieces there.
+    std::sort(root.segments.begin(), root.segments.end(),
+              [](uint32_t x, uint32_t y) { return mix64(x) < mix64(y); });
+    stack.push_back(std::move(root));
+  }
+  while (!stack.empty()) {
+    Work w = std::move(stack.back());
+    stack.pop_back();
+    size_t at = 0;
+    for (; at < w.segments.size(); ++at) {
+      const uint32_t k = w.segments[at];
+      if (!sliver_cut(w.piece.rounded, sp[k], sq[k], tol) && cuts(w.piece.poly.v, segments[k])) break;
+    }
+    if (at == w.segments.size()) {
+      pieces.push_back(std::move(w.piece));
+      continue;
+    }
+    auto [left, right] = split(w.piece.poly, lines, first_segment + w.segments[at]);
+    Work l{boxed(std::move(left)), {}}, r{boxed(std::move(right)), {}};
+    for (size_t j = at + 1; j < w.segments.size(); ++j) {
+      const uint32_t k = w.segments[j];
+      if (meets(l.piece, k)) l.segments.push_back(k);
+      if (meets(r.piece, k)) r.segments.push_back(k);
+    }
+    stack.push_back(std::move(r));  // the left half is done first, as it comes first
+    stack.push_back(std::move(l));
   }
   was_cut = pieces.size() > 1;
   if (!was_cut) return {a};
   std::vector<Polygon> out;
   for (const auto& piece : pieces) {
-    std::vector<P2> w = without_collinear(piece.v);
+    std::vector<P2> w = without_collinear(piece.poly.v);
     if (mirrored) std::reverse(w.begin(), w.end());
     std::vector<Vec3> v;
     for (const P2& x : w) {
@@ -479,7 +570,7 @@ std::vector<HiddenTest> cut_along_contacts(Scene& scene, ConformReport& report) 
       const Patch& patch = scene.patches[static_cast<size_t>(i)];
       auto& mine = on[static_cast<size_t>(i)];
       // The order of the cuts is the order of the cutting patches, whatever order the box
-      // intersection reported them in.
+      // intersection reported them in (cut_patch draws its own order from it).
       std::stable_sort(mine.begin(), mine.end(),
                        [](const auto& x, const auto& y) { return x.first < y.first; });
       std::vector<Segment2> segments;

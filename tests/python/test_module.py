@@ -57,7 +57,10 @@ def test_load_conditions_unless_told_not_to(tmp_path, cornell):
     assert uncut.conform is None and uncut.patches == 20
     c = cornell.conform
     assert c["patches_before"] == 20 and c["patches_after"] == cornell.patches > 20
-    assert c["pieces_dropped"] == 2 and c["faces_dropped"] == 0 and c["area_dropped"] > 0
+    # Left out: exactly the blocks' footprints, 27,633 + 27,626.5 mm^2 from the Cornell data's
+    # top faces (in as many pieces as the cut order makes).
+    assert c["pieces_dropped"] >= 2 and c["faces_dropped"] == 0
+    assert abs(c["area_dropped"] - 55259.5) <= 1e-9 * 55259.5
     assert cornell.hash != uncut.hash
     r = hrad.solve(cornell, max_links=30000)
     assert r.stats.conform == c
