@@ -102,4 +102,15 @@ void write_text_file(const std::string& path, const std::string& text) {
   out.commit();
 }
 
+ObjOutput obj_output(const std::string& obj) {
+  const size_t dot = obj.rfind('.'), slash = obj.find_last_of('/');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash) ||
+      obj.substr(dot) != ".obj") {
+    throw InputError(obj + ": the output must be a .obj file");
+  }
+  ObjOutput out{obj, obj.substr(0, dot) + ".mtl", ""};
+  out.mtl_name = slash == std::string::npos ? out.mtl : out.mtl.substr(slash + 1);
+  return out;
+}
+
 }  // namespace hrad

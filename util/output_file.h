@@ -34,4 +34,11 @@ void install_interrupt_cleanup();
 // Writes text through an OutputFile. Throws InputError naming the path if it cannot.
 void write_text_file(const std::string& path, const std::string& text);
 
+// A generated scene's OBJ path and the material library beside it: the same name with .mtl,
+// and that name as the OBJ's mtllib line gives it. Throws InputError unless obj ends in .obj.
+struct ObjOutput {
+  std::string obj, mtl, mtl_name;
+};
+ObjOutput obj_output(const std::string& obj);
+
 }  // namespace hrad

@@ -3,7 +3,8 @@
 clustering mode.
 
 The scenes are the generated halls with n boxes (experiments/scale_scene.h), written by
-study_write_scale_scene (found beside --hrad) for each target face count: a closed hall tiled
+study_write_scale_scene (found beside --hrad), or with --family dense the dense halls of
+experiments/dense_hall.h (study_write_dense_hall), for each target face count: a closed hall tiled
 into quads, lamps in its ceiling, boxes on a jittered grid at a constant density, so that only
 the size changes from one point to the next. Each size is solved once per clustering mode,
 
@@ -13,7 +14,8 @@ where the mode `default` passes no --clustering at all (hrad's own default; the 
 hrad without clustering can run). Each run is measured from outside (wall and CPU seconds,
 peak resident size, by wait4) and its JSON gives the seconds per phase (stats.seconds), links,
 elements, hrad's own peak memory, the power balance. A run stopped by --timeout or failing is
-recorded as such (and drawn as a cross), not dropped.
+recorded as such (and drawn as a cross), not dropped; one hrad does not trust (exit status 3)
+keeps its numbers and is drawn as an open square.
 
 Outputs in DIR: scale.csv (one row a run), scale.json (the settings, their paths relative to the
 repository root and temporary folders written <tmp>, the rows, and per mode the
@@ -30,7 +32,7 @@ or other options make new runs.
 
 Usage: experiments/scale/scale_series.py --hrad PATH --out DIR [--faces 1000,3000,...]
            [--clustering default|none,isotropic,oriented] [--threads 2] [--timeout S]
-           [--extra "OPTS"] [--seed N] [--retry-failed] [--plot-only]
+           [--extra "OPTS"] [--seed N] [--family hall|dense] [--retry-failed] [--plot-only]
 """
 import argparse
 import csv
@@ -165,10 +167,19 @@ def check_clustering(hrad, modes):
             common.fail(f"--clustering {m}: {hrad} knows {', '.join(choices)}")
 
 
-def write_scene(writer, folder, faces, seed):
-    """The hall nearest `faces` faces: (path, actual faces, boxes, sha256, seconds)."""
+# The scene families: the writer (a study program beside hrad) and the name of its scenes.
+#   hall   experiments/scale_scene.h: a hall tiled into quads, boxes on a jittered grid, some
+#          stacked or touching (the series' own);
+#   dense  experiments/dense_hall.h: one 100 x 100 x 30 m hall whose floor, ceiling and walls
+#          are single faces, k x k boxes on the floor (each 60% of its cell, jittered), lamps
+#          lying on the ceiling: conditioning cuts the floor along every outline.
+FAMILIES = {"hall": "write_scale_scene", "dense": "write_dense_hall"}
+
+
+def write_scene(writer, folder, faces, seed, family="hall"):
+    """The scene nearest `faces` faces: (path, actual faces, boxes, sha256, seconds)."""
     os.makedirs(folder, exist_ok=True)
-    path = os.path.join(folder, f"hall_{faces}_s{seed}.obj")
+    path = os.path.join(folder, f"{family}_{faces}_s{seed}.obj")
     measured = common.run_measured([writer, path, str(faces), str(seed)],
                                    stdout_path=path + ".txt", stderr_path=path + ".err")
     with open(path + ".txt") as f:
@@ -176,13 +187,13 @@ def write_scene(writer, folder, faces, seed):
     if measured["returncode"] != 0:
         with open(path + ".err") as f:
             common.fail(f"{writer} {path} {faces} {seed} failed: {f.read().strip()}")
-    m = re.search(r": (\d+) faces \((\d+) boxes", said)
+    m = re.search(r": (\d+) faces \((?:(\d+) boxes|k = (\d+))", said)
     if not m:
         common.fail(f"{writer}: cannot read the face count from {said!r}")
+    boxes = int(m.group(2)) if m.group(2) else int(m.group(3)) ** 2
     for p in (path + ".txt", path + ".err"):
         os.unlink(p)
-    return path, int(m.group(1)), int(m.group(2)), common.file_sha256(path), \
-        measured["wall_seconds"]
+    return path, int(m.group(1)), boxes, common.file_sha256(path), measured["wall_seconds"]
 
 
 def run_id(faces, mode, scene_sha, threads, extra):
@@ -213,6 +224,8 @@ def summary_of(result):
         "peak_memory_bytes": s.get("peak_memory_bytes"),
         "power_imbalance": s.get("power_imbalance"),
         "escaped_fraction": escaped / emitted if emitted > 0 else None,
+        "energy_departure": (s.get("energy_balance") or {}).get("departure"),
+        "trusted": result.get("trusted"), "untrusted_reasons": result.get("untrusted_reasons"),
         "budget": s.get("budget"), "clustering": s.get("clustering"),
         "warnings": result.get("warnings", []),
     }
@@ -237,6 +250,11 @@ def run_one(args, hrad, scene, rid, mode, extra, info):
               "started_utc": started, "stderr": stderr[-4000:], **info}
     if measured["timed_out"]:
         record["status"] = "timeout"
+    elif measured["returncode"] == 3 and os.path.exists(json_path):
+        # An answer hrad does not trust (diverged, or energy off by more than 5%): kept, and
+        # marked as such in the table and the figure.
+        record["status"] = "untrusted"
+        record["result"] = summary_of(common.read_json(json_path))
     elif measured["returncode"] != 0 or not os.path.exists(json_path):
         record["status"] = "failed"
     else:
@@ -248,6 +266,10 @@ def run_one(args, hrad, scene, rid, mode, extra, info):
 
 def describe(r):
     m = r["measured"]
+    if r["status"] == "untrusted":
+        res = r["result"]
+        return (f"untrusted after {m['wall_seconds']:.1f} s, {m['max_rss_bytes'] / 1e6:.0f} MB: "
+                + "; ".join(res.get("untrusted_reasons") or []))
     if r["status"] != "ok":
         last = r["stderr"].strip().splitlines()[-1:] or [""]
         return f"{r['status']} after {m['wall_seconds']:.1f} s (status {m['returncode']}): {last[0]}"
@@ -290,8 +312,11 @@ def row_of(r):
                 row[f"{k}_seconds"] = v
         for k in ("links", "elements", "leaves", "form_factors", "rays", "iterations",
                   "converged", "refinement_stopped_by", "peak_memory_bytes", "power_imbalance",
-                  "escaped_fraction"):
+                  "escaped_fraction", "energy_departure", "trusted"):
             row[k] = res.get(k)
+        budget = res.get("budget") or {}
+        row["budget_stopped_by"] = budget.get("stopped_by")
+        row["estimated_memory_bytes"] = budget.get("estimated_memory_bytes")
         row["warnings"] = len(res.get("warnings", []))
     return row
 
@@ -363,9 +388,11 @@ def plot(rows, modes, slopes, out, settings):
         line(ax, m, "hrad_seconds", PHASE_COLOURS["total"])
         for i, p in enumerate(phases):
             line(ax, m, f"{p}_seconds", phase_colour(p, i), lw=1)
+    marks = {"failed": ("x", "red"), "timeout": ("x", "black"), "untrusted": ("s", "orange")}
     for r in bad:
-        ax.plot(r["faces"], r["wall_seconds"], "x", color="red" if r["status"] == "failed"
-                else "black", ms=9, mew=2)
+        marker, colour = marks.get(r["status"], ("x", "red"))
+        ax.plot(r["faces"], r["wall_seconds"], marker, color=colour, ms=9, mew=2,
+                fillstyle="none")
     first = modes[0]
     handles = [Line2D([], [], color="grey", lw=1.5, label="wall: import, solve, output"),
                Line2D([], [], color="black", label="hrad total")]
@@ -375,7 +402,9 @@ def plot(rows, modes, slopes, out, settings):
                        label=f"{m}: wall {slope_text(slopes[m]['wall_seconds'])}") for m in modes]
     if bad:
         handles += [Line2D([], [], color="black", marker="x", ls="", mew=2, label="timed out"),
-                    Line2D([], [], color="red", marker="x", ls="", mew=2, label="failed")]
+                    Line2D([], [], color="red", marker="x", ls="", mew=2, label="failed"),
+                    Line2D([], [], color="orange", marker="s", ls="", mew=2, fillstyle="none",
+                           label="untrusted (exit 3)")]
     handles += reference(ax, first, "wall_seconds")
     ax.legend(handles=handles, fontsize=7, loc="upper left")
     ax.set_ylabel("seconds")
@@ -478,6 +507,9 @@ def main():
     ap.add_argument("--extra", default="", help="more hrad solve options, one string "
                     "(--extra \"--min-area-abs 0.5\", or --extra=--rays=4)")
     ap.add_argument("--seed", type=int, default=1, help="the scenes' seed (default 1)")
+    ap.add_argument("--family", default="hall", choices=sorted(FAMILIES),
+                    help="the generated scenes: hall (the series' own, default) or dense "
+                         "(experiments/dense_hall.h)")
     ap.add_argument("--retry-failed", action="store_true", help="redo failed and timed-out runs")
     ap.add_argument("--plot-only", action="store_true",
                     help="only the tables and the figure, from the runs already in --out")
@@ -508,12 +540,12 @@ def main():
     hrad = os.path.abspath(args.hrad)
     if not args.plot_only:
         check_clustering(hrad, modes)
-        writer = common.study_program(hrad, None, "write_scale_scene")
+        writer = common.study_program(hrad, None, FAMILIES[args.family])
     os.makedirs(os.path.join(args.out, "runs"), exist_ok=True)
     settings = {"hrad": {"path": hrad, "sha256": common.file_sha256(hrad)},
                 "git": common.git_revision(), "faces": faces, "clustering": modes,
                 "threads": args.threads, "timeout": args.timeout, "extra": extra,
-                "seed": args.seed, "command": sys.argv}
+                "seed": args.seed, "family": args.family, "command": sys.argv}
     signal.signal(signal.SIGTERM, raise_interrupt)
     signal.signal(signal.SIGINT, raise_interrupt)
 
@@ -529,7 +561,7 @@ def main():
         plan, finished = [], 0
         for n in faces:
             path, actual, boxes, sha, seconds = write_scene(
-                writer, os.path.join(args.out, "scenes"), n, args.seed)
+                writer, os.path.join(args.out, "scenes"), n, args.seed, args.family)
             info = {"faces": actual, "faces_target": n, "boxes": boxes, "seed": args.seed,
                     "scene": {"path": os.path.abspath(path), "sha256": sha,
                               "write_seconds": seconds},

@@ -22,22 +22,15 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    const std::string obj = argv[1];
-    const size_t dot = obj.rfind('.'), slash = obj.find_last_of('/');
-    if (dot == std::string::npos || (slash != std::string::npos && dot < slash) ||
-        obj.substr(dot) != ".obj") {
-      throw hrad::InputError(obj + ": the output must be a .obj file");
-    }
-    const std::string mtl = obj.substr(0, dot) + ".mtl";
-    const std::string mtl_name = slash == std::string::npos ? mtl : mtl.substr(slash + 1);
+    const hrad::ObjOutput out = hrad::obj_output(argv[1]);
     // 10^8 faces is some 6 GB of text: beyond what any run of the series can solve.
     const long faces = static_cast<long>(hrad::parse_whole(argv[2], "FACES", 1, 100000000));
     const uint64_t seed = argc > 3 ? hrad::parse_whole(argv[3], "SEED", 0, UINT64_MAX) : 1;
     hrad::install_interrupt_cleanup();
     const hrad::ScaleSceneParams params = hrad::scale_scene_params_for_faces(faces, seed);
-    hrad::write_text_file(mtl, hrad::scale_scene_mtl());
-    hrad::write_text_file(obj, hrad::scale_scene_obj(params, mtl_name));
-    std::printf("%s: %ld faces (%ld boxes, seed %llu; asked for %ld)\n", obj.c_str(),
+    hrad::write_text_file(out.mtl, hrad::scale_scene_mtl());
+    hrad::write_text_file(out.obj, hrad::scale_scene_obj(params, out.mtl_name));
+    std::printf("%s: %ld faces (%ld boxes, seed %llu; asked for %ld)\n", out.obj.c_str(),
                 hrad::scale_scene_faces(params), params.boxes,
                 static_cast<unsigned long long>(seed), faces);
   } catch (const hrad::InputError& e) {
