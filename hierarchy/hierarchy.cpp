@@ -47,6 +47,8 @@ namespace {
 constexpr float kNothingCarried = -1.f;
 constexpr float kUnresolved = -2.f;
 constexpr float kHiddenKept = -3.f;
+// A link kept by the clusters' pass without its factor (Hierarchy::clusters_only_).
+constexpr float kDeferred = -4.f;
 
 // The two ends of r <- s in the order a pair's draws take them, the end of the smaller element
 // key first, and the draws' key, so that both directions of a pair draw the same rays and
@@ -332,6 +334,14 @@ OracleAnswer Hierarchy::decide(const Candidate& c, float& G) const {
     a.action = Refinement::split_receiver;
     return a;
   }
+  if (clusters_only_) {
+    // The clusters' pass: nothing but the cluster links whose ends are not apart is split
+    // here (below), whatever the oracle would ask of the rest.
+    const bool cluster = elements_.is_cluster(c.r) || elements_.is_cluster(c.s);
+    if (!cluster || !cluster_link_must_split(elements_, c.r, c.s, params_.cluster_separation)) {
+      return OracleAnswer{};
+    }
+  }
   const bool scales = params_.oracle->scales_with_radiosity();
   if (!splittable(c.r) && !splittable(c.s)) {
     // Two surfaces at the minimum area: every oracle keeps the pair whatever it measures, so
@@ -461,10 +471,27 @@ uint64_t Hierarchy::link_and_refine() {
   Links out;
   // Only an oracle that weighs the radiosity can judge a link differently once it is solved.
   keep_hidden_ = params_.oracle->uses_radiosity();
-  const uint64_t refined = refine(candidates, out);
+  uint64_t refined = 0;
+  if (elements_.num_clusters() > 0) {
+    // The cluster links whose ends are not apart first, down to links the far field holds for
+    // or surface pairs, before any surface is refined: a budget then stops the surfaces'
+    // refinement with every link carrying what it stands for. In one pass, the surface splits
+    // of the early levels took the budget, and the cluster links still overlapping when it was
+    // reached carried nothing (the Cornell Box at --oracle f --max-links 20000 lost 24% of its
+    // emission). The oracle then judges every link, the surface pairs kept here among them,
+    // as it would have in one pass: the same links come of it.
+    clusters_only_ = true;
+    refined = refine(candidates, out);
+    clusters_only_ = false;
+    links_ = std::move(out);
+    finish_round(/*shares=*/false);
+    refined += rerefine(/*judge_hidden=*/false, /*may_stand=*/false);
+  } else {
+    refined = refine(candidates, out);
+    links_ = std::move(out);
+    finish_round();
+  }
   keep_hidden_ = false;
-  links_ = std::move(out);
-  finish_round();
   return refined;
 }
 
@@ -489,7 +516,7 @@ uint64_t Hierarchy::refine_into(const std::vector<uint8_t>& marked) {
   return refined;
 }
 
-uint64_t Hierarchy::rerefine(bool judge_hidden) {
+uint64_t Hierarchy::rerefine(bool judge_hidden, bool may_stand) {
   // The first round judged every link by the emission alone (B = E), so it kept the links of
   // every source that does not emit, however coarse; those its 16 rays found wholly hidden
   // then carried nothing and were dropped for good, while their visible neighbours were
@@ -531,7 +558,7 @@ uint64_t Hierarchy::rerefine(bool judge_hidden) {
   Links out;
   out.reserve(candidates.size());  // a round keeps most links (growing by doubling costs more)
   bool unchanged = false;
-  const uint64_t refined = refine(candidates, out, &unchanged);
+  const uint64_t refined = refine(candidates, out, may_stand ? &unchanged : nullptr);
   if (unchanged) {
     // The oracle kept every link as it was: the links stand, in their order and grouping
     // (the hidden ones after them, which a budget kept from splitting, stay dropped).
@@ -643,6 +670,7 @@ uint64_t Hierarchy::refine(Candidates& candidates, Links& out, bool* unchanged) 
       for (size_t i = 0; i < n; ++i) {
         const Candidate& c = candidates[i];
         if (action[i] != Refinement::keep || c.V <= 0 || c.F >= 0) continue;
+        if (clusters_only_) continue;  // nothing computed there
         pairs.push_back({unordered_pair(c.r, c.s), static_cast<uint32_t>(i)});
       }
       // Each (pair, candidate) is unique, so the order is total at any thread count.
@@ -673,6 +701,12 @@ uint64_t Hierarchy::refine(Candidates& candidates, Links& out, bool* unchanged) 
       F_open[i] = -1.f;
       V_traced[i] = -1.f;
       if (action[i] != Refinement::keep) return;
+      if (clusters_only_ && c.F < 0) {
+        // Judged in the pass that follows, as it would have been here: with what it had when
+        // it was made (no factor, and a cluster link no traced visibility).
+        F[i] = kDeferred;
+        return;
+      }
       if (c.V <= 0) {
         // Fully hidden as far as its rays tell: it carries nothing (kept for the next round
         // in the first, where an end can still split: refine_again).
@@ -826,7 +860,8 @@ uint64_t Hierarchy::refine(Candidates& candidates, Links& out, bool* unchanged) 
       kClusterLink,
       kReciprocalLink,
       kComputedLink,
-      kKeptLink
+      kKeptLink,
+      kDeferredLink
     };
     const auto becomes = [&](size_t i) {
       const Candidate& c = candidates[i];
@@ -834,6 +869,7 @@ uint64_t Hierarchy::refine(Candidates& candidates, Links& out, bool* unchanged) 
       if (F[i] == kUnresolved) return kUnresolvedLink;
       if (F[i] == kHiddenKept) return kHidden;
       if (F[i] == kNothingCarried) return kDropped;
+      if (F[i] == kDeferred) return kDeferredLink;
       if (c.F >= 0) return kKeptLink;
       if (elements_.is_cluster(c.r) || elements_.is_cluster(c.s)) return kClusterLink;
       return evaluations[i] == 0 ? kReciprocalLink : kComputedLink;
@@ -883,6 +919,7 @@ uint64_t Hierarchy::refine(Candidates& candidates, Links& out, bool* unchanged) 
             k.evaluations += evaluations[i];
             break;
           case kKeptLink:
+          case kDeferredLink:
             ++k.links;
             break;
         }
@@ -937,6 +974,9 @@ uint64_t Hierarchy::refine(Candidates& candidates, Links& out, bool* unchanged) 
           case kKeptLink:
             out.set(k.links++, c.r, c.s, F[i], c.V, G[i]);
             break;
+          case kDeferredLink:
+            out.set(k.links++, c.r, c.s, -1.f, c.V, -1.f);
+            break;
         }
       }
     });
@@ -951,7 +991,7 @@ uint64_t Hierarchy::refine(Candidates& candidates, Links& out, bool* unchanged) 
   return refined;
 }
 
-void Hierarchy::finish_round() {
+void Hierarchy::finish_round(bool shares) {
   Stopwatch refinement;
   const std::vector<uint32_t> old_to_new =
       renumber_by_patch(elements_, scene_.patches.size(), ranges_);
@@ -964,7 +1004,7 @@ void Hierarchy::finish_round() {
   for (uint32_t& e : hidden_.source) e = old_to_new[e];
   links_.group_by_receiver(elements_.size());
   counters_.seconds_refinement += refinement.seconds();
-  if (params_.leaf_shares) {
+  if (shares && params_.leaf_shares) {
     shares_ = leaf_shares(elements_, links_, ranges_);
     counters_.seconds_shares += shares_.seconds;
   }

@@ -246,9 +246,13 @@ class Hierarchy {
   // among the candidates.
   void trace_visibility(Candidates& candidates) const;
   bool splittable(uint32_t e) const;
-  void finish_round();
-  // refine_again's work; judge_hidden: the first round's hidden links too.
-  uint64_t rerefine(bool judge_hidden);
+  // Renumbers the elements, groups the links by receiver and (shares) divides each link's
+  // transfer over its receiver's leaves.
+  void finish_round(bool shares = true);
+  // refine_again's work; judge_hidden: the first round's hidden links too; may_stand: a pass
+  // that splits nothing leaves the links as they are (not after the clusters' pass, whose
+  // surface pairs still need their factors).
+  uint64_t rerefine(bool judge_hidden, bool may_stand = true);
 
   const Scene& scene_;
   RefineParams params_;
@@ -278,6 +282,10 @@ class Hierarchy {
   };
   HiddenLinks hidden_;
   bool keep_hidden_ = false;  // refine keeps them in hidden_ (the first round only)
+  // The first round's first pass (link_and_refine): only cluster links whose ends are not
+  // apart split; every other link is kept without its factor (computed, or the link split,
+  // when the oracle judges it in the pass that follows).
+  bool clusters_only_ = false;
   // refine_into's marked receivers (one entry per element; empty outside refine_into).
   std::vector<uint8_t> split_receivers_;
   // Per surface element, the largest radiosity (max over channels) of a leaf below it (0 for

@@ -116,5 +116,27 @@ TEST(Budgets, ClusteredStopAtTheRootLinkIsReported) {
   for (size_t f = 0; f < s.face_B.size(); ++f) EXPECT_TRUE(s.face_B[f].allFinite());
 }
 
+// The cluster links whose ends are not apart are split before any surface: a budget then
+// stops the surfaces' refinement, never the clusters', and every link carries what it stands
+// for. The f oracle splits in one round, and at this budget it used to spend the links on the
+// surfaces of the first levels: 612 cluster links were left unresolved and the open box let
+// 51% of its emission escape where the geometry lets 30% (the unbudgeted solve's figure).
+TEST(Budgets, ALinkBudgetStopsSurfacesNotClusters) {
+  HierarchicalOptions o;
+  o.oracle = "f";
+  const Solution whole = solve_hierarchical(cornell_scene(), o);
+  o.max_links = 20000;
+  const Solution cut = solve_hierarchical(cornell_scene(), o);
+  const HierarchicalStats& st = cut.hierarchical_stats();
+  ASSERT_EQ(st.budget.stopped_by, "max_links");
+  EXPECT_EQ(st.unresolved_cluster_links, 0u);
+  EXPECT_EQ(whole.hierarchical_stats().unresolved_cluster_links, 0u);
+  // What escapes the open side: a coarser hierarchy moves it by its own error, a few tenths of
+  // a percent of the emission (0.1% measured); lost cluster links moved it by 21%.
+  const double escaped_whole = whole.power.escaped.sum() / whole.power.emitted.sum();
+  const double escaped_cut = cut.power.escaped.sum() / cut.power.emitted.sum();
+  EXPECT_NEAR(escaped_cut, escaped_whole, 0.02);
+}
+
 }  // namespace
 }  // namespace hrad
