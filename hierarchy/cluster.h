@@ -113,6 +113,9 @@ bool nodes_face_each_other(const Elements& el, uint32_t a, uint32_t b);
 // lost; 2, 3.1%; 3, 1.9% at 1.6 times the links of 1 (office2: 1.27%, 0.85%, 0.50%).
 // (The default of --cluster-separation.)
 constexpr double kClusterSeparation = 3;
+// Where a budget cannot hold the cluster links at a separation, the hierarchy is built again at
+// this times it (3, 2, 1.33, 1: HierarchicalSolver::build).
+constexpr double kSeparationStep = 2.0 / 3.0;
 
 // The oracle's view of a link r <- s of which one at least is a cluster: rs and sr are upper
 // bounds of the point factor between the nodes' bounding spheres (F_min 0). must_split when

@@ -281,10 +281,40 @@ HierarchicalSolver::HierarchicalSolver(const Scene& scene, const HierarchicalOpt
 
 HierarchicalSolver::~HierarchicalSolver() = default;
 
+nlohmann::json HierarchicalSolver::separation_tries_json() const {
+  nlohmann::json tries = nlohmann::json::array();
+  for (const SeparationTry& t : separation_tries_) {
+    tries.push_back({{"separation", t.separation}, {"unresolved_cluster_links", t.unresolved}});
+  }
+  return tries;
+}
+
 void HierarchicalSolver::build() {
   HRAD_CHECK(!hierarchy_);
-  hierarchy_ = std::make_unique<Hierarchy>(scene_, params_);
-  rounds_ = hierarchy_->link_and_refine() > 0 ? 1 : 0;
+  for (;;) {
+    hierarchy_ = std::make_unique<Hierarchy>(scene_, params_);
+    rounds_ = hierarchy_->link_and_refine() > 0 ? 1 : 0;
+    // A budget that cannot hold the cluster links at this separation leaves some of them
+    // carrying nothing (a dense hall of 10^5 faces, tall boxes 0.16 m apart: 33 million,
+    // two thirds of the light lost). The far field is then taken closer, and the hierarchy
+    // built again: a coarser answer that keeps its light, said in a warning. Not after a
+    // time limit, which a second build would only pass further.
+    const HierarchyCounters& c = hierarchy_->counters();
+    if (c.unresolved_cluster_links == 0 || params_.cluster_separation <= 1 ||
+        c.stopped_by == "time_limit") {
+      break;
+    }
+    const double closer = std::max(1.0, params_.cluster_separation * kSeparationStep);
+    std::ostringstream w;
+    w << "budget " << c.stopped_by << " reached with " << c.unresolved_cluster_links
+      << " cluster links closer than " << params_.cluster_separation
+      << " times their radii apart: built again at cluster separation " << closer
+      << " (a coarser far field)";
+    warnings_.push_back(w.str());
+    separation_tries_.push_back({params_.cluster_separation, c.unresolved_cluster_links});
+    params_.cluster_separation = closer;
+    hierarchy_.reset();
+  }
   check_factor_sums(!oracle_->uses_radiosity() || options_.max_refinements == 0 ||
                     !hierarchy_->counters().stopped_by.empty());
   iteration_.tol = options_.tol;
@@ -655,6 +685,7 @@ Solution HierarchicalSolver::solution() const {
                                {"solver", options.solver},
                                {"clustering", clustering_name(params.clustering)},
                                {"cluster_separation", params.cluster_separation},
+                               {"cluster_separation_tries", separation_tries_json()},
                                {"cluster_rays", params.cluster_rays},
                                {"dark_rays", params.dark_rays},
                                {"exposure_rays", params.exposure_rays},

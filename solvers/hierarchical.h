@@ -139,6 +139,15 @@ class HierarchicalSolver {
   IterationResult last_;
   std::vector<double> history_;
   std::vector<std::string> warnings_;
+  // The builds a budget could not hold at a cluster separation (build): that separation and
+  // the cluster links it left unresolved; each next build at kSeparationStep times it, down
+  // to 1 (spheres apart).
+  struct SeparationTry {
+    double separation;
+    uint64_t unresolved;
+  };
+  std::vector<SeparationTry> separation_tries_;
+  nlohmann::json separation_tries_json() const;
   int iterations_ = 0;
   int solves_ = 0;   // iterate() calls so far
   int rounds_ = 0;   // refinement rounds that refined something

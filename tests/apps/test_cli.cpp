@@ -164,16 +164,22 @@ TEST(Cli, FormFactorsReportPartialOcclusion) {
 // A budget stops refinement, not the run: a warning, and the JSON names the budget. At 3,000
 // links the Cornell Box's answer loses 29% of its light (unresolved coarse links): written, but
 // untrusted (exit status 3).
+// A link budget too small for the cluster links at the default separation: the hierarchy is
+// built again closer (3 left 821 unresolved, 2 left 126, 1.33 none), and the answer, coarser,
+// keeps its light (2.5% lost; with the unresolved links kept it lost more than 5%: exit 3).
 TEST(Cli, BudgetStopsRefinementWithAWarning) {
   const std::string out = temp("budget.json");
   const CmdResult r = hrad("solve cornell --max-links 3000 --json " + out);
-  ASSERT_EQ(r.status, 3) << r.out;
+  ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("warning: budget max_links reached"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("built again at cluster separation"), std::string::npos) << r.out;
   const auto j = read_json(out);
   EXPECT_EQ(j["stats"]["refinement_stopped_by"], "max_links");
   EXPECT_LE(j["stats"]["links"].get<long>(), 3000);
+  EXPECT_EQ(j["stats"]["unresolved_cluster_links"].get<long>(), 0);
+  EXPECT_LT(j["hierarchical"]["cluster_separation"].get<double>(), 3.0);
   EXPECT_TRUE(j["stats"]["converged"].get<bool>()) << "the solve still finishes on what was built";
-  EXPECT_FALSE(j["trusted"].get<bool>());
+  EXPECT_TRUE(j["trusted"].get<bool>());
 }
 
 // An answer that cannot be trusted is written but is no success: a memory budget far too small

@@ -138,5 +138,31 @@ TEST(Budgets, ALinkBudgetStopsSurfacesNotClusters) {
   EXPECT_NEAR(escaped_cut, escaped_whole, 0.02);
 }
 
+// A budget too small for the cluster links at the default separation (3 radii sums) builds
+// the hierarchy again closer (2, 1.33, 1) until they fit, and says so; one too small even at
+// 1 is an answer the energy check refuses (exit 3), never a silent loss.
+TEST(Budgets, ABudgetTooSmallForTheClustersBuildsAgainCloser) {
+  HierarchicalOptions o;
+  const Solution whole = solve_hierarchical(cornell_scene(), o);
+  o.max_links = 600;  // 168 cluster links unresolved at 3, 151 at 2, 38 at 1.33, none at 1
+  const Solution cut = solve_hierarchical(cornell_scene(), o);
+  const HierarchicalStats& st = cut.hierarchical_stats();
+  EXPECT_EQ(st.unresolved_cluster_links, 0u);
+  const nlohmann::json& h = cut.extra["hierarchical"];
+  EXPECT_EQ(h["cluster_separation"].get<double>(), 1.0);
+  ASSERT_EQ(h["cluster_separation_tries"].size(), 3u);
+  EXPECT_EQ(h["cluster_separation_tries"][0]["separation"].get<double>(), 3.0);
+  EXPECT_GT(h["cluster_separation_tries"][0]["unresolved_cluster_links"].get<uint64_t>(), 0u);
+  bool warned = false;
+  for (const std::string& w : st.warnings) warned = warned || w.find("built again") != std::string::npos;
+  EXPECT_TRUE(warned);
+  // The open side's share: the far field at 1 radii sum and 600 links move it by their own
+  // error (0.9% of the emission measured); a budget that leaves 25 cluster links unresolved
+  // (500 links) moved it by 10%.
+  const double escaped_whole = whole.power.escaped.sum() / whole.power.emitted.sum();
+  const double escaped_cut = cut.power.escaped.sum() / cut.power.emitted.sum();
+  EXPECT_NEAR(escaped_cut, escaped_whole, 0.03);
+}
+
 }  // namespace
 }  // namespace hrad
