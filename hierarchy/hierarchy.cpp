@@ -645,6 +645,11 @@ uint64_t Hierarchy::refine(Candidates& candidates, Links& out, bool* unchanged) 
       ++splits;
     }
 
+    counters_.peak_estimated_bytes = std::max<uint64_t>(
+        counters_.peak_estimated_bytes,
+        refinement_memory_bytes(elements_.size(), std::max(projected_links, links_.size())) +
+            hidden_.bytes());
+
     if (unchanged != nullptr && refined == 0) {
       // A round over existing links that splits none would copy them all, in order.
       *unchanged = true;

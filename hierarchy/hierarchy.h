@@ -143,6 +143,10 @@ struct HierarchyCounters {
   // Cluster links a budget kept before their ends were apart (no far-field factor holds
   // there): they carry nothing, and the light they stand for is lost.
   uint64_t unresolved_cluster_links = 0;
+  // The largest of the budget's estimates (refinement_memory_bytes of a pass's projected
+  // elements and links, and the hidden links kept) over every refinement pass: what the
+  // budget expected the peak to be.
+  uint64_t peak_estimated_bytes = 0;
   uint64_t dark_patches = 0;      // patches no light reaches, left out (RefineParams::dark_rays)
   double dark_area = 0;           // their area
   double seconds_clusters = 0;    // building the cluster tree and finding the dark patches

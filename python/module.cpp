@@ -352,6 +352,7 @@ PYBIND11_MODULE(hrad, m) {
       .def_readonly("max_memory", &hrad::BudgetStats::max_memory)
       .def_readonly("time_limit", &hrad::BudgetStats::time_limit)
       .def_readonly("estimated_memory_bytes", &hrad::BudgetStats::estimated_memory_bytes)
+      .def_readonly("peak_estimated_memory_bytes", &hrad::BudgetStats::peak_estimated_memory_bytes)
       .def_readonly("stopped_by", &hrad::BudgetStats::stopped_by)
       .def("to_dict", [](const hrad::BudgetStats& b) { return from_json(hrad::to_json(b)); });
   py::class_<hrad::CoreStats>(m, "CoreStats")

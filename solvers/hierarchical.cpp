@@ -633,6 +633,7 @@ Solution HierarchicalSolver::solution() const {
   st.budget.max_memory = budget.max_memory;
   st.budget.time_limit = budget.time_limit;
   st.budget.estimated_memory_bytes = refinement_memory_bytes(el.size(), links.size());
+  st.budget.peak_estimated_memory_bytes = c.peak_estimated_bytes;
   st.budget.stopped_by = c.stopped_by.empty() && last.stopped_by == "time_limit"
                              ? std::string("time_limit")
                              : c.stopped_by;

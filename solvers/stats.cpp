@@ -83,6 +83,7 @@ nlohmann::json to_json(const BudgetStats& b) {
           {"max_memory", b.max_memory},
           {"time_limit", b.time_limit},
           {"estimated_memory_bytes", b.estimated_memory_bytes},
+          {"peak_estimated_memory_bytes", b.peak_estimated_memory_bytes},
           {"stopped_by", b.stopped_by}};
 }
 

@@ -68,6 +68,7 @@ struct BudgetStats {
   uint64_t max_memory = 0;
   double time_limit = 0;
   uint64_t estimated_memory_bytes = 0;  // refinement_memory_bytes of the final hierarchy
+  uint64_t peak_estimated_memory_bytes = 0;  // the largest estimate of any refinement pass
   std::string stopped_by;               // max_links, max_elements, max_memory, time_limit or ""
 };
 

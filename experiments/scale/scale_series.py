@@ -317,6 +317,7 @@ def row_of(r):
         budget = res.get("budget") or {}
         row["budget_stopped_by"] = budget.get("stopped_by")
         row["estimated_memory_bytes"] = budget.get("estimated_memory_bytes")
+        row["peak_estimated_memory_bytes"] = budget.get("peak_estimated_memory_bytes")
         row["warnings"] = len(res.get("warnings", []))
     return row
 
