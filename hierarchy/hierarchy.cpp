@@ -587,6 +587,11 @@ uint64_t Hierarchy::refine(Candidates& candidates, Links& out, bool* unchanged) 
   BulkVector<uint32_t> split;      // candidates refined this pass, in candidate order
   BulkVector<uint8_t> child_mask;  // which of each split's child pairs face each other
   find_peaks();
+  // The budget's estimate with this many elements and links: a round holds its old links'
+  // arrays beside the new (the larger count charged) and the hidden links kept.
+  const auto estimated_bytes = [&](size_t elements, size_t links) {
+    return refinement_memory_bytes(elements, std::max(links, links_.size())) + hidden_.bytes();
+  };
   while (!candidates.empty()) {
     Stopwatch refinement;
     const size_t n = candidates.size();
@@ -622,9 +627,7 @@ uint64_t Hierarchy::refine(Candidates& candidates, Links& out, bool* unchanged) 
         } else if (budget.max_elements > 0 && new_elements > budget.max_elements) {
           stop = "max_elements";
         } else if (budget.max_memory > 0 &&
-                   refinement_memory_bytes(new_elements, std::max(links_after, links_.size())) +
-                           hidden_.bytes() >
-                       budget.max_memory) {
+                   estimated_bytes(new_elements, links_after) > budget.max_memory) {
           stop = "max_memory";
         } else if ((i & 1023) == 1023 && budget.out_of_time()) {
           stop = "time_limit";
@@ -646,9 +649,7 @@ uint64_t Hierarchy::refine(Candidates& candidates, Links& out, bool* unchanged) 
     }
 
     counters_.peak_estimated_bytes = std::max<uint64_t>(
-        counters_.peak_estimated_bytes,
-        refinement_memory_bytes(elements_.size(), std::max(projected_links, links_.size())) +
-            hidden_.bytes());
+        counters_.peak_estimated_bytes, estimated_bytes(elements_.size(), projected_links));
 
     if (unchanged != nullptr && refined == 0) {
       // A round over existing links that splits none would copy them all, in order.
@@ -669,13 +670,12 @@ uint64_t Hierarchy::refine(Candidates& candidates, Links& out, bool* unchanged) 
     // a cluster link's point pairs (its factor and visibility are those of the unordered pair).
     BulkVector<uint32_t> partner(n);
     parallel_over(n, [&](size_t i) { partner[i] = kNoElement; });
-    {
+    if (!clusters_only_) {  // the clusters' pass computes no factor
       BulkVector<std::pair<uint64_t, uint32_t>> pairs;
       pairs.reserve(n);  // address space: only the pages written are resident
       for (size_t i = 0; i < n; ++i) {
         const Candidate& c = candidates[i];
         if (action[i] != Refinement::keep || c.V <= 0 || c.F >= 0) continue;
-        if (clusters_only_) continue;  // nothing computed there
         pairs.push_back({unordered_pair(c.r, c.s), static_cast<uint32_t>(i)});
       }
       // Each (pair, candidate) is unique, so the order is total at any thread count.
@@ -706,7 +706,7 @@ uint64_t Hierarchy::refine(Candidates& candidates, Links& out, bool* unchanged) 
       F_open[i] = -1.f;
       V_traced[i] = -1.f;
       if (action[i] != Refinement::keep) return;
-      if (clusters_only_ && c.F < 0) {
+      if (clusters_only_) {
         // Judged in the pass that follows, as it would have been here: with what it had when
         // it was made (no factor, and a cluster link no traced visibility).
         F[i] = kDeferred;

@@ -102,7 +102,6 @@ bool sliver_cut(const std::vector<D2>& poly, const D2& p, const D2& q, double to
   return false;
 }
 
-
 bool strictly_inside(const std::vector<P2>& poly, const P2& x) {
   for (size_t i = 0; i < poly.size(); ++i) {
     if (CGAL::orientation(poly[i], poly[(i + 1) % poly.size()], x) != CGAL::LEFT_TURN) return false;
@@ -377,13 +376,13 @@ std::vector<Polygon> cut_patch(const Polygon& a, const std::vector<Segment2>& se
     }
     return p;
   };
-  // An autopartition in the segments' order, computed as a recursion: a piece holds the
-  // segments, in order, whose boxes meet its box; the first of them that cuts it splits it, and
-  // each half goes on with the rest of that list that meets its own box. A segment that did not
-  // cut a piece cannot cut a part of it, so the pieces, and their order (the left half's before
-  // the right's), are those of cutting every piece by every segment in turn; but a segment is
+  // An autopartition computed as a recursion: a piece holds the segments, in the order of the
+  // cuts, whose boxes meet its box; the first of them that cuts it splits it, and each half goes
+  // on with the rest of that list that meets its own box. A segment that did not cut a piece
+  // cannot cut a part of it, so the pieces, and their order (the left half's before the
+  // right's), are those of cutting every piece by every segment in turn; but a segment is
   // looked at only where it lies, and the cost follows the segments instead of their product
-  // with the pieces (a floor under 141 x 141 boxes, 79,524 segments: 9 s before).
+  // with the pieces.
   // The lines pieces' edges lie on: the outline's edges, then the segments'.
   const uint32_t first_segment = static_cast<uint32_t>(outline.size());
   CutLines lines;
@@ -416,7 +415,7 @@ std::vector<Polygon> cut_patch(const Polygon& a, const std::vector<Segment2>& se
     // disjoint segments has O(n log n) pieces expected (Paterson and Yao 1990). In the order of
     // the cutting patches each box's outline ran on through the pieces of the row not yet cut
     // (141 x 141 jittered boxes on one floor, 84,424 segments: 2.3 million pieces in 96 s and
-    // 14 GB; 265,000 in this order). Each object's segments taken together, in a random order
+    // 14.5 GB; 265,000 in this order). Each object's segments taken together, in a random order
     // of the objects, made 1.8 times as many pieces there.
     std::sort(root.segments.begin(), root.segments.end(),
               [](uint32_t x, uint32_t y) { return mix64(x) < mix64(y); });

@@ -4,6 +4,7 @@
 // boxes' footprints and the ceiling under the lamps.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <string>
@@ -47,12 +48,14 @@ TEST(DenseHall, ConditioningMakesPiecesLinearInTheSegments) {
     Scene scene = load({k, 1, 1});
     const ConformReport& r = conform_scene(scene);
     const double pieces = static_cast<double>(r.patches_after + r.pieces_dropped);
-    EXPECT_GT(r.segments, static_cast<size_t>(4 * k * k)) << k;  // every outline, and the lamps
-    EXPECT_LT(pieces / static_cast<double>(r.segments), 4.0) << k;
     // Left out: the footprints (side floor(sqrt(0.6) cell) mm) and the ceiling under each lamp
     // (floor(0.25 lamp cell) mm), to the rounding of the pieces' areas.
     const long cell = 100000 / k, side = static_cast<long>(std::sqrt(0.6) * cell);
     const long l = std::max(1L, k / 4), lamp = static_cast<long>(0.25 * (100000 / l));
+    // Every box outline on the floor and every lamp's on the ceiling (boxes pushed to touch
+    // add contacts between their sides).
+    EXPECT_GE(r.segments, static_cast<size_t>(4 * (k * k + l * l))) << k;
+    EXPECT_LT(pieces / static_cast<double>(r.segments), 4.0) << k;
     const double expected = 1e-6 * (double(k * k) * double(side * side) + double(l * l) * double(lamp * lamp));
     EXPECT_NEAR(r.area_dropped, expected, 1e-9 * r.area_before) << k;
     EXPECT_EQ(r.slivers_dropped, 0u) << k;
