@@ -37,7 +37,7 @@ endif()
 # folder (build/include/<folder>/<folder> -> <folder>), and the roots reach a target only through
 # those links, so a folder that includes one to its right does not compile. Position-independent,
 # so the Python module can link them. New .cpp files in a folder are picked up by the GLOB.
-set(HRAD_STAGES util scene kernels hierarchy solvers render experiments)
+set(HRAD_STAGES util scene kernels hierarchy solvers render reference experiments)
 set(hrad_left)
 set(HRAD_SOURCES)  # every folder's sources, for the fuzzing build's one instrumented library
 foreach(stage ${HRAD_STAGES})
@@ -105,7 +105,7 @@ endif()
 # Tests: one GoogleTest program per stage folder, run by ctest.
 enable_testing()
 include(GoogleTest)
-foreach(stage util scene kernels hierarchy solvers render experiments apps)
+foreach(stage util scene kernels hierarchy solvers render reference experiments apps)
   file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${stage}/*.cpp)
   if(test_sources)
     add_executable(test_${stage} ${test_sources})

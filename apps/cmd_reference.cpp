@@ -5,7 +5,7 @@
 #include "apps/commands.h"
 #include "apps/scene_option.h"
 #include "apps/solve_options.h"
-#include "experiments/reference.h"
+#include "reference/reference.h"
 #include "util/check.h"
 #include "util/output_file.h"
 

@@ -6,7 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
-#include "kernels/conform.h"
+#include "kernels/conditioning.h"
 #include "scene/scene.h"
 
 namespace hrad::app {
@@ -29,7 +29,7 @@ inline void add_scene_argument(CLI::App* cmd, std::string& scene, ImportOptions&
   if (no_conform != nullptr) {
     cmd->add_flag("--no-conform", *no_conform,
                   "the faces as given: no cutting along contacts and crossings, nothing left out "
-                  "as hidden (default: conditioned, kernels/conform.h)");
+                  "as hidden (default: conditioned, kernels/conditioning.h)");
   }
 }
 

@@ -8,7 +8,7 @@
 
 #include "apps/commands.h"
 #include "apps/scene_option.h"
-#include "experiments/error_metrics.h"
+#include "reference/error_metrics.h"
 #include "render/ply.h"
 #include "util/check.h"
 

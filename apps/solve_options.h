@@ -18,7 +18,7 @@ namespace hrad::app {
 struct SolveSettings {
   std::string scene;
   ImportOptions import;
-  bool no_conform = false;  // the faces as given (kernels/conform.h)
+  bool no_conform = false;  // the faces as given (kernels/conditioning.h)
   // The solve options as the command line gave them: one entry per row of the library's
   // table (solvers/options.h), text as typed or a flag's count.
   std::map<std::string, std::string> text;

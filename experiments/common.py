@@ -216,7 +216,7 @@ def lookup(obj, dotted):
 
 
 # Error figures by short name: the path in a manifest's "error" object (hrad solve
-# --reference; experiments/error_metrics.h). A hierarchical run's error is that of B at the
+# --reference; reference/error_metrics.h). A hierarchical run's error is that of B at the
 # points by the final gather (solvers/final_gather.h), with "leaves" the same of its leaves'
 # constants; a flat run's, or one at --gather-rays 0, is its leaves' already (error_of).
 ERRORS = {

@@ -16,9 +16,9 @@
 #include <string>
 #include <variant>
 
-#include "experiments/error_metrics.h"
-#include "kernels/conform.h"
-#include "experiments/reference.h"
+#include "reference/error_metrics.h"
+#include "kernels/conditioning.h"
+#include "reference/reference.h"
 #include "render/camera.h"
 #include "render/reconstruction.h"
 #include "render/renderer.h"

@@ -93,7 +93,7 @@ double coordinate_rounding(const Polygon& p);
 // How far inside the convex polygon p the point x lies, measured in the plane of the unit
 // normal n (p's vertices counter-clockwise about it): the smallest signed distance from x to
 // p's edge lines, positive inside, negative outside (0 on the boundary). Which leaf of a patch
-// holds a point (experiments/error_metrics.h, solvers/final_gather.h).
+// holds a point (reference/error_metrics.h, solvers/final_gather.h).
 double inside_distance(const Polygon& p, const Vec3& x, const Vec3& n);
 
 // Where the ray o + t d (t > 0) crosses the plane of the convex polygon p inside p: t, or a

@@ -73,7 +73,7 @@ struct Camera {
   int width = 512, height = 512;
 };
 
-// What scene conditioning (kernels/conform.h) did to a scene: the faces it cut along their
+// What scene conditioning (kernels/conditioning.h) did to a scene: the faces it cut along their
 // contacts and crossings, and the pieces no point of the scene can see that it left out.
 struct ConformReport {
   size_t patches_before = 0, patches_after = 0;

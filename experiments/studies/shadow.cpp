@@ -27,7 +27,7 @@
 #include <string>
 #include <vector>
 
-#include "experiments/error_metrics.h"
+#include "reference/error_metrics.h"
 #include "hierarchy/oracle.h"
 #include "kernels/form_factor.h"
 #include "solvers/hierarchical.h"

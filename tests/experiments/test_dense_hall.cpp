@@ -10,7 +10,7 @@
 #include <string>
 
 #include "experiments/dense_hall.h"
-#include "kernels/conform.h"
+#include "kernels/conditioning.h"
 #include "scene/obj_import.h"
 #include "scene/scene.h"
 #include "util/check.h"

@@ -34,7 +34,7 @@
 #include <vector>
 
 #include "hierarchy/numerical_guard.h"
-#include "kernels/conform.h"
+#include "kernels/conditioning.h"
 #include "kernels/form_factor.h"
 #include "kernels/random.h"
 #include "kernels/visibility.h"

@@ -4,7 +4,7 @@
 #include <fstream>
 #include <set>
 
-#include "kernels/conform.h"
+#include "kernels/conditioning.h"
 #include "kernels/visibility.h"
 #include "render/camera.h"
 #include "render/compare.h"

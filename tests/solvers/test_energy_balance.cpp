@@ -7,7 +7,7 @@
 #include <string>
 
 #include "kernels/closed_forms.h"
-#include "kernels/conform.h"
+#include "kernels/conditioning.h"
 #include "scene/obj_import.h"
 #include "scene/scene.h"
 #include "solvers/energy_balance.h"

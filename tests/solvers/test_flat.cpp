@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <fstream>
 
-#include "kernels/conform.h"
+#include "kernels/conditioning.h"
 #include "kernels/visibility.h"
 #include "solvers/flat.h"
 #include "solvers/flat_system.h"

@@ -6,7 +6,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "kernels/conform.h"
+#include "kernels/conditioning.h"
 #include "kernels/visibility.h"
 #include "scene/scene.h"
 #include "solvers/flat.h"
@@ -482,7 +482,7 @@ namespace {
 // L1 over faces and channels) of the flat solution at 12 x 12 elements a patch, with at least
 // ten times fewer form factors. Flat 12 and flat 24 differ by 0.23%, so flat 12 is a fair
 // reference at this level. The same for the scene as `hrad solve` takes it by default,
-// conditioned (kernels/conform.h: the floor cut along the blocks, the parts under them left
+// conditioned (kernels/conditioning.h: the floor cut along the blocks, the parts under them left
 // out), against flat 12 of that scene.
 TEST(HierarchicalCornell, DefaultsWithinTwoPercentOfFlat12AtATenthOfTheFormFactors) {
   for (const bool conform : {false, true}) {

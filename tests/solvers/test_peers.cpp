@@ -12,7 +12,7 @@
 
 #include <string>
 
-#include "kernels/conform.h"
+#include "kernels/conditioning.h"
 #include "scene/scene.h"
 #include "solvers/options.h"
 #include "tests/shared_data.h"

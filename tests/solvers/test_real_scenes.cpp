@@ -13,7 +13,7 @@
 #include <string>
 
 #include "experiments/furnished_scene.h"
-#include "kernels/conform.h"
+#include "kernels/conditioning.h"
 #include "scene/obj_import.h"
 #include "scene/scene.h"
 #include "solvers/hier_iterate.h"

@@ -1,4 +1,4 @@
-#include "experiments/reference.h"
+#include "reference/reference.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <limits>
 #include <sstream>
 
-#include "experiments/error_metrics.h"
+#include "reference/error_metrics.h"
 #include "kernels/visibility.h"
 #include "solvers/flat.h"
 #include "util/check.h"

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "experiments/evaluation_points.h"
+#include "reference/evaluation_points.h"
 #include "util/check.h"
 
 namespace hrad {

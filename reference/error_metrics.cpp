@@ -1,4 +1,4 @@
-#include "experiments/error_metrics.h"
+#include "reference/error_metrics.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -7,7 +7,7 @@
 #include <cmath>
 #include <limits>
 
-#include "experiments/monte_carlo.h"
+#include "reference/monte_carlo.h"
 #include "util/check.h"
 
 namespace hrad {

@@ -12,8 +12,8 @@
 #include <cmath>
 #include <string>
 
-#include "experiments/reference.h"
-#include "kernels/conform.h"
+#include "reference/reference.h"
+#include "kernels/conditioning.h"
 #include "scene/scene.h"
 #include "solvers/options.h"
 

@@ -24,8 +24,8 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "experiments/evaluation_points.h"
-#include "experiments/reference.h"
+#include "reference/evaluation_points.h"
+#include "reference/reference.h"
 #include "scene/scene.h"
 #include "solvers/solution.h"
 

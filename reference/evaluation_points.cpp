@@ -1,4 +1,4 @@
-#include "experiments/evaluation_points.h"
+#include "reference/evaluation_points.h"
 
 #include <algorithm>
 #include <cmath>

@@ -17,7 +17,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "experiments/evaluation_points.h"
+#include "reference/evaluation_points.h"
 #include "kernels/visibility.h"
 #include "scene/scene.h"
 

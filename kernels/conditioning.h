@@ -1,10 +1,10 @@
 // Scene conditioning (Baum, Mann, Smith and Winget 1991): cut the faces along their contacts
-// and crossings (scene/conform.h, exact, CGAL), then leave out the pieces no point of the scene
+// and crossings (scene/cutting.h, exact, CGAL), then leave out the pieces no point of the scene
 // can see, by rays over Embree. On by default in every command that takes a scene
 // (`--no-conform` to compare); a face's results are then over its visible pieces.
 #pragma once
 
-#include "scene/conform.h"
+#include "scene/cutting.h"
 #include "scene/scene.h"
 
 namespace hrad {

@@ -9,8 +9,8 @@
 #include <filesystem>
 #include <string>
 
-#include "experiments/evaluation_points.h"
-#include "experiments/monte_carlo.h"
+#include "reference/evaluation_points.h"
+#include "reference/monte_carlo.h"
 #include "kernels/visibility.h"
 #include "scene/scene.h"
 

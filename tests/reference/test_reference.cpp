@@ -6,8 +6,8 @@
 #include <cstdio>
 #include <fstream>
 
-#include "experiments/error_metrics.h"
-#include "experiments/reference.h"
+#include "reference/error_metrics.h"
+#include "reference/reference.h"
 #include "solvers/flat.h"
 #include "util/check.h"
 

@@ -4,7 +4,7 @@
 //               the B of the flat element containing it: piecewise constant, so its error at
 //               a point includes the variation of B across that element
 //   montecarlo  an independent path-traced estimate of B at each point, with its standard
-//               error (experiments/monte_carlo.h)
+//               error (reference/monte_carlo.h)
 //
 // A reference file is JSON: the scene's content hash (a file is refused for any other
 // scene), the points (patch, position, weight), B per point (and standard errors for Monte
@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "experiments/evaluation_points.h"
-#include "experiments/monte_carlo.h"
+#include "reference/evaluation_points.h"
+#include "reference/monte_carlo.h"
 #include "scene/scene.h"
 
 namespace hrad {
@@ -61,7 +61,7 @@ Reference read_reference_file(const std::string& path);
 // checks its points lie on patches that exist.
 void check_reference_scene(const Reference& reference, const Scene& scene, const std::string& file);
 
-// A reference made on the conditioned scene (kernels/conform.h), for a solve of the same file
+// A reference made on the conditioned scene (kernels/conditioning.h), for a solve of the same file
 // uncut (`--no-conform`): each point goes to the input patch of its face that holds it (the
 // nearest, measured in its plane), so both solves are measured at the same points.
 Reference reference_for_uncut_scene(const Reference& reference, const Scene& conditioned,

@@ -1,4 +1,4 @@
-// Cutting along contacts with CGAL (see conform.h): box intersection finds the pairs of patches
+// Cutting along contacts with CGAL (see cutting.h): box intersection finds the pairs of patches
 // near each other (a spatial index, near-linear in the patches), and exact 2D predicates and
 // constructions (Epeck) in each patch's plane decide which contact and crossing segments cross it and
 // cut it into convex pieces.
@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "scene/cgal_lock.h"
-#include "scene/conform.h"
+#include "scene/cutting.h"
 #include "util/check.h"
 #include "util/hash.h"
 #include "util/timer.h"

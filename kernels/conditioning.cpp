@@ -1,4 +1,4 @@
-#include "kernels/conform.h"
+#include "kernels/conditioning.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>

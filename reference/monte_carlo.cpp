@@ -1,4 +1,4 @@
-#include "experiments/monte_carlo.h"
+#include "reference/monte_carlo.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>

@@ -1,6 +1,6 @@
-// Scene conditioning (kernels/conform.h): cuts along contacts and crossings, and the pieces
+// Scene conditioning (kernels/conditioning.h): cuts along contacts and crossings, and the pieces
 // left out as hidden.
-#include "kernels/conform.h"
+#include "kernels/conditioning.h"
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
@@ -84,7 +84,7 @@ struct Conditioned {
   Scene before, after;
   ConformReport report;
 };
-// Every quad cut out of a patch is about as long as wide (square_up in scene/conform_cgal.cpp):
+// Every quad cut out of a patch is about as long as wide (square_up in scene/cutting_cgal.cpp):
 // a quad of midlines L >= W is cut into m = round(L / W) strips, which leaves each strip's
 // ratio under 1.5 whichever way (L / W < 1.5 uncut; (m + 1/2) / m <= 1.25 or its inverse,
 // m / (m - 1/2) <= 1.34, when cut), unless the strips would be smaller than kShapeMinArea of
@@ -189,7 +189,7 @@ TEST(Conform, CrossingFacesCutEachOther) {
   EXPECT_EQ(r.segments, 2u);
   EXPECT_EQ(r.pieces_dropped, 0u);
   // The upright quad, above and below z = 0: two pieces of 2 sqrt(2) x 1, each squared up
-  // into three strips (square_up in scene/conform_cgal.cpp).
+  // into three strips (square_up in scene/cutting_cgal.cpp).
   EXPECT_EQ(s.faces[1].num_patches, 6);
 }
 

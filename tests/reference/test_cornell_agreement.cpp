@@ -16,8 +16,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "experiments/error_metrics.h"
-#include "experiments/reference.h"
+#include "reference/error_metrics.h"
+#include "reference/reference.h"
 
 namespace hrad {
 namespace {

@@ -7,9 +7,9 @@
 // table, a partition ending on a ceiling), where two patches cross, and where coplanar patches
 // overlap, the patch it lies on is cut along those segments, so that each of its pieces is
 // wholly on one side. The cuts are exact 2D predicates and constructions in the patch's plane
-// (conform_cgal.cpp, the only door to CGAL here); the pieces are triangles and convex quads.
+// (cutting_cgal.cpp, the only door to CGAL here); the pieces are triangles and convex quads.
 // Which pieces no point of the scene can see is decided by rays, over Embree, in
-// kernels/conform.h, which calls this and is what the commands call.
+// kernels/conditioning.h, which calls this and is what the commands call.
 #pragma once
 
 #include <cstdint>
@@ -39,7 +39,7 @@ inline double contact_tolerance(const Polygon& a) {
 // that squaring up never makes pieces the default refinement could not have made.
 inline constexpr double kShapeMinArea = 2e-4;
 
-// How a piece of the cut scene may be hidden (kernels/conform.cpp decides by rays).
+// How a piece of the cut scene may be hidden (kernels/conditioning.cpp decides by rays).
 enum class HiddenTest : uint8_t {
   kNone,             // kept: an uncut patch out of every contact, or an emitter
   kOnlyBacks,        // cut out of a patch: hidden if every way from it ends at a surface's back
