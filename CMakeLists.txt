@@ -127,6 +127,11 @@ if(HRAD_PYTHON)
   set_tests_properties(python_module PROPERTIES TIMEOUT 600 ENVIRONMENT
     "PYTHONPATH=${CMAKE_BINARY_DIR}/python;HRAD_BINARY=$<TARGET_FILE:hrad>;HRAD_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
 endif()
+# The layout rules (docs/design.md, "Layering"): includes in the stages' order, one name a
+# layer, no library source over 800 lines, a short README, commit hashes only in the results.
+add_test(NAME repo_layout COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/repo/check_layout.py ${CMAKE_SOURCE_DIR})
+set_tests_properties(repo_layout PROPERTIES SKIP_RETURN_CODE 77)
+add_test(NAME repo_layout_check COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/repo/test_check_layout.py)
 add_test(NAME sweep_small COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/experiments/test_sweep.py --hrad $<TARGET_FILE:hrad>)
 # A single-node Slurm the test starts and stops itself; skipped (77) without slurm-wlm and munge.
 add_test(NAME sweep_slurm COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/experiments/test_sweep_slurm.py --hrad $<TARGET_FILE:hrad>)

@@ -331,12 +331,11 @@ TEST(EnergyBalance, HiddenLinksOfTheFirstRoundAreJudgedAgain) {
 
 // Issue 11's target on the two furnished scenes of study f, closed boxes the geometry lets
 // nothing escape from: at the defaults, conditioned, the hierarchical solution loses less than
-// 1% of the emission (measured 0.45% on the hall, 0.60% on the partition since the first
-// round's hidden links are judged again; 0.88% and 0.96% at 538fdb0); without conditioning
-// it loses several times that (4.4%, 2.8%; 8.4% and 3.5% at 538fdb0), which shows the check
-// can tell. Part of what is lost reaches the backs of one-sided faces (the walls of the
-// hall's boxes, from the floor under them, where the uncut floor's elements carry light): the
-// check counts that apart (3.0% and 2.0% as given; 0 and 0.51% conditioned), so the loss
+// 1% of the emission (measured 0.45% on the hall, 0.60% on the partition); without
+// conditioning it loses several times that (4.4%, 2.8%), which shows the check can tell.
+// Part of what is lost reaches the backs of one-sided faces (the walls of the hall's boxes,
+// from the floor under them, where the uncut floor's elements carry light): the check counts
+// that apart (3.0% and 2.0% as given; 0 and 0.51% conditioned), so the loss
 // asserted is the departure and the backs' share together, against twice the conditioned
 // bound as given. Deterministic (same seed), so the margins are not a matter of noise.
 TEST(EnergyBalance, FurnishedScenesKeepTheirPowerWhenConditioned) {
