@@ -220,14 +220,14 @@ TEST(Cli, ThreadCountDoesNotChangeTheAnswer) {
   }
 }
 
-// The options table (solvers/options.h) as the command line sees it: the README's table is the
+// The options table (solvers/options.h) as the command line sees it: docs/cli.md's table is the
 // generated one, and every option is refused with a wrong method, out of range and of the
 // wrong type, by an error naming it (exit status 2).
-TEST(Options, ReadmeTableIsTheGeneratedOne) {
-  std::ifstream f(std::string(HRAD_SOURCE_DIR) + "/README.md");
-  std::stringstream readme;
-  readme << f.rdbuf();
-  const std::string text = readme.str();
+TEST(Options, CliDocTableIsTheGeneratedOne) {
+  std::ifstream f(std::string(HRAD_SOURCE_DIR) + "/docs/cli.md");
+  std::stringstream doc;
+  doc << f.rdbuf();
+  const std::string text = doc.str();
   const std::string begin = "checks it -->\n", end = "<!-- end of the options table -->";
   const size_t a = text.find(begin), b = text.find(end);
   ASSERT_NE(a, std::string::npos);
@@ -235,7 +235,7 @@ TEST(Options, ReadmeTableIsTheGeneratedOne) {
   const CmdResult r = hrad("options --markdown");
   ASSERT_EQ(r.status, 0);
   EXPECT_EQ(text.substr(a + begin.size(), b - a - begin.size()), r.out)
-      << "README.md's options table differs from `hrad options --markdown`: regenerate it";
+      << "docs/cli.md's options table differs from `hrad options --markdown`: regenerate it";
 }
 
 // One refused command line: exit status 2, an error naming the flag, no solve.
