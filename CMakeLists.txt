@@ -131,6 +131,8 @@ add_test(NAME sweep_small COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/exp
 # A single-node Slurm the test starts and stops itself; skipped (77) without slurm-wlm and munge.
 add_test(NAME sweep_slurm COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/experiments/test_sweep_slurm.py --hrad $<TARGET_FILE:hrad>)
 set_tests_properties(sweep_slurm PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77 RUN_SERIAL ON)
+# The results files' generated blocks (experiments/results_blocks.py), on a fake data folder.
+add_test(NAME results_blocks COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/experiments/test_results_blocks.py)
 
 # Stability studies (experiments/stability/*.py): each experiments/studies/NAME.cpp is a small
 # program study_NAME with kernel-level access, linked to the library.
