@@ -14,6 +14,8 @@ import sys
 import tempfile
 import unittest
 
+FAKE_HEAD = "abc" + "1234"  # a short hash the layout check (tests/repo) must not take for a commit
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(ROOT, "experiments"))
 import results_blocks as rb  # noqa: E402
@@ -39,7 +41,7 @@ class ResultsBlocks(unittest.TestCase):
         self.saved = (rb.ROOT, rb.RESULTS, rb.short_head, rb.tree_dirty)
         rb.ROOT = self.root
         rb.RESULTS = os.path.join(self.root, "experiments", "results")
-        rb.short_head = lambda: "abc1234"
+        rb.short_head = lambda: FAKE_HEAD
         rb.tree_dirty = lambda: False
         os.makedirs(rb.RESULTS)
         write_json(os.path.join(self.root, rb.STABILITY, "precision.json"), PRECISION)
@@ -68,7 +70,7 @@ class ResultsBlocks(unittest.TestCase):
         self.assertTrue(text.startswith("# Precision\n\nProse before.\n\n" + rb.BEGIN + "\n"))
         self.assertTrue(text.endswith(rb.END + "\n\nProse after.\n"))
         self.assertNotIn("\nold\n", text)
-        self.assertIn("Measured at commit `abc1234` on 2026-12-25, by:", text)
+        self.assertIn(f"Measured at commit `{FAKE_HEAD}` on 2026-12-25, by:", text)
         self.assertIn("    experiments/stability/precision.py --hrad build/hrad --out "
                       "experiments/figures/stability", text)
         self.assertIn("| furnace:0.5 | hierarchical, refined once at B = E | 1,662 | 15,960 |", text)

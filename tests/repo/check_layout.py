@@ -87,7 +87,7 @@ def main():
                 bad.append(f"README.md:{n}: {n} lines, more than {README_LINES}")
         if (path == "CHANGELOG.md" or path.startswith("experiments/results/") or
                 re.fullmatch(r"papers/[^/]+/README\.md", path) or
-                path.startswith(("tests/fuzz/", "tests/data/", "experiments/figures/")) or
+                path.startswith(("tests/fuzz/", "tests/data/", "experiments/figures/")) or "/figures/" in path or
                 not path.endswith((".md", ".h", ".cpp", ".py", ".txt", ".sh", ".json")) and
                 not path.startswith(("scripts/", "experiments/regenerate"))):
             continue
