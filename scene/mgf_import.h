@@ -6,7 +6,7 @@
 // -my -mz -i -a), nested and with arrays; `o` (kept as the scene's object groups); `i` includes
 // (relative to the including file's folder, with a transform); and the primitives `sph`, `cyl`,
 // `cone`, `ring`, `torus`, `prism`, tessellated with ImportOptions::tessellation segments a full
-// circle (vertices on the exact surface, so areas come out a little small: see README).
+// circle (vertices on the exact surface, so areas come out a little small: see docs/formats.md).
 //
 // Conventions (scene/colour.h): colours become linear RGB on Radiance's primaries with white
 // E; `rd` is the reflectance's luminance, `ed` the emittance in lm/m^2, E = RGB(ed) / 183.07.

@@ -95,7 +95,7 @@ struct ConformReport {
 };
 
 // What the MGF import met and repaired, following its reference parser and RenderPark (whose
-// rules: README.md, "MGF 2.0"): entities it does not know (ignored), material colours clipped to
+// rules: docs/formats.md, "MGF 2.0"): entities it does not know (ignored), material colours clipped to
 // the RGB gamut, and materials whose rd + rs reached 1 in a channel, scaled below it.
 struct MgfReport {
   struct Unknown {

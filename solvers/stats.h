@@ -1,6 +1,6 @@
 // What a solve cost and how it ended: one struct per method over a shared core, and one
-// serializer (stats.cpp) that makes them the "stats" object of `hrad solve`'s JSON (README.md,
-// "hrad solve"), whose keys scripts and tests read.
+// serializer (stats.cpp) that makes them the "stats" object of `hrad solve`'s JSON (docs/formats.md,
+// "Solve output"), whose keys scripts and tests read.
 #pragma once
 
 #include <cstdint>

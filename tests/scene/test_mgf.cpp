@@ -136,7 +136,7 @@ TEST(MgfScenes, Office3FacesAreItsFacesPlusTessellatedPrimitives) {
 
 // The area of a tessellated primitive has vertices on the exact surface: a circle of N segments
 // is the inscribed N-gon. Its area is exact to rounding (1e-12); the continuous surface is
-// larger by the stated factors (README).
+// larger by the stated factors (docs/formats.md).
 constexpr double kRound = 1e-12;
 
 double sinc(double x) { return std::sin(x) / x; }
@@ -163,7 +163,7 @@ TEST(MgfPrimitives, SphereAreaAndOrientation) {
     }
     EXPECT_NEAR(area(s), exact, kRound * exact);
     const double sphere = 4 * kPi * r * r;
-    // Stated in README: 12.4% below at N = 8, 3.2% at 16, 0.2% at 64 (about 8.2 / N^2).
+    // docs/formats.md: 3.2% below at N = 16, about 8.2 / N^2 (12.4% at N = 8, 0.2% at 64).
     EXPECT_LT(sphere - area(s), 8.3 / (N * N) * sphere);
     EXPECT_GT(sphere - area(s), 7.9 / (N * N) * sphere);
     EXPECT_EQ(s.faces.size(), static_cast<std::size_t>(N * M));
@@ -208,7 +208,7 @@ TEST(MgfPrimitives, CylinderConeRingTorusPrism) {
     exact += N * (p0 + p1) * std::sin(x) * std::sqrt(dz * dz + std::pow((p0 - p1) * std::cos(x), 2));
   }
   EXPECT_NEAR(area(torus), exact, kRound * exact);
-  // Stated in README: 2.2% below 4 pi^2 R a at N = 16.
+  // Stated in docs/formats.md: 2.2% below 4 pi^2 R a at N = 16.
   EXPECT_NEAR(area(torus) / (4 * kPi * kPi * 2), 0.978, 1e-3);
   // Prism: a unit square extruded 2 (the spec's example, every face outward).
   const Scene prism = mgf(kGrey + kSquare + "prism a d c b 2\n");
