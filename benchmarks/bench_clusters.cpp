@@ -52,7 +52,7 @@ void BM_ClusteredRefinement(benchmark::State& state) {
   uint64_t links = 0;
   for (auto _ : state) {
     hrad::Hierarchy h(scene, p);
-    h.link_and_refine();
+    h.build();
     links += h.counters().links_created;
     benchmark::DoNotOptimize(h.links().size());
   }

@@ -31,7 +31,7 @@ void BM_Refinement(benchmark::State& state) {
   uint64_t links = 0;
   for (auto _ : state) {
     hrad::Hierarchy h(cornell(), params(*oracle, min_area));
-    h.link_and_refine();
+    h.build();
     for (hrad::RGB& b : h.B) b = hrad::RGB::Constant(0.5);
     h.refine_again();
     links += h.counters().links_created;
@@ -49,7 +49,7 @@ void BM_LeafShares(benchmark::State& state) {
   hrad::RefineParams p = params(*oracle, state.range(0) * 1e-5);
   p.leaf_shares = false;
   hrad::Hierarchy h(cornell(), p);
-  h.link_and_refine();
+  h.build();
   for (hrad::RGB& b : h.B) b = hrad::RGB::Constant(0.5);
   h.refine_again();
   size_t entries = 0;
@@ -71,7 +71,7 @@ BENCHMARK(BM_LeafShares)->Arg(20)->Arg(5)->Unit(benchmark::kMillisecond)->UseRea
 void BM_GatherSweep(benchmark::State& state) {
   const auto oracle = hrad::make_oracle("bf");
   hrad::Hierarchy h(cornell(), params(*oracle, state.range(0) * 1e-5));
-  h.link_and_refine();
+  h.build();
   for (hrad::RGB& b : h.B) b = hrad::RGB::Constant(0.5);
   h.refine_again();
   hrad::IterationParams one;

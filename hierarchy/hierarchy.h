@@ -1,39 +1,50 @@
-// The hierarchy of one scene: element quadtrees over its patches, the links between them, the
-// radiosity held at every element, and refinement (Hanrahan, Salzman and Aupperle 1991).
+// The hierarchy of one scene: element quadtrees over its patches, the clusters above them, the
+// links between elements, the radiosity held at every element, and refinement (Hanrahan,
+// Salzman and Aupperle 1991). One store, built and refined by named steps, each its own pass
+// over it; HierarchicalSolver::build (solvers/hierarchical.h) runs them in this order:
+//
+//   Hierarchy h(scene, params);  // the scene's ray-tracing structure (kernels/visibility.h)
+//   h.find_dark_patches();       // prepare (prepare.cpp): the patches no light can reach,
+//   h.build_clusters();          //   the cluster tree over the others and every patch's root,
+//   h.measure_exposure();        //   each patch's exposure in its clusters (oriented)
+//   h.link();                    // the initial links (refine.cpp)
+//   h.trace_visibility();        // their visible fractions (link_visibility.cpp)
+//   h.refine_initial();          // the oracle's refinement at B = E (refine.cpp)
+//   h.compute_shares();          // the leaves' shares of the links (leaf_shares.h)
+//   ...                          // a solve, then a multigridding round:
+//   h.refine_again();            // every link judged again by the solved radiosity
+//   h.compute_shares();
 //
 // Refinement runs breadth-first over candidate links, in passes that are each parallel and
-// deterministic: (1) the oracle answers every candidate from cheap estimates; (2) the
-// elements to split are split serially, in candidate order; (3) kept candidates get their form
-// factor, split ones their four child pairs; (4) the child pairs get their visible fraction.
-// Every result lands in the slot of its candidate, and random numbers derive from the
-// elements' geometric identity, so the hierarchy does not depend on the thread count.
+// deterministic (Hierarchy::refine, refine.cpp): the oracle answers every candidate from cheap
+// estimates (decide.cpp); the elements to split are split serially, in candidate order, while
+// the budgets hold (budget.cpp); the kept candidates get their form factors, one integral for
+// the two directions of a pair by reciprocity (link_factors.cpp); kept candidates become links
+// and split ones their facing child pairs (link_assembly.cpp); the child pairs get their visible
+// fraction (link_visibility.cpp) and are the next pass's candidates. Every result lands in the
+// slot of its candidate, and random numbers derive from the elements' geometric identity, so
+// the hierarchy does not depend on the thread count.
 #pragma once
 
-#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "hierarchy/budget.h"
 #include "hierarchy/cluster.h"
 #include "hierarchy/element.h"
 #include "hierarchy/leaf_shares.h"
 #include "hierarchy/link.h"
+#include "hierarchy/link_factors.h"
+#include "hierarchy/link_visibility.h"
 #include "hierarchy/oracle.h"
 #include "kernels/visibility.h"
 #include "scene/scene.h"
 #include "util/bulk_array.h"
+#include "util/check.h"
 
 namespace hrad {
-
-// Relative tolerance of the adaptive form factor of near pairs: in a closed scene of
-// reflectance rho an error dF in the row sums moves B by rho / (1 - rho) dF, so 1e-4 in B at
-// rho = 0.9 needs the factors to about 1e-5.
-constexpr double kNearFormFactorTolerance = 1e-5;
-// Absolute floor of that tolerance: a factor below 1e-3 needs no more than 1e-8, and pairs
-// with a singular line inside the receiver (a polygon standing on another's interior) would
-// otherwise take the adaptive rule to its evaluation limit.
-constexpr double kNearFormFactorAbsTolerance = 1e-8;
 
 // The least reflectance the radiosity oracles weigh a receiver by (Hierarchy::rho_B). The
 // oracles bound the error of the radiosity a link gives its receiver, rho_r B_s F; but what a
@@ -44,60 +55,6 @@ constexpr double kNearFormFactorAbsTolerance = 1e-8;
 // absorbed irradiance is resolved to ten times the radiosity's tolerance: with the source's
 // peak (Hierarchy::rho_B) the cube's balance holds to 0.02%, for 5% more links.
 constexpr double kMinReceiverWeight = 0.1;
-
-// The tolerances of a near pair's adaptive form factor (defaults: the constants above).
-struct NearTolerance {
-  double rel = kNearFormFactorTolerance;
-  double abs = kNearFormFactorAbsTolerance;
-  long max_evaluations = kMaxFFEvaluations;  // area_form_factor's limit
-};
-
-struct LinkFF {
-  double F = 0;          // unoccluded form factor from r to s
-  long evaluations = 0;  // point-to-polygon evaluations it took
-};
-
-// The unoccluded link form factor F_rs: the receiver average of the exact point factor
-// (kernels/form_factor.h), by the fixed quadrature x quadrature rule when s is far compared
-// with the two elements' sizes, else to kNearFormFactorTolerance by the double contour integral
-// (contour_form_factor), whose singularity at a shared edge or small gap is one-dimensional.
-LinkFF link_form_factor(const Polygon& r, const Polygon& s, int quadrature,
-                        const NearTolerance& near = {});
-
-// The 95% upper confidence bound on a pair's visible fraction when all of its rays were
-// blocked: 1 - 0.05^(1 / rays).
-double hidden_visible_bound(int rays);
-
-// The visible fraction of a link between the parts of r and s in front of each other (each of
-// r and s clipped by the other's plane): Visibility::kernel_sampled_share from the smaller
-// part for a near pair (centroids closer than the sum of the sizes) of factor at least
-// Visibility::kMinKernelFactor, else Visibility::weighted_fraction.
-double link_visibility(const Visibility& visibility, const Polygon& r, const Polygon& s, int rays,
-                       uint64_t key);
-
-// Limits on what refinement may build (0: none). When one is reached every candidate still
-// asking for a split is kept as it is, so the links still tile every pair and the solve runs
-// on the hierarchy built so far.
-struct RefineBudget {
-  uint64_t max_links = 0;
-  uint64_t max_elements = 0;
-  uint64_t max_memory = 0;  // bytes, estimated by refinement_memory_bytes
-  double time_limit = 0;    // seconds since time_start
-  std::chrono::steady_clock::time_point time_start = std::chrono::steady_clock::now();
-  bool out_of_time() const {
-    return time_limit > 0 &&
-           std::chrono::duration<double>(std::chrono::steady_clock::now() - time_start).count() >
-               time_limit;
-  }
-};
-
-// The memory a hierarchy of this many elements and links needs at the peak of a refinement
-// round: per element its polygon, tree indices, radiosity and the solvers' two irradiances,
-// and the renumbering's copies; per link the old and the new link arrays and the candidate
-// pass's scratch (candidate, answer, child pairs, next candidate).
-size_t refinement_memory_bytes(size_t elements, size_t links);
-extern const size_t kRefineBytesPerElement;
-extern const size_t kRefineBytesPerLink;
 
 struct RefineParams {
   const Oracle* oracle = nullptr;
@@ -149,7 +106,7 @@ struct HierarchyCounters {
   uint64_t peak_estimated_bytes = 0;
   uint64_t dark_patches = 0;      // patches no light reaches, left out (RefineParams::dark_rays)
   double dark_area = 0;           // their area
-  double seconds_clusters = 0;    // building the cluster tree and finding the dark patches
+  double seconds_clusters = 0;    // prepare: dark patches, the cluster tree, the exposure
   double seconds_linking = 0;     // initial patch pairs (without their visibility)
   double seconds_refinement = 0;  // oracle, splits and form factors
   double seconds_visibility = 0;  // every visible fraction, initial pairs included
@@ -161,15 +118,40 @@ struct HierarchyCounters {
 
 class Hierarchy {
  public:
+  // Only the scene's ray-tracing structure: the steps below build the rest, in order.
   Hierarchy(const Scene& scene, const RefineParams& params);
   ~Hierarchy();
   Hierarchy(Hierarchy&&) noexcept;
 
-  // Initial links, refined at once with the radiosity held now (B = E to begin with): without
-  // clustering every ordered pair of patches each with a part in front of the other; with it
-  // the root cluster's link to itself. Returns the number of links the oracle refined.
-  uint64_t link_and_refine();
+  // ---- prepare (prepare.cpp) ----
+  // The patches no light can reach (lit_patches, kernels/sampling.h, RefineParams::dark_rays):
+  // they stay out of the clusters and of every link (counters().dark_patches).
+  void find_dark_patches();
+  // The elements: the cluster tree over the lit patches (hierarchy/cluster.h, build_nodes;
+  // none without clustering) and every patch's quadtree root, with B = E and the clusters' B
+  // pulled from their patches.
+  void build_clusters();
+  // Oriented clustering: each patch's exposure in the clusters above it
+  // (compute_cluster_exposure, RefineParams::exposure_rays), and the clusters' lobe radiosities
+  // pulled again by it. Nothing otherwise.
+  void measure_exposure();
+  // The three above.
+  void prepare();
 
+  // ---- link, visibility, refinement at B = E (refine.cpp, link_visibility.cpp) ----
+  // The initial links, as candidates for refinement: without clustering every ordered pair of
+  // lit patches each with a part in front of the other; with it the root cluster's link to
+  // itself.
+  void link();
+  // The initial links' visible fractions (a surface pair traced once for both directions).
+  void trace_visibility();
+  // Refines the initial links with the radiosity held now (B = E) into the hierarchy's links.
+  // With clustering, first a pass that splits only the cluster links whose ends are not apart,
+  // then the oracle over every link (so that a budget stops the surfaces' refinement and not
+  // the clusters'). Returns the number of links the oracle refined.
+  uint64_t refine_initial();
+
+  // ---- multigridding rounds (refine.cpp) ----
   // Re-runs the oracle on every link with the radiosity held now, refines, and regroups.
   // Returns the number of links refined (0: the oracle is satisfied everywhere). marked: as
   // refine_into's, the links into those elements are split in the same pass.
@@ -193,14 +175,30 @@ class Hierarchy {
   // method, Malley 1988). Overlapping sources then share the directions instead of each being
   // counted whole, so the leaf's own links add up to at most 1 (the estimate's standard error
   // is sqrt(F (1 - F) / rays)). Only the receiver's side changes: its sources gather from it
-  // as before. Seeded by (seed, leaf). Returns the links changed.
+  // as before, and the leaves' shares are not derived again. Seeded by (seed, leaf). Returns
+  // the links changed (first_hits.cpp).
   uint64_t reintegrate_by_first_hits(const std::vector<uint32_t>& leaves, int rays, uint64_t seed);
+
+  // ---- shares (hierarchy.cpp) ----
+  // The leaves' shares of their ancestors' links (hierarchy/leaf_shares.h), derived from the
+  // links as they stand; after refine_initial, and after each refine_again or refine_into that
+  // changed the links (nothing to do otherwise, or with RefineParams::leaf_shares off).
+  void compute_shares();
+
+  // prepare, link, trace_visibility, refine_initial and compute_shares: the hierarchy a first
+  // solve runs on (HierarchicalSolver::build adds the separation retries). Returns what
+  // refine_initial refined.
+  uint64_t build();
 
   const Scene& scene() const { return scene_; }
   const Elements& elements() const { return elements_; }
   const Links& links() const { return links_; }
-  // The leaves' shares of their ancestors' links (empty when RefineParams::leaf_shares is off).
-  const LeafShares& shares() const { return shares_; }
+  // The leaves' shares of their ancestors' links (empty when RefineParams::leaf_shares is off);
+  // compute_shares must have run since the links last changed.
+  const LeafShares& shares() const {
+    HRAD_CHECK(!shares_stale_);
+    return shares_;
+  }
   const PatchRanges& ranges() const { return ranges_; }
   const HierarchyCounters& counters() const { return counters_; }
   const Visibility& visibility() const { return *visibility_; }
@@ -230,10 +228,47 @@ class Hierarchy {
     float G;  // the oracle's geometric part, as Links::G; < 0: not known yet
   };
   using Candidates = BulkVector<Candidate>;
-  // Refines candidates into out until the oracle keeps every link, consuming candidates. With
-  // unchanged given, a first pass that splits nothing returns at once with *unchanged set,
-  // candidates as they were and out empty.
+  // The per-candidate answers of one refinement pass, shared by its steps (refine_pass.h).
+  struct Pass;
+
+  // ---- refinement rounds (refine.cpp) ----
+  // Refines candidates into out until the oracle keeps every link, consuming candidates, in
+  // passes of the steps below. With unchanged given, a first pass that splits nothing returns
+  // at once with *unchanged set, candidates as they were and out empty.
   uint64_t refine(Candidates& candidates, Links& out, bool* unchanged = nullptr);
+  // refine_again's work; judge_hidden: the first round's hidden links too; may_stand: a pass
+  // that splits nothing leaves the links as they are (not after the clusters' pass, whose
+  // surface pairs still need their factors).
+  uint64_t rerefine(bool judge_hidden, bool may_stand = true);
+  // Renumbers the elements and groups the links by receiver; the shares are then stale.
+  void finish_round();
+
+  // ---- a pass's steps, in order ----
+  // The oracle's answer for every candidate, and its geometric part (decide.cpp).
+  void decide_all(const Candidates& candidates, Pass& pass);
+  // The splits the oracle asked for, made in candidate order while every budget holds; a
+  // candidate past a budget is kept (budget.cpp). Lists the split candidates. out_links: the
+  // links the round has finished so far. Returns the candidates refined.
+  uint64_t split_within_budget(const Candidates& candidates, size_t out_links, Pass& pass);
+  // Pairs the two directions of a surface pair or cluster link kept in the pass, so that one
+  // integral serves both (link_factors.cpp).
+  void pair_reciprocal(const Candidates& candidates, Pass& pass) const;
+  // Every kept candidate's factor (of a pair, the direction with r < s), or the marker of what
+  // it becomes instead; a kept cluster link's visible fraction (link_factors.cpp).
+  void compute_factors(const Candidates& candidates, Pass& pass);
+  // The other direction's factor, by reciprocity A_r F_rs = A_s F_sr (link_factors.cpp).
+  void take_reciprocal_factors(const Candidates& candidates, Pass& pass) const;
+  // Which child pairs of each split candidate face each other (link_assembly.cpp).
+  void face_child_pairs(const Candidates& candidates, Pass& pass) const;
+  // In candidate order: a kept candidate becomes a link of out, a hidden link or nothing
+  // (counted); a split one its facing child pairs, returned as the next pass's candidates
+  // (link_assembly.cpp).
+  Candidates assemble(const Candidates& candidates, Links& out, const Pass& pass);
+  // Sets every candidate's V, tracing each surface pair once where both of its directions are
+  // among the candidates (link_visibility.cpp).
+  void trace_candidates(Candidates& candidates) const;
+
+  // ---- the oracle's view of a candidate (decide.cpp) ----
   LinkEstimate estimate(const Candidate& c) const;
   // rho_r B_s relative to the radiosity scale, rho_r at least kMinReceiverWeight and B_s the
   // larger of the source's mean and, for a surface source, its leaves' peak (B_peak_) times
@@ -243,31 +278,32 @@ class Hierarchy {
   void find_peaks();
   // The oracle's answer, and in G the link's geometric part for Links::G (-1 if none).
   OracleAnswer decide(const Candidate& c, float& G) const;
-  // The visible fraction of a candidate's two ends, a function of the unordered pair: traced
-  // from the end of the smaller key, so r <- s and s <- r get the same value.
-  float visible_fraction(const Candidate& c) const;
-  // Sets every candidate's V, tracing each surface pair once where both of its directions are
-  // among the candidates.
-  void trace_visibility(Candidates& candidates) const;
   bool splittable(uint32_t e) const;
-  // Renumbers the elements, groups the links by receiver and (shares) divides each link's
-  // transfer over its receiver's leaves.
-  void finish_round(bool shares = true);
-  // refine_again's work; judge_hidden: the first round's hidden links too; may_stand: a pass
-  // that splits nothing leaves the links as they are (not after the clusters' pass, whose
-  // surface pairs still need their factors).
-  uint64_t rerefine(bool judge_hidden, bool may_stand = true);
+  // The visible fraction of a candidate's two ends, a function of the unordered pair: traced
+  // from the end of the smaller key, so r <- s and s <- r get the same value
+  // (link_visibility.cpp).
+  float visible_fraction(const Candidate& c) const;
+  // The budget's estimate with this many elements and links: a round holds its old links'
+  // arrays beside the new (the larger count charged) and the hidden links kept (budget.cpp).
+  size_t estimated_bytes(size_t elements, size_t links) const;
+
+  // The steps done, in order (each public step checks that the one before it ran).
+  enum class Step : uint8_t { created, dark_patches, clusters, exposure, linked, traced, refined };
+  Step step_ = Step::created;
 
   const Scene& scene_;
   RefineParams params_;
   Elements elements_;
   Links links_;
   LeafShares shares_;
+  bool shares_stale_ = false;  // the links changed since compute_shares (with leaf_shares)
   PatchRanges ranges_;
   HierarchyCounters counters_;
   std::unique_ptr<Visibility> visibility_;
   std::vector<uint8_t> lit_;  // per patch: 0 if no light reaches it (left out of every link)
   double B_scale_ = 1;
+  // The initial links between link() and refine_initial().
+  Candidates initial_;
   // The first round's links that its rays found wholly hidden, where an end can still split:
   // receiver, source and geometric part (Links::G). They carry nothing; the next round
   // (refine_again) judges them again by the solved radiosity, as it judges the links, and
@@ -286,7 +322,7 @@ class Hierarchy {
   };
   HiddenLinks hidden_;
   bool keep_hidden_ = false;  // refine keeps them in hidden_ (the first round only)
-  // The first round's first pass (link_and_refine): only cluster links whose ends are not
+  // The first round's first pass (refine_initial): only cluster links whose ends are not
   // apart split; every other link is kept without its factor (computed, or the link split,
   // when the oracle judges it in the pass that follows).
   bool clusters_only_ = false;

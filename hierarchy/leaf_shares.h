@@ -41,9 +41,9 @@
 // apart by --cluster-separation bounding spheres, where the factor varies less over a
 // receiver.
 //
-// The shares are derived from the links, like Links::receiver_begin: the hierarchy rebuilds
-// them at the end of every refinement round (Hierarchy::finish_round), after renumbering, and
-// no split carries them.
+// The shares are derived from the links, like Links::receiver_begin: the hierarchy derives
+// them again after every refinement round that changed the links (Hierarchy::compute_shares,
+// a step of its own after the renumbering), and no split carries them.
 #pragma once
 
 #include <cstdint>

@@ -290,36 +290,74 @@ nlohmann::json HierarchicalSolver::separation_tries_json() const {
 }
 
 void HierarchicalSolver::build() {
-  HRAD_CHECK(!hierarchy_);
-  for (;;) {
-    hierarchy_ = std::make_unique<Hierarchy>(scene_, params_);
-    rounds_ = hierarchy_->link_and_refine() > 0 ? 1 : 0;
-    // A budget that cannot hold the cluster links at this separation leaves some of them
-    // carrying nothing (a dense hall of 10^5 faces, tall boxes 0.16 m apart: 33 million,
-    // two thirds of the light lost). The far field is then taken closer, and the hierarchy
-    // built again: a coarser answer that keeps its light, said in a warning. Not after a
-    // time limit, which a second build would only pass further.
-    const HierarchyCounters& c = hierarchy_->counters();
-    if (c.unresolved_cluster_links == 0 || params_.cluster_separation <= 1 ||
-        c.stopped_by == "time_limit") {
-      break;
-    }
-    const double closer = std::max(1.0, params_.cluster_separation * kSeparationStep);
-    std::ostringstream w;
-    w << "budget " << c.stopped_by << " reached with " << c.unresolved_cluster_links
-      << " cluster links closer than " << params_.cluster_separation
-      << " times their radii apart: built again at cluster separation " << closer
-      << " (a coarser far field)";
-    warnings_.push_back(w.str());
-    separation_tries_.push_back({params_.cluster_separation, c.unresolved_cluster_links});
-    params_.cluster_separation = closer;
-    hierarchy_.reset();
-  }
+  do {
+    prepare();           // the dark patches, the clusters, the exposure
+    link();              // the initial links
+    trace_visibility();  // their visible fractions
+    refine_initial();    // the oracle's refinement at B = E
+  } while (build_again_closer());
+  compute_shares();  // the leaves' shares of the links
   check_factor_sums(!oracle_->uses_radiosity() || options_.max_refinements == 0 ||
                     !hierarchy_->counters().stopped_by.empty());
+}
+
+void HierarchicalSolver::prepare() {
+  HRAD_CHECK(!hierarchy_);
+  hierarchy_ = std::make_unique<Hierarchy>(scene_, params_);
+  Hierarchy& h = *hierarchy_;
+  h.find_dark_patches();
+  h.build_clusters();
+  h.measure_exposure();
   iteration_.tol = options_.tol;
   iteration_.max_iterations = options_.max_iterations;
-  iteration_.budget = &hierarchy_->params().budget;
+  iteration_.budget = &h.params().budget;
+}
+
+void HierarchicalSolver::link() {
+  HRAD_CHECK(hierarchy_);
+  hierarchy_->link();
+}
+
+void HierarchicalSolver::trace_visibility() {
+  HRAD_CHECK(hierarchy_);
+  hierarchy_->trace_visibility();
+}
+
+uint64_t HierarchicalSolver::refine_initial() {
+  HRAD_CHECK(hierarchy_);
+  const uint64_t refined = hierarchy_->refine_initial();
+  rounds_ = refined > 0 ? 1 : 0;
+  return refined;
+}
+
+bool HierarchicalSolver::build_again_closer() {
+  HRAD_CHECK(hierarchy_);
+  // A budget that cannot hold the cluster links at this separation leaves some of them
+  // carrying nothing (a dense hall of 10^5 faces, tall boxes 0.16 m apart: 33 million,
+  // two thirds of the light lost). The far field is then taken closer, and the hierarchy
+  // built again: a coarser answer that keeps its light, said in a warning. Not after a
+  // time limit, which a second build would only pass further.
+  const HierarchyCounters& c = hierarchy_->counters();
+  if (c.unresolved_cluster_links == 0 || params_.cluster_separation <= 1 ||
+      c.stopped_by == "time_limit") {
+    return false;
+  }
+  const double closer = std::max(1.0, params_.cluster_separation * kSeparationStep);
+  std::ostringstream w;
+  w << "budget " << c.stopped_by << " reached with " << c.unresolved_cluster_links
+    << " cluster links closer than " << params_.cluster_separation
+    << " times their radii apart: built again at cluster separation " << closer
+    << " (a coarser far field)";
+  warnings_.push_back(w.str());
+  separation_tries_.push_back({params_.cluster_separation, c.unresolved_cluster_links});
+  params_.cluster_separation = closer;
+  hierarchy_.reset();
+  return true;
+}
+
+void HierarchicalSolver::compute_shares() {
+  HRAD_CHECK(hierarchy_);
+  hierarchy_->compute_shares();
 }
 
 const IterationResult& HierarchicalSolver::iterate() {
@@ -378,6 +416,7 @@ uint64_t HierarchicalSolver::refine() {
   // The leaves whose factor sums the last round left above the tolerance send the links above
   // them back in this round's pass (check_factor_sums marked them).
   const uint64_t refined = h.refine_again(marked_.empty() ? nullptr : &marked_);
+  h.compute_shares();
   if (progress_) {
     char line[200];
     std::snprintf(line, sizeof line,
@@ -433,6 +472,7 @@ void HierarchicalSolver::check_factor_sums(bool before_last_solve) {
       break;
     }
     const uint64_t refined = h.refine_into(marked_);
+    h.compute_shares();
     ++factor_sum_check_.passes;
     factor_sum_check_.links_refined += refined;
     if (refined == 0) break;
@@ -470,11 +510,11 @@ void HierarchicalSolver::check_factor_sums(bool before_last_solve) {
 }
 
 void HierarchicalSolver::run() {
-  build();
+  build();  // prepare, link, visibility, refine at B = E, shares
   for (;;) {
-    iterate();
+    iterate();  // gather or shoot, with push-pull
     if (done()) break;
-    refine();
+    refine();  // a multigridding round: refine, shares, factor sums
     if (done()) break;
   }
   if (!options_.dump_links.empty()) write_links_obj(options_.dump_links, *hierarchy_);
@@ -485,7 +525,7 @@ Solution solve_hierarchical(const Scene& scene, const HierarchicalOptions& optio
   HierarchicalSolver solver(scene, options, std::move(progress));
   solver.run();
   Solution sol = solver.solution();
-  if (points != nullptr) solver.add_point_radiosity(*points, sol);
+  if (points != nullptr) solver.add_point_radiosity(*points, sol);  // the final gather
   return sol;
 }
 

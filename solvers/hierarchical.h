@@ -75,7 +75,7 @@ constexpr int kFirstHitRays = 4096;
 // `hrad solve` runs and look inside between the steps:
 //
 //   HierarchicalSolver s(scene, options);
-//   s.build();                        // quadtrees, initial links, refinement at B = E
+//   s.build();                        // prepare, link, visibility, refine at B = E, shares
 //   for (;;) {
 //     s.iterate();                    // one solve over the links with push-pull
 //     if (s.done()) break;
@@ -83,6 +83,19 @@ constexpr int kFirstHitRays = 4096;
 //     if (s.done()) break;
 //   }
 //   Solution result = s.solution();   // leaves, per-face B, power, stats
+//   s.add_point_radiosity(points, result);  // the final gather at the points, if any
+//
+// build() is steps too, each of them callable:
+//
+//   s.prepare();            // a new hierarchy: the dark patches, the clusters, the exposure
+//   s.link();               // the initial links
+//   s.trace_visibility();   // their visible fractions
+//   s.refine_initial();     // the oracle's refinement at B = E
+//   s.compute_shares();     // the leaves' shares of the links
+//   s.check_factor_sums(before_last_solve);
+//
+// (build() runs the first four again at a closer cluster separation where a budget could not
+// hold the cluster links: build_again_closer.)
 //
 // done() says why refinement stopped (refinement_stopped_by), by the rules of
 // Hanrahan et al. 1991, section 5 (no link refined, or max_refinements rounds), the budgets,
@@ -94,8 +107,25 @@ class HierarchicalSolver {
                      ProgressCallback progress = {});
   ~HierarchicalSolver();
 
+  // The steps above, in order; build() runs them all.
   void build();
+  // A new hierarchy of the scene (Hierarchy::find_dark_patches, build_clusters,
+  // measure_exposure), with B = E.
+  void prepare();
+  void link();              // Hierarchy::link
+  void trace_visibility();  // Hierarchy::trace_visibility
+  // Hierarchy::refine_initial; counts a refinement round if it refined anything.
+  uint64_t refine_initial();
+  // Where a budget left cluster links unresolved at this cluster separation, drops the
+  // hierarchy, warns, and sets the separation kSeparationStep times closer (down to 1):
+  // whether build() must prepare, link, trace and refine again.
+  bool build_again_closer();
+  void compute_shares();  // Hierarchy::compute_shares
+
+  // One solve over the links as they stand (solvers/hier_iterate.h), with push-pull.
   const IterationResult& iterate();
+  // One multigridding round: every link judged again by the solved radiosity
+  // (Hierarchy::refine_again), the leaves' shares, the factor-sum check.
   uint64_t refine();
   bool done() const { return !refinement_stopped_by_.empty(); }
   // build() and refine() end with it: a leaf whose gathering factor sum exceeds

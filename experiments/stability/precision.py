@@ -60,7 +60,7 @@ def main():
         h = e["hierarchical"]
         if h["links_not_reproduced"] != 0:
             sys.exit("%s: %d links not reproduced in double: the study no longer matches "
-                     "hierarchy.cpp" % (e["scene"], h["links_not_reproduced"]))
+                     "hierarchy/link_factors.cpp" % (e["scene"], h["links_not_reproduced"]))
 
     rows = []
     for e in entries:

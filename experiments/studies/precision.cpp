@@ -179,8 +179,9 @@ json study_hierarchical(const hrad::Scene& scene, int max_refinements) {
   const int rounds = solver.refinement_rounds();
   const double build_seconds = build.seconds();
 
-  // The factors again, in double: the same kernel and the same rays (the key as hierarchy.cpp
-  // forms it), so the two arrays differ only by the float rounding of F and V.
+  // The factors again, in double: the same kernel and the same rays (the key as refinement
+  // forms it, hierarchy/refine_pass.h), so the two arrays differ only by the float rounding of
+  // F and V.
   const hrad::Elements& el = h.elements();
   const hrad::Links& links = h.links();
   const size_t n = links.size();

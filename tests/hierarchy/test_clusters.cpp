@@ -209,7 +209,7 @@ TEST(Clusters, LobesAndSharesAddUp) {
     params.min_area = 1e-3 * scene.total_area();
     params.clustering = mode;
     Hierarchy h(scene, params);
-    h.link_and_refine();
+    h.build();
     const Elements& el = h.elements();
     const Links& links = h.links();
     const Gatherer g(el, links, mode);
@@ -288,7 +288,7 @@ TEST(Clusters, ExposureKeepsEveryClusterLinksPower) {
   params.min_area = 1e-3 * scene.total_area();
   params.clustering = Clustering::oriented;
   Hierarchy h(scene, params);
-  h.link_and_refine();
+  h.build();
   const Elements& el = h.elements();
   ASSERT_FALSE(el.cluster_exposure.empty());
   const Links& links = h.links();

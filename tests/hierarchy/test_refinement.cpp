@@ -22,7 +22,7 @@ Hierarchy refined(const Scene& scene, const Oracle& oracle, double eps, double m
   p.eps = eps;
   p.min_area = min_area_frac * scene.total_area();
   Hierarchy h(scene, p);
-  h.link_and_refine();
+  h.build();
   for (RGB& b : h.B) b = RGB::Constant(B_after);
   h.refine_again();
   return h;
@@ -132,7 +132,7 @@ TEST(Refinement, KeptLinksGeometryRefinesAsTheFullEstimate) {
         p.min_area = 1e-3 * scene.total_area();
         p.clustering = mode;
         h.emplace_back(scene, p);
-        h.back().link_and_refine();
+        h.back().build();
       }
       size_t links_before = 0;
       for (const double B : {0.1, 0.1, 0.3, 0.6}) {
@@ -194,7 +194,7 @@ TEST(Refinement, BothDirectionsOfAPairCarryOneVisibleFraction) {
     p.min_area = 2e-4 * t.scene.total_area();
     p.clustering = t.mode;
     Hierarchy h(t.scene, p);
-    h.link_and_refine();
+    h.build();
     const Elements& el = h.elements();
     const Links& links = h.links();
     std::map<std::pair<uint32_t, uint32_t>, size_t> index;
