@@ -91,6 +91,21 @@ inline double exposure_in(const Elements& el, uint32_t c, uint32_t root) {
   return el.cluster_exposure[node.exposure + (el.cluster_position[el.patch[root]] - node.first)];
 }
 
+// Every patch inside cluster c with its weight in each lobe k it faces: A e s_k, its area, its
+// exposure in c and its normal's share of the lobe; f(root, k, weight).
+template <class F>
+inline void for_each_exposed_share(const Elements& el, uint32_t c, F&& f) {
+  const ClusterNode& node = el.cluster[c];
+  for (uint32_t i = node.first; i < node.end; ++i) {
+    const uint32_t root = el.cluster_roots[i];
+    const double w = el.poly[root].area * el.cluster_exposure[node.exposure + (i - node.first)];
+    const std::array<double, 6> s = normal_shares(el.poly[root].normal);
+    for (int k = 0; k < 6; ++k) {
+      if (s[k] > 0) f(root, k, w * s[k]);
+    }
+  }
+}
+
 // Projected area of node e towards the unit direction w (leaving e).
 double projected_area(const Elements& el, Clustering mode, uint32_t e, const Vec3& w);
 
