@@ -15,10 +15,10 @@ namespace {
 // A leaf's unoccluded factor to a link's other end: Lambert's point factor at the leaf's
 // centroid where their centroids are more than kRuleSizes times the sum of their sizes apart,
 // else a 2 x 2 Gauss rule of it over the leaf (the kernel varies across a leaf near the other
-// end, with a logarithm's singularity at a shared edge). Measured at 10a81d7 on the uneven
-// furnace 2 x 1 x 0.5 at rho 0.5 (leaves' factor sums' spread about 1 / time of the shares /
-// of the solve, f oracle): 7.9e-4 / 0.13 s / 0.81 s at 1; 2.5e-4 / 0.21 s at 2; 2.3e-5 /
-// 0.9 s / 1.0 s with the rule everywhere. The B error it leaves is under 2e-5 at rho 0.9,
+// end, with a logarithm's singularity at a shared edge). Measured on the uneven furnace
+// 2 x 1 x 0.5 at rho 0.5 (leaves' factor sums' spread about 1 / time of the shares / of the
+// solve, f oracle): 7.9e-4 / 0.13 s / 0.81 s at 1; 2.5e-4 / 0.21 s at 2; 2.3e-5 / 0.9 s /
+// 1.0 s with the rule everywhere. The B error it leaves is under 2e-5 at rho 0.9,
 // which does not pay for more. The point-to-disc factor beyond four of the other end's sizes
 // saved nothing and left 6e-4. Counts Lambert's factors in n.
 constexpr double kRuleSizes = 1;

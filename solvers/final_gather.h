@@ -56,9 +56,9 @@ constexpr double kGatherInset = 1e-6;
 // sending shares do for a leaf receiver, hierarchy/leaf_shares.h), under the link's one
 // visible share V(x, s). A part no larger than kGatherSourceRatio times its distance from x is
 // taken whole, which bounds the parts a link opens to about (1 / ratio)^2 wherever its
-// leaves are. On the hall of study f, measured at 2d6a06d (958db2c then redrew the points'
-// visibility rays: 0.623% at 0.25): L1 0.687% with every source whole, 0.627% at 0.25,
-// 0.622% opened to the leaves, for 0.77, 0.88 and 0.96 s of gathering.
+// leaves are. On the hall of study f: L1 0.687% with every source whole, 0.627% at 0.25,
+// 0.622% opened to the leaves, for 0.77, 0.88 and 0.96 s of gathering (with the points'
+// visibility rays as they are drawn now, 0.623% at 0.25).
 constexpr double kGatherSourceRatio = 0.25;
 
 struct PointRadiosity {
