@@ -355,6 +355,38 @@ TEST(Hierarchical, RoundSolvesStopEarlyAndTheLastGoesToTol) {
   EXPECT_TRUE(s.solution().hierarchical_stats().converged);
 }
 
+// The steps of build(), called one by one as a script would, build what build() builds: the
+// same leaves and the same radiosity after the same rounds, bit for bit.
+TEST(Hierarchical, BuildStepsOneByOneGiveWhatBuildGives) {
+  static const Scene scene = load_scene("cornell");
+  const HierarchicalOptions o;  // bf at its defaults: no budget, so build() builds once
+  HierarchicalSolver whole(scene, o);
+  whole.run();
+  HierarchicalSolver steps(scene, o);
+  steps.prepare();
+  EXPECT_EQ(steps.hierarchy().links().size(), 0u);
+  EXPECT_GT(steps.hierarchy().elements().num_clusters(), 0u);  // oriented clusters by default
+  steps.link();
+  steps.trace_visibility();
+  steps.refine_initial();
+  EXPECT_FALSE(steps.build_again_closer());
+  steps.compute_shares();
+  steps.check_factor_sums(/*before_last_solve=*/false);
+  for (;;) {
+    steps.iterate();
+    if (steps.done()) break;
+    steps.refine();
+    if (steps.done()) break;
+  }
+  EXPECT_EQ(steps.refinement_stopped_by(), whole.refinement_stopped_by());
+  EXPECT_EQ(steps.refinement_rounds(), whole.refinement_rounds());
+  const Solution a = whole.solution(), b = steps.solution();
+  ASSERT_EQ(a.leaves.size(), b.leaves.size());
+  for (size_t i = 0; i < a.leaves.size(); ++i) {
+    ASSERT_TRUE((a.leaves.B[i] == b.leaves.B[i]).all()) << "leaf " << i;
+  }
+}
+
 TEST(Hierarchical, IterationLimitIsReportedNotHidden) {
   const Scene scene = load_scene("furnace:0.9");
   HierarchicalOptions o;
