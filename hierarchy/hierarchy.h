@@ -152,9 +152,10 @@ class Hierarchy {
   uint64_t refine_initial();
 
   // ---- multigridding rounds (refine.cpp) ----
-  // Re-runs the oracle on every link with the radiosity held now, refines, and regroups.
-  // Returns the number of links refined (0: the oracle is satisfied everywhere). marked: as
-  // refine_into's, the links into those elements are split in the same pass.
+  // Re-runs the oracle on every link with the radiosity held now, refines, and regroups (the
+  // leaves' shares then wait for compute_shares, as after refine_into). Returns the number of
+  // links refined (0: the oracle is satisfied everywhere). marked: as refine_into's, the links
+  // into those elements are split in the same pass.
   uint64_t refine_again(const std::vector<uint8_t>* marked = nullptr);
 
   // Sends links back to refinement: the receiver of every link into a marked element is split

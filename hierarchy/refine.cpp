@@ -177,26 +177,27 @@ uint64_t Hierarchy::refine(Candidates& candidates, Links& out, bool* unchanged) 
   find_peaks();
   while (!candidates.empty()) {
     Stopwatch refinement;
-    decide_all(candidates, pass);
-    refined += split_within_budget(candidates, out.size(), pass);
+    decide_all(candidates, pass);                                  // keep, or split which end
+    refined += split_within_budget(candidates, out.size(), pass);  // the splits, in order
     if (unchanged != nullptr && refined == 0) {
       // A round over existing links that splits none would copy them all, in order.
       *unchanged = true;
       return 0;
     }
     unchanged = nullptr;  // only the first pass can leave them so
-    pair_reciprocal(candidates, pass);
-    compute_factors(candidates, pass);
-    take_reciprocal_factors(candidates, pass);
-    face_child_pairs(candidates, pass);
-    Candidates next = assemble(candidates, out, pass);
+
+    pair_reciprocal(candidates, pass);                  // a pair's two directions kept here
+    compute_factors(candidates, pass);                  // one factor a pair
+    take_reciprocal_factors(candidates, pass);          // the other direction's
+    face_child_pairs(candidates, pass);                 // a split's facing child pairs
+    Candidates next = assemble(candidates, out, pass);  // links, hidden links, child pairs
     counters_.seconds_refinement += refinement.seconds();
 
     Stopwatch visibility;
-    trace_candidates(next);
+    trace_candidates(next);  // the child pairs' visible fractions
     counters_.seconds_visibility += visibility.seconds();
     candidates.swap(next);
-    pass.partner = {};
+    pass.partner = {};  // the pass's own arrays
     pass.F_open = {};
     pass.V_traced = {};
   }
