@@ -69,26 +69,6 @@ struct TreeBuilder {
 
 }  // namespace
 
-Clustering parse_clustering(const std::string& name) {
-  if (name == "none") return Clustering::none;
-  if (name == "isotropic") return Clustering::isotropic;
-  if (name == "oriented") return Clustering::oriented;
-  throw input_error("--clustering", 0,
-                    "unknown clustering '" + name + "'; use none, isotropic or oriented");
-}
-
-const char* clustering_name(Clustering mode) {
-  switch (mode) {
-    case Clustering::none:
-      return "none";
-    case Clustering::isotropic:
-      return "isotropic";
-    case Clustering::oriented:
-      return "oriented";
-  }
-  return "none";
-}
-
 std::array<double, 6> lobe_weights(const Vec3& w) {
   return {std::max(0.0, w.x()),  std::max(0.0, -w.x()), std::max(0.0, w.y()),
           std::max(0.0, -w.y()), std::max(0.0, w.z()),  std::max(0.0, -w.z())};

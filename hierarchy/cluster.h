@@ -39,14 +39,27 @@
 #include "hierarchy/oracle.h"
 #include "kernels/visibility.h"
 #include "scene/scene.h"
+#include "util/check.h"
+#include "util/names.h"
 
 namespace hrad {
 
 enum class Clustering : uint8_t { none, isotropic, oriented };
 
-// "none", "isotropic", "oriented"; parse_clustering throws InputError for another name.
-Clustering parse_clustering(const std::string& name);
-const char* clustering_name(Clustering mode);
+template <>
+struct Names<Clustering> {
+  static constexpr NameTable<Clustering, 3> table = {{{Clustering::none, "none"},
+                                                      {Clustering::isotropic, "isotropic"},
+                                                      {Clustering::oriented, "oriented"}}};
+};
+
+// By the names above; parse_clustering throws InputError for another name.
+inline const char* clustering_name(Clustering mode) { return name_of(mode); }
+inline Clustering parse_clustering(const std::string& name) {
+  if (const auto mode = from_name<Clustering>(name)) return *mode;
+  throw input_error("--clustering", 0,
+                    "unknown clustering '" + name + "'; use " + names_text(names_of<Clustering>()));
+}
 
 // One RGB a lobe (+x, -x, +y, -y, +z, -z).
 using LobeRGB = std::array<RGB, 6>;
