@@ -20,6 +20,7 @@
 #include "hierarchy/leaf_shares.h"
 #include "hierarchy/link.h"
 #include "hierarchy/oracle.h"
+#include "kernels/random.h"
 #include "kernels/visibility.h"
 #include "scene/scene.h"
 #include "util/bulk_array.h"
@@ -99,28 +100,39 @@ size_t refinement_memory_bytes(size_t elements, size_t links);
 extern const size_t kRefineBytesPerElement;
 extern const size_t kRefineBytesPerLink;
 
-struct RefineParams {
-  const Oracle* oracle = nullptr;
-  double eps = 0;
-  double min_area = 0;  // in scene units; no element is split into children smaller than it
-  int quadrature = 4;   // receiver points a side for link form factors
-  int rays = 16;        // visibility rays a candidate link; 0: every pair unoccluded
-  uint64_t seed = 1;
-  NearTolerance near;                              // adaptive form factors of near pairs
-  Clustering clustering = Clustering::none;        // none: every pair of patches linked first
+// The defaults of refinement's options (--quadrature, --dark-rays, --exposure-rays); the
+// options table (solvers/options.h) and HierarchicalOptions take them from here.
+constexpr int kQuadrature = 4;
+constexpr int kDarkRays = 64;
+constexpr int kExposureRays = 16;
+
+// The settings refinement takes as the options give them: HierarchicalOptions
+// (solvers/hierarchical.h) holds the same and hands them on whole.
+struct RefineSettings {
+  int quadrature = kQuadrature;  // receiver points a side for link form factors
+  int rays = kVisibilityRays;    // visibility rays a candidate link; 0: every pair unoccluded
+  uint64_t seed = kDefaultSeed;
   double cluster_separation = kClusterSeparation;  // hierarchy/cluster.h
   int cluster_rays = kClusterRays;  // rays a cluster link traces (at most rays): cluster.h
   // Rays a patch casts to find the patches no light can reach (lit_patches, kernels/
   // sampling.h), which stay out of the clusters and of every link; 0 (or rays 0): every patch
   // is kept.
-  int dark_rays = 64;
+  int dark_rays = kDarkRays;
   // Rays a patch inside oriented clusters casts to measure its exposure in each of them
   // (compute_cluster_exposure, hierarchy/cluster.h); 0 (or rays 0): every surface in a cluster
   // counts alike, by orientation alone.
-  int exposure_rays = 16;
+  int exposure_rays = kExposureRays;
   // Each link's transfer divided over its receiver's leaves by their own factors to its source
   // (hierarchy/leaf_shares.h); false: every leaf below a link gets its average.
   bool leaf_shares = true;
+};
+
+struct RefineParams : RefineSettings {
+  const Oracle* oracle = nullptr;
+  double eps = 0;
+  double min_area = 0;  // in scene units; no element is split into children smaller than it
+  NearTolerance near;   // adaptive form factors of near pairs
+  Clustering clustering = Clustering::none;  // none: every pair of patches linked first
   RefineBudget budget;
 };
 

@@ -426,7 +426,7 @@ GaussRule compute_gauss_legendre(int n) {
 }
 
 const GaussRule& gauss_legendre(int n) {
-  constexpr int kCached = 32;
+  constexpr int kCached = kCachedGaussRules;
   static const std::vector<GaussRule> cache = [] {
     std::vector<GaussRule> c(kCached + 1);
     for (int k = 1; k <= kCached; ++k) c[k] = compute_gauss_legendre(k);

@@ -79,6 +79,12 @@ double segment_distance(const Vec3& p0, const Vec3& up, double Lp, const Vec3& q
 // Fixed-rule receiver average: the point factor averaged over an n x n grid of points of r
 // (Gauss-Legendre in the parameter square, area-weighted). n*n evaluations.
 double average_point_ff(const Polygon& r, const Polygon& s, int n);
+// The largest n the options give the fixed rule (--quadrature, --flat-quadrature). The rule
+// itself takes any n >= 1 (Newton on the Legendre recurrence); the rules up to
+// kCachedGaussRules are computed once, a larger one again on each thread whenever n changes.
+constexpr int kMaxQuadrature = 16;
+constexpr int kCachedGaussRules = 32;
+static_assert(kMaxQuadrature <= kCachedGaussRules, "every rule the options allow is cached");
 
 // Point-to-disc estimate: the factor from the differential area at x (normal nx) to a disc of
 // area `area` at y with normal ny facing it: area cos_x cos_y / (pi d^2 + area).

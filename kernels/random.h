@@ -9,6 +9,9 @@
 
 namespace hrad {
 
+// The seed every random number derives from unless told otherwise (--seed).
+constexpr uint64_t kDefaultSeed = 1;
+
 // Identity of an element of the hierarchy: its patch and its quadtree path (2 bits a level).
 inline uint64_t element_key(uint32_t patch, uint64_t path, uint32_t level) {
   return hash_combine(hash_combine(0x68726164ull, patch), (path << 6) | level);

@@ -15,6 +15,11 @@
 
 namespace hrad {
 
+// Visibility rays an element pair or link traces by default (--rays), and the most any option
+// lets one pair, patch or link trace (--rays, --dark-rays, --exposure-rays).
+constexpr int kVisibilityRays = 16;
+constexpr int kMaxRays = 1 << 20;
+
 struct RayHit {
   int patch = -1;   // the patch hit
   double t = 0;     // ray parameter: point = origin + t * dir (the distance if dir is unit)

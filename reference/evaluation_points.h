@@ -16,9 +16,13 @@ namespace hrad {
 // values (and every solution compared to them) share one set of points.
 constexpr uint64_t kEvaluationPointSeed = 0x6576616cull;  // "eval"
 
+// The defaults of `hrad reference`'s --points and --min-points.
+constexpr int kEvaluationPoints = 4096;
+constexpr int kMinPointsPerPatch = 16;
+
 struct EvaluationPointOptions {
-  int total = 4096;        // points over the whole scene, shared out by area
-  int min_per_patch = 16;  // a patch never gets fewer, however small
+  int total = kEvaluationPoints;           // points over the whole scene, shared out by area
+  int min_per_patch = kMinPointsPerPatch;  // a patch never gets fewer, however small
   uint64_t seed = kEvaluationPointSeed;
 };
 

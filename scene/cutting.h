@@ -34,10 +34,15 @@ inline double contact_tolerance(const Polygon& a) {
   return relative > rounding ? relative : rounding;
 }
 
+// The hierarchy's default minimum element area, as a fraction of the scene's area (--min-area,
+// HierarchicalOptions::min_area): here, the lowest stage that uses it, so that conditioning
+// and refinement share one number.
+inline constexpr double kMinAreaFraction = 2e-4;
+
 // The least area of a strip when a long piece is cut into strips about as long as wide, as a
-// fraction of the scene's area: the hierarchy's default minimum element area (--min-area), so
-// that squaring up never makes pieces the default refinement could not have made.
-inline constexpr double kShapeMinArea = 2e-4;
+// fraction of the scene's area: the hierarchy's default minimum element area, so that squaring
+// up never makes pieces the default refinement could not have made.
+inline constexpr double kShapeMinArea = kMinAreaFraction;
 
 // How a piece of the cut scene may be hidden (kernels/conditioning.cpp decides by rays).
 enum class HiddenTest : uint8_t {

@@ -15,16 +15,23 @@
 #include <string>
 #include <vector>
 
+#include "kernels/random.h"
 #include "scene/scene.h"
 #include "solvers/solution.h"
 
 namespace hrad {
 
+// The check's rays by default (--balance-rays), and the departure from the geometry's balance,
+// as a fraction of the emission, past which it warns.
+constexpr long kBalanceRays = 1 << 16;
+constexpr double kBalanceWarnFraction = 0.01;
+
 struct EnergyBalanceOptions {
-  long rays = 1 << 16;  // in all, over the leaves by the power they send (at least min_rays a leaf)
+  long rays = kBalanceRays;  // in all, over the leaves by the power they send (at least min_rays
+                             // a leaf)
   int min_rays = 1;
-  uint64_t seed = 1;
-  double warn_fraction = 0.01;  // of the emission
+  uint64_t seed = kDefaultSeed;
+  double warn_fraction = kBalanceWarnFraction;  // of the emission
 };
 
 struct EnergyBalance {

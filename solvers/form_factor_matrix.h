@@ -8,6 +8,8 @@
 #include <vector>
 
 #include "kernels/form_factor.h"
+#include "kernels/random.h"
+#include "kernels/visibility.h"
 #include "scene/scene.h"
 #include "util/progress.h"
 
@@ -23,8 +25,13 @@ struct FFElement {
   uint64_t key = 0;  // geometric identity, seeds its visibility rays
 };
 
+// The relative tolerance of each element-pair factor of the flat method and the flat reference
+// by default (--ff-tol), and the tightest an option may ask for.
+constexpr double kFormFactorTolerance = 1e-4;
+constexpr double kMinFormFactorTolerance = 1e-14;
+
 struct FFMatrixOptions {
-  double rel_tol = 1e-4;
+  double rel_tol = kFormFactorTolerance;
   double abs_tol = 1e-14;      // absolute tolerance of each F (whichever of the two is looser)
   long max_evaluations = kMaxFFEvaluations;  // of each F (area_form_factor)
   // 0: every pair by the adaptive kernel to rel_tol. N > 0: the hierarchy's link rule
@@ -32,8 +39,8 @@ struct FFMatrixOptions {
   // rule, near ones adaptively to rel_tol, so the flat and the hierarchical method can be
   // compared at the same kernel cost.
   int quadrature = 0;
-  int rays = 16;               // visibility rays per pair; ignored without a Visibility
-  uint64_t seed = 1;
+  int rays = kVisibilityRays;  // visibility rays per pair; ignored without a Visibility
+  uint64_t seed = kDefaultSeed;
   ProgressCallback progress;   // the assembly's percentage, if set
 };
 
