@@ -54,7 +54,7 @@ int run_render(SolveSettings& s, const RenderSettings& r) {
   options.spp = r.spp;
   options.layers = r.layers;
   apply_solve_options(s);
-  options.seed = s.options.seed;
+  options.seed = s.options.seed();
   // Camera flags are checked before the solve too, but the default needs the scene.
   std::optional<Vec3> from, at, up;
   if (!r.from.empty()) from = parse_vec3("--camera-from", r.from);
@@ -92,7 +92,7 @@ int run_render(SolveSettings& s, const RenderSettings& r) {
   std::printf(
       "hrad: %s, %s method: %zu leaves, %zu vertices (%zu T-vertices); rendered %dx%d at %d "
       "spp in %.2f s (reconstruction %.2f s); wrote %s%s%s\n",
-      run.scene.name.c_str(), run.solution.method.c_str(), run.solution.leaves.size(),
+      run.scene.name.c_str(), name_of(run.solution.method), run.solution.leaves.size(),
       reconstruction.num_vertices(), reconstruction.num_t_vertices(), c.width, c.height,
       options.spp, render_s, reconstruct_s, r.exr.c_str(), r.png.empty() ? "" : " and ",
       r.png.c_str());

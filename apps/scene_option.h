@@ -24,7 +24,8 @@ inline void add_scene_argument(CLI::App* cmd, std::string& scene, ImportOptions&
   cmd->add_flag("--keep-duplicates", import.keep_duplicates,
                 "keep coincident duplicate faces (default: dropped, the first kept, with a warning)");
   cmd->add_option("--tessellation", import.tessellation,
-                  "MGF sph, cyl, cone, ring, torus: segments of a full circle (default 16)")
+                  "MGF sph, cyl, cone, ring, torus: segments of a full circle (default " +
+                      std::to_string(ImportOptions{}.tessellation) + ")")
       ->check(CLI::Range(3, 4096));
   if (no_conform != nullptr) {
     cmd->add_flag("--no-conform", *no_conform,

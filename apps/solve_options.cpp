@@ -16,18 +16,7 @@ namespace hrad::app {
 
 void add_solve_options(CLI::App* cmd, SolveSettings& s) {
   add_scene_argument(cmd, s.scene, s.import, &s.no_conform);
-  // Types, ranges and the method each applies to are checked by the library, not by CLI11, so
-  // the command line and the Python module refuse the same values with the same message.
-  for (const OptionSpec& o : solve_option_table()) {
-    const std::string flag = "--" + o.name;
-    const std::string help = o.help + " (" + (o.methods == kAllMethods ? std::string("")
-                                              : o.methods == kFlat ? "flat; "
-                                                                   : "hierarchical; ") +
-                             "default " + o.default_text + ")";
-    // A flag's text is "true", or what followed '=' (--no-visibility=false).
-    s.given[o.name] = o.type == OptionType::flag ? cmd->add_flag(flag, s.text[o.name], help)
-                                                 : cmd->add_option(flag, s.text[o.name], help);
-  }
+  add_table_flags(cmd, solve_option_table(), s.flags);
   // Outputs.
   cmd->add_option("--json", s.json, "write the solve JSON here");
   cmd->add_option("--reference", s.reference,
@@ -74,11 +63,7 @@ void print_warnings(const Scene& scene) {
 
 void apply_solve_options(SolveSettings& s) {
   s.options = SolveOptions{};
-  for (const OptionSpec& o : solve_option_table()) {
-    if (s.given.at(o.name)->count() == 0) continue;
-    const std::string flag = "--" + o.name;
-    set_option(s.options, flag, parse_option_text(flag, s.text.at(o.name)));
-  }
+  apply_table_flags(solve_option_table(), s.flags, s.options);
   check_solve_options(s.options);
 }
 
@@ -87,11 +72,7 @@ SolveRun run_solve(SolveSettings& s) {
   limit_threads(s.options.threads);
   SolveRun run{load_input_scene(s.scene, s.import, s.no_conform), {}, {}};
   print_warnings(run.scene);
-  if (!run.scene.has_emitter()) {
-    throw input_error(s.scene, 0,
-                      "the scene has no emitter (no material with a positive Ke), so every "
-                      "radiosity is zero; give a light a Ke");
-  }
+  check_solvable(run.scene);  // before the reference is read: solve() checks it again
   // A wrong reference is refused before the solve, which may be long.
   Reference reference;
   if (!s.reference.empty()) {
@@ -134,17 +115,17 @@ void write_solve_outputs(const SolveSettings& s, const SolveRun& run, bool to_st
   const std::string links = flat ? "-" : text(run.solution.hierarchical_stats().links);
   const Power& p = run.solution.power;
   const RGB balance = (p.emitted - p.absorbed - p.escaped).abs() / p.emitted.max(1e-300);
-  std::fprintf(stderr,
-               "hrad: %s by %s (%s): %s elements, %s leaves, %s links, %s form factors, %s rays\n"
-               "hrad: %s iterations, residual %s, %.3f s, peak memory %.1f MB\n"
-               "hrad: power emitted %.6g, absorbed %.6g, escaped %.6g (R+G+B); balance error %.2e\n",
-               run.scene.name.c_str(), run.solution.method.c_str(),
-               flat ? run.solution.flat_stats().solver.c_str() : "-",
-               text(st.elements).c_str(), text(st.leaves).c_str(), links.c_str(),
-               text(st.form_factors).c_str(), text(st.rays).c_str(), text(st.iterations).c_str(),
-               text(st.residual).c_str(), st.seconds.at("total"),
-               static_cast<double>(st.peak_memory_bytes) / 1e6, p.emitted.sum(), p.absorbed.sum(),
-               p.escaped.sum(), balance.maxCoeff());
+  std::fprintf(
+      stderr,
+      "hrad: %s by %s (%s): %s elements, %s leaves, %s links, %s form factors, %s rays\n"
+      "hrad: %s iterations, residual %s, %.3f s, peak memory %.1f MB\n"
+      "hrad: power emitted %.6g, absorbed %.6g, escaped %.6g (R+G+B); balance error %.2e\n",
+      run.scene.name.c_str(), name_of(run.solution.method),
+      flat ? run.solution.flat_stats().solver.c_str() : "-", text(st.elements).c_str(),
+      text(st.leaves).c_str(), links.c_str(), text(st.form_factors).c_str(), text(st.rays).c_str(),
+      text(st.iterations).c_str(), text(st.residual).c_str(), st.seconds.at("total"),
+      static_cast<double>(st.peak_memory_bytes) / 1e6, p.emitted.sum(), p.absorbed.sum(),
+      p.escaped.sum(), balance.maxCoeff());
   if (run.scene.conform) {
     std::fprintf(stderr, "hrad: %s\n", conform_summary(*run.scene.conform).c_str());
   }

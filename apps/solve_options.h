@@ -7,6 +7,7 @@
 #include <memory>
 #include <string>
 
+#include "apps/table_flags.h"
 #include "scene/scene.h"
 #include "solvers/flat.h"
 #include "solvers/hierarchical.h"
@@ -19,10 +20,9 @@ struct SolveSettings {
   std::string scene;
   ImportOptions import;
   bool no_conform = false;  // the faces as given (kernels/conditioning.h)
-  // The solve options as the command line gave them: one entry per row of the library's
-  // table (solvers/options.h), text as typed or a flag's count.
-  std::map<std::string, std::string> text;
-  std::map<std::string, CLI::Option*> given;
+  // The solve options as the command line gave them, one per row of the library's table
+  // (solvers/options.h).
+  TableFlags flags;
   SolveOptions options;  // filled from the above by apply_solve_options
   // Outputs of the solve (both `solve` and `render` take them).
   std::string json;       // solve JSON; `solve` prints it to stdout when empty
@@ -37,9 +37,9 @@ void add_solve_options(CLI::App* cmd, SolveSettings& s);
 // naming the flag).
 void apply_solve_options(SolveSettings& s);
 
-// Loads the scene (warnings to stderr), checks it can be solved and that the reference (if
-// any) is of this scene, runs the method. The thread limit stays in force for the rest of the
-// process (so rendering obeys it too).
+// Loads the scene (warnings to stderr), checks it can be solved (check_solvable) and that the
+// reference (if any) is of this scene, runs the method (solve, solvers/options.h). The thread limit
+// stays in force for the rest of the process (so rendering obeys it too).
 struct SolveRun {
   Scene scene;
   Solution solution;

@@ -40,7 +40,7 @@ BENCHMARK(BM_FlatAssembly)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
-void BM_FlatSolve(benchmark::State& state, const std::string& solver) {
+void BM_FlatSolve(benchmark::State& state, hrad::FlatSolver solver) {
   const auto elements = flat_elements(cornell(), 8);
   Visibility vis(cornell());
   const FFMatrix M = assemble_form_factors(elements, &vis, FFMatrixOptions{});
@@ -62,12 +62,12 @@ void BM_FlatSolve(benchmark::State& state, const std::string& solver) {
   }
   state.counters["elements"] = double(n);
 }
-BENCHMARK_CAPTURE(BM_FlatSolve, jacobi, std::string("jacobi"))->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_FlatSolve, gauss_seidel, std::string("gauss-seidel"))
+BENCHMARK_CAPTURE(BM_FlatSolve, jacobi, hrad::FlatSolver::jacobi)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_FlatSolve, gauss_seidel, hrad::FlatSolver::gauss_seidel)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_FlatSolve, southwell, std::string("southwell"))
+BENCHMARK_CAPTURE(BM_FlatSolve, southwell, hrad::FlatSolver::southwell)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_FlatSolve, direct, std::string("direct"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_FlatSolve, direct, hrad::FlatSolver::direct)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace hrad

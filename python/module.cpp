@@ -7,7 +7,6 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
-#include <tbb/global_control.h>
 
 #include <cmath>
 #include <memory>
@@ -16,8 +15,8 @@
 #include <string>
 #include <variant>
 
-#include "reference/error_metrics.h"
 #include "kernels/conditioning.h"
+#include "reference/error_metrics.h"
 #include "reference/reference.h"
 #include "render/camera.h"
 #include "render/reconstruction.h"
@@ -140,29 +139,13 @@ Result solve(const PyScene& s, py::object progress, const py::kwargs& kwargs) {
     }
     hrad::set_option(o, name, option_value(name, value));
   }
-  hrad::check_solve_options(o);
   Result r;
   r.scene = s.scene;
   const hrad::ProgressCallback report = python_progress(progress);
-  std::unique_ptr<hrad::HierarchicalSolver> solver;
+  std::unique_ptr<hrad::HierarchicalSolver> solver;  // the links and the tree, below
   {
     py::gil_scoped_release release;
-    std::unique_ptr<tbb::global_control> threads;
-    if (o.threads > 0) {
-      threads = std::make_unique<tbb::global_control>(
-          tbb::global_control::max_allowed_parallelism, static_cast<size_t>(o.threads));
-    }
-    if (o.method == "flat") {
-      r.solution = hrad::solve_flat(*s.scene, hrad::flat_options(o));
-    } else {
-      // HierarchicalSolver::run is what solve() runs; kept here for the links and the tree.
-      solver = std::make_unique<hrad::HierarchicalSolver>(*s.scene, hrad::hierarchical_options(o),
-                                                          report);
-      solver->run();
-      r.solution = solver->solution();
-      if (points) solver->add_point_radiosity(*points, r.solution);
-    }
-    hrad::finish_solution(*s.scene, o, r.solution);
+    r.solution = hrad::solve(*s.scene, o, report, points ? &*points : nullptr, &solver);
   }
   if (strict && !r.solution.trusted()) {
     std::string what = "the answer cannot be trusted: ";
@@ -414,7 +397,8 @@ PYBIND11_MODULE(hrad, m) {
       .def("to_dict", [](const hrad::HierarchicalStats& s) { return from_json(hrad::to_json(s)); });
 
   py::class_<Result>(m, "Result")
-      .def_property_readonly("method", [](const Result& r) { return r.solution.method; })
+      .def_property_readonly(
+          "method", [](const Result& r) { return std::string(hrad::name_of(r.solution.method)); })
       .def_property_readonly("trusted", [](const Result& r) { return r.solution.trusted(); })
       .def_property_readonly("untrusted_reasons",
                              [](const Result& r) { return r.solution.untrusted_reasons; })
@@ -439,9 +423,10 @@ PYBIND11_MODULE(hrad, m) {
                                     {"absorbed", hrad::to_json(r.solution.power.absorbed)},
                                     {"escaped", hrad::to_json(r.solution.power.escaped)}});
                              })
-      .def("to_json",
-           [](const Result& r) { return from_json(hrad::solution_json(*r.scene, r.solution)); },
-           "the JSON of `hrad solve`, as a dict");
+      .def(
+          "to_json",
+          [](const Result& r) { return from_json(hrad::solution_json(*r.scene, r.solution)); },
+          "the JSON of `hrad solve`, as a dict");
 
   py::class_<hrad::Reference>(m, "Reference")
       .def_readonly("kind", &hrad::Reference::kind)
@@ -473,27 +458,21 @@ PYBIND11_MODULE(hrad, m) {
         "the options table: name, type, range, default, methods, help");
   m.def(
       "reference",
-      [](const PyScene& s, const std::string& kind, int points, int flat_subdiv, int samples,
-         uint64_t seed) {
+      [](const PyScene& s, const py::kwargs& kwargs) {
         hrad::ReferenceOptions o;
-        o.points.total = points;
-        o.flat_subdiv = flat_subdiv;
-        o.montecarlo.samples = samples;
-        o.montecarlo.seed = seed;
-        o.seed = seed;
-        if (kind != "flat" && kind != "montecarlo")
-          throw hrad::input_error("kind", 0, "'" + kind + "' is not flat or montecarlo");
-        if (points < 1) throw hrad::input_error("points", 0, "must be at least 1");
-        if (flat_subdiv < 1 || flat_subdiv > 256)
-          throw hrad::input_error("flat_subdiv", 0, "must be in 1..256");
-        if (samples < 1) throw hrad::input_error("samples", 0, "must be at least 1");
+        for (const auto& [key, value] : kwargs) {
+          const std::string name = py::str(key);
+          hrad::set_reference_option(o, name, option_value(name, value));
+        }
         py::gil_scoped_release release;
-        return kind == "flat" ? hrad::make_flat_reference(*s.scene, o)
-                              : hrad::make_montecarlo_reference(*s.scene, o);
+        return hrad::make_reference(*s.scene, o);
       },
-      py::arg("scene"), py::arg("kind") = "flat", py::arg("points") = 4096,
-      py::arg("flat_subdiv") = 16, py::arg("samples") = 256, py::arg("seed") = 1,
-      "a reference B at evaluation points, as `hrad reference`");
+      py::arg("scene"),
+      "a reference B at evaluation points, as `hrad reference`; keyword arguments are the "
+      "options of hrad.reference_options() (kind=\"montecarlo\" for --kind montecarlo)");
+  m.def(
+      "reference_options", [] { return from_json(hrad::reference_option_table().json()); },
+      "the reference options table: name, type, range, default, kinds, help");
   m.def("read_reference", &hrad::read_reference_file, py::arg("path"));
   m.def(
       "error",

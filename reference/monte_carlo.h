@@ -17,17 +17,21 @@
 #include <cstdint>
 #include <vector>
 
-#include "reference/evaluation_points.h"
+#include "kernels/random.h"
 #include "kernels/visibility.h"
+#include "reference/evaluation_points.h"
 #include "scene/scene.h"
 
 namespace hrad {
 
+// Paths per evaluation point by default (`hrad reference --samples`).
+constexpr int kMonteCarloSamples = 256;
+
 struct MonteCarloOptions {
-  int samples = 256;       // paths per evaluation point
+  int samples = kMonteCarloSamples;  // paths per evaluation point
   int roulette_depth = 3;  // bounces before Russian roulette starts
   int max_depth = 10000;   // a backstop; roulette ends paths long before (0.95^10000 ~ 0)
-  uint64_t seed = 1;
+  uint64_t seed = kDefaultSeed;
 };
 
 struct MonteCarloResult {
@@ -45,7 +49,8 @@ inline double luminance(const RGB& c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0
 
 // Parallel over points (TBB); every random number comes from a stream keyed by the seed, the
 // point's patch and index on that patch, and the sample index, so the result does not depend
-// on the number of threads. The scene must have an emitter.
+// on the number of threads. The scene must have an emitter (check_solvable, which
+// make_reference calls first).
 MonteCarloResult monte_carlo_radiosity(const Scene& scene, const Visibility& visibility,
                                        const EvaluationPoints& points,
                                        const MonteCarloOptions& options);

@@ -1,19 +1,123 @@
 #include "reference/reference.h"
 
+#include <tbb/global_control.h>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
 #include <sstream>
 
-#include "reference/error_metrics.h"
 #include "kernels/visibility.h"
+#include "reference/error_metrics.h"
 #include "solvers/flat.h"
+#include "solvers/options.h"
 #include "util/check.h"
 #include "util/timer.h"
 
 namespace hrad {
 namespace {
+
+// The kinds' bits in OptionRow::methods (bit k is Names<ReferenceKind>'s k-th kind).
+constexpr unsigned kFlatKind = 1u, kMonteCarloKind = 2u, kAllKinds = 3u;
+constexpr double kMaxCount = std::numeric_limits<int>::max();  // the fields are ints
+
+using Spec = OptionSpec<ReferenceOptions>;
+using Setter = void (*)(ReferenceOptions&, const OptionValue&);
+using Getter = std::optional<OptionValue> (*)(const ReferenceOptions&);
+
+Spec row(std::string name, OptionType type, double lo, double hi, std::vector<std::string> choices,
+         OptionValue def, unsigned kinds, std::string help, Setter set, Getter get) {
+  Spec s;
+  s.name = std::move(name);
+  s.type = type;
+  s.min = lo;
+  s.max = hi;
+  s.choices = std::move(choices);
+  s.default_text = default_value_text(def);
+  s.default_value = std::move(def);
+  s.help = std::move(help);
+  s.methods = kinds;
+  s.set = set;
+  s.get = get;
+  return s;
+}
+
+int64_t as_int(const OptionValue& v) { return std::get<int64_t>(v); }
+double as_real(const OptionValue& v) {
+  return std::holds_alternative<int64_t>(v) ? static_cast<double>(std::get<int64_t>(v))
+                                            : std::get<double>(v);
+}
+
+std::vector<Spec> make_reference_rows() {
+  using O = ReferenceOptions;
+  using V = std::optional<OptionValue>;
+  return {
+      row(
+          "kind", OptionType::text, 0, 0, names_of<ReferenceKind>(),
+          std::string(name_of(ReferenceKind::flat)), kAllKinds,
+          "flat (a fine flat solution) or montecarlo (path traced)",
+          [](O& o, const OptionValue& v) {
+            o.kind = *from_name<ReferenceKind>(std::get<std::string>(v));
+          },
+          [](const O& o) -> V { return std::string(name_of(o.kind)); }),
+      row(
+          "samples", OptionType::integer, 1, kMaxCount, {}, int64_t{kMonteCarloSamples},
+          kMonteCarloKind, "paths per evaluation point",
+          [](O& o, const OptionValue& v) { o.montecarlo.samples = int(as_int(v)); },
+          [](const O& o) -> V { return int64_t{o.montecarlo.samples}; }),
+      row(
+          "flat-subdiv", OptionType::integer, 1, kMaxFlatSubdiv, {}, int64_t{kReferenceFlatSubdiv},
+          kFlatKind, "n x n elements per patch",
+          [](O& o, const OptionValue& v) { o.flat_subdiv = int(as_int(v)); },
+          [](const O& o) -> V { return int64_t{o.flat_subdiv}; }),
+      row(
+          "rays", OptionType::integer, 1, kMaxRays, {}, int64_t{kVisibilityRays}, kFlatKind,
+          "visibility rays per element pair",
+          [](O& o, const OptionValue& v) { o.flat_rays = int(as_int(v)); },
+          [](const O& o) -> V { return int64_t{o.flat_rays}; }),
+      row(
+          "ff-tol", OptionType::real, kMinFormFactorTolerance, 1, {}, kFormFactorTolerance,
+          kFlatKind, "relative tolerance of each element form factor",
+          [](O& o, const OptionValue& v) { o.flat_ff_tol = as_real(v); },
+          [](const O& o) -> V { return o.flat_ff_tol; }),
+      row(
+          "points", OptionType::integer, 0, kMaxCount, {}, int64_t{kEvaluationPoints}, kAllKinds,
+          "evaluation points over the scene, shared out by area",
+          [](O& o, const OptionValue& v) { o.points.total = int(as_int(v)); },
+          [](const O& o) -> V { return int64_t{o.points.total}; }),
+      row(
+          "min-points", OptionType::integer, 1, kMaxCount, {}, int64_t{kMinPointsPerPatch},
+          kAllKinds, "evaluation points on a patch at least",
+          [](O& o, const OptionValue& v) { o.points.min_per_patch = int(as_int(v)); },
+          [](const O& o) -> V { return int64_t{o.points.min_per_patch}; }),
+      row(
+          "threads", OptionType::integer, 0, kMaxThreads, {}, int64_t{0}, kAllKinds,
+          "worker threads; the answer does not depend on their number",
+          [](O& o, const OptionValue& v) { o.threads = int(as_int(v)); },
+          [](const O& o) -> V { return int64_t{o.threads}; }),
+      row(
+          "seed", OptionType::integer, 0, kMaxOptionCount, {}, static_cast<int64_t>(kDefaultSeed),
+          kAllKinds, "seed of the flat visibility rays and the Monte Carlo paths",
+          [](O& o, const OptionValue& v) { o.seed = static_cast<uint64_t>(as_int(v)); },
+          [](const O& o) -> V { return static_cast<int64_t>(o.seed); }),
+  };
+}
+
+size_t kind_index(ReferenceKind k) { return k == ReferenceKind::flat ? 0 : 1; }
+
+// What every reference of a scene needs before it starts, whichever entry point made it: the
+// options for the kind being made, and a scene with something to solve.
+void check_reference_input(const Scene& scene, const ReferenceOptions& o, ReferenceKind kind) {
+  reference_option_table().check(o, kind_index(kind));
+  check_solvable(scene);
+}
+
+std::unique_ptr<tbb::global_control> thread_limit(int threads) {
+  if (threads <= 0) return nullptr;
+  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                               static_cast<size_t>(threads));
+}
 
 constexpr const char* kFormat = "hrad-reference";
 constexpr int kVersion = 1;
@@ -90,12 +194,34 @@ nlohmann::json rgb_list(const std::vector<RGB>& v) {
 
 }  // namespace
 
+const OptionTable<ReferenceOptions>& reference_option_table() {
+  static const OptionTable<ReferenceOptions> table({"kind", "kind", names_of<ReferenceKind>()},
+                                                   make_reference_rows());
+  return table;
+}
+
+void set_reference_option(ReferenceOptions& options, const std::string& spelled,
+                          const OptionValue& value) {
+  reference_option_table().set(options, spelled, value);
+}
+
+void check_reference_options(const ReferenceOptions& options) {
+  reference_option_table().check(options, kind_index(options.kind));
+}
+
+Reference make_reference(const Scene& scene, const ReferenceOptions& o) {
+  return o.kind == ReferenceKind::flat ? make_flat_reference(scene, o)
+                                       : make_montecarlo_reference(scene, o);
+}
+
 Reference make_flat_reference(const Scene& scene, const ReferenceOptions& o) {
+  check_reference_input(scene, o, ReferenceKind::flat);
+  const auto threads = thread_limit(o.threads);
   Stopwatch clock;
-  Reference ref = base_reference(scene, "flat", o);
+  Reference ref = base_reference(scene, name_of(ReferenceKind::flat), o);
   FlatOptions fo;
   fo.subdiv = o.flat_subdiv;
-  fo.solver = "direct";
+  fo.solver = FlatSolver::direct;
   fo.rays = o.flat_rays;
   fo.ff_tol = o.flat_ff_tol;
   fo.seed = o.seed;
@@ -107,7 +233,7 @@ Reference make_flat_reference(const Scene& scene, const ReferenceOptions& o) {
       "piecewise constant: B of the flat element (subdiv x subdiv per patch, direct LU) that "
       "contains the point";
   ref.settings["flat_subdiv"] = o.flat_subdiv;
-  ref.settings["solver"] = "direct";
+  ref.settings["solver"] = name_of(fo.solver);
   ref.settings["rays"] = o.flat_rays;
   ref.settings["ff_tol"] = o.flat_ff_tol;
   const CoreStats& st = sol.core_stats();
@@ -121,8 +247,10 @@ Reference make_flat_reference(const Scene& scene, const ReferenceOptions& o) {
 }
 
 Reference make_montecarlo_reference(const Scene& scene, const ReferenceOptions& o) {
+  check_reference_input(scene, o, ReferenceKind::montecarlo);
+  const auto threads = thread_limit(o.threads);
   Stopwatch clock;
-  Reference ref = base_reference(scene, "montecarlo", o);
+  Reference ref = base_reference(scene, name_of(ReferenceKind::montecarlo), o);
   const Visibility visibility(scene);
   MonteCarloOptions mo = o.montecarlo;
   mo.seed = o.seed;
@@ -186,8 +314,8 @@ Reference reference_from_json(const nlohmann::json& j, const std::string& file) 
     return v.get<std::string>();
   };
   r.kind = string_of("kind");
-  if (r.kind != "flat" && r.kind != "montecarlo") {
-    malformed(file, "\"kind\" is \"" + r.kind + "\", not flat or montecarlo");
+  if (!from_name<ReferenceKind>(r.kind)) {
+    malformed(file, "\"kind\" is \"" + r.kind + "\", not " + names_text(names_of<ReferenceKind>()));
   }
   r.scene = string_of("scene");
   r.scene_hash = string_of("scene_hash");

@@ -16,14 +16,28 @@
 #include <string>
 #include <vector>
 
+#include "kernels/random.h"
+#include "kernels/visibility.h"
 #include "reference/evaluation_points.h"
 #include "reference/monte_carlo.h"
 #include "scene/scene.h"
+#include "solvers/form_factor_matrix.h"
+#include "solvers/option_table.h"
+#include "util/names.h"
 
 namespace hrad {
 
+// The two kinds of reference (`hrad reference --kind`).
+enum class ReferenceKind : uint8_t { flat, montecarlo };
+
+template <>
+struct Names<ReferenceKind> {
+  static constexpr NameTable<ReferenceKind, 2> table = {
+      {{ReferenceKind::flat, "flat"}, {ReferenceKind::montecarlo, "montecarlo"}}};
+};
+
 struct Reference {
-  std::string kind;        // "flat" or "montecarlo"
+  std::string kind;        // "flat" or "montecarlo" (Names<ReferenceKind>)
   std::string scene;       // the scene's name, for messages
   std::string scene_hash;  // Scene::content_hash
   std::string evaluation;  // how B at a point was obtained, in words
@@ -36,17 +50,42 @@ struct Reference {
   bool has_standard_error() const { return !standard_error.empty(); }
 };
 
+// The flat reference's subdivision by default (--flat-subdiv; at most kMaxFlatSubdiv).
+constexpr int kReferenceFlatSubdiv = 16;
+
+// The options of `hrad reference` and hrad.reference(), set through reference_option_table()
+// as the solve options are through solvers/options.h's.
 struct ReferenceOptions {
+  ReferenceKind kind = ReferenceKind::flat;
+  int threads = 0;  // 0: all cores; make_reference limits TBB to this many while it runs
   EvaluationPointOptions points;
   // flat
-  int flat_subdiv = 16;
-  int flat_rays = 16;
-  double flat_ff_tol = 1e-4;
+  int flat_subdiv = kReferenceFlatSubdiv;
+  int flat_rays = kVisibilityRays;
+  double flat_ff_tol = kFormFactorTolerance;
   // montecarlo
   MonteCarloOptions montecarlo;
-  uint64_t seed = 1;  // the flat visibility rays and the Monte Carlo streams
+  uint64_t seed = kDefaultSeed;  // the flat visibility rays and the Monte Carlo streams
+  // The options set through the table, canonical name and the caller's spelling, in order.
+  GivenOptions given;
 };
 
+// name, type, range, default, the kinds each applies to ("flat", "montecarlo") and help.
+const OptionTable<ReferenceOptions>& reference_option_table();
+
+// Checks type and range and sets the option. Throws InputError naming `spelled`.
+void set_reference_option(ReferenceOptions& options, const std::string& spelled,
+                          const OptionValue& value);
+
+// Every given option applies to the kind, and every value is in its row's range. Throws
+// InputError.
+void check_reference_options(const ReferenceOptions& options);
+
+// The library's entry point for a reference, the one the command line and the Python module
+// call: check_reference_options, check_solvable (scene/scene.h), the thread limit, then the
+// reference of the chosen kind.
+Reference make_reference(const Scene& scene, const ReferenceOptions& options);
+// One kind each, after the same checks.
 Reference make_flat_reference(const Scene& scene, const ReferenceOptions& options);
 Reference make_montecarlo_reference(const Scene& scene, const ReferenceOptions& options);
 

@@ -54,6 +54,19 @@ bool Scene::has_emitter() const {
   return false;
 }
 
+void check_solvable(const Scene& scene) {
+  if (scene.patches.empty()) {
+    throw input_error(scene.name, 0,
+                      "the scene has no patches (conditioning left every face out), so there is "
+                      "nothing to solve; give it faces that are not hidden");
+  }
+  if (!scene.has_emitter()) {
+    throw input_error(scene.name, 0,
+                      "the scene has no emitter (no material with a positive Ke), so every "
+                      "radiosity is zero; give a light a Ke");
+  }
+}
+
 Scene load_scene(const std::string& spec, const ImportOptions& options) {
   if (auto scene = builtin_scene(spec)) {
     if (options.two_sided || options.one_sided || options.keep_duplicates) {

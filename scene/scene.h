@@ -131,6 +131,12 @@ struct Scene {
   bool has_emitter() const;
 };
 
+// Throws InputError (naming the scene) unless a radiosity solve or reference of it means
+// something: it has patches, and one of them emits (else every radiosity is zero). The library's
+// entry points (solve, make_reference) call it first; the command line and the Python module
+// reach it through them.
+void check_solvable(const Scene& scene);
+
 // SCENE as the command line takes it: an OBJ or MGF path (by its extension, .obj or .mgf), or
 // a built-in name (`cornell`, `cube`, `furnace`, `furnace:RHO`). Throws InputError on bad input.
 Scene load_scene(const std::string& spec, const ImportOptions& options = {});

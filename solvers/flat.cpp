@@ -7,6 +7,7 @@
 #include "kernels/visibility.h"
 #include "solvers/flat_system.h"
 #include "solvers/form_factor_matrix.h"
+#include "solvers/options.h"
 #include "util/check.h"
 #include "util/timer.h"
 
@@ -69,26 +70,12 @@ std::vector<FFElement> flat_elements(const Scene& scene, int subdiv) {
   return elements;
 }
 
-void check_flat_options(const FlatOptions& o) {
-  if (o.solver != "jacobi" && o.solver != "gauss-seidel" && o.solver != "southwell" &&
-      o.solver != "direct") {
-    throw input_error("--solver", 0,
-                      "'" + o.solver + "' is not a flat solver: use jacobi, gauss-seidel, "
-                      "southwell or direct");
-  }
-  if (o.subdiv < 1 || o.subdiv > 256) throw input_error("--flat-subdiv", 0, "must be in 1..256");
-  if (o.rays < 1) throw input_error("--rays", 0, "visibility rays per pair must be >= 1");
-  if (!(o.ff_tol > 0 && o.ff_tol <= 1)) throw input_error("--ff-tol", 0, "must be in (0, 1]");
-  if (o.quadrature < 0 || o.quadrature > 16)
-    throw input_error("--flat-quadrature", 0, "must be in 0..16");
-  if (!(o.tol > 0)) throw input_error("--tol", 0, "the tolerance must be positive");
-  if (o.max_iterations < 1) throw input_error("--max-iterations", 0, "must be at least 1");
-}
+void check_flat_options(const FlatOptions& o) { check_method_options(o); }
 
 Solution solve_flat(const Scene& scene, const FlatOptions& o) {
   check_flat_options(o);
   Solution sol;
-  sol.method = "flat";
+  sol.method = Method::flat;
   FlatStats st;
   std::map<std::string, double>& seconds = st.seconds;
   Stopwatch total;
@@ -128,7 +115,7 @@ Solution solve_flat(const Scene& scene, const FlatOptions& o) {
   const IterationReport rep = system.solve(o.solver, E, B, o.tol, o.max_iterations);
   seconds["solve"] = phase.seconds();
   if (!rep.converged) {
-    st.warnings.push_back(o.solver + " did not converge within " +
+    st.warnings.push_back(std::string(name_of(o.solver)) + " did not converge within " +
                           std::to_string(o.max_iterations) + " iterations (residual " +
                           std::to_string(rep.residual) + ")");
   }
@@ -191,9 +178,9 @@ Solution solve_flat(const Scene& scene, const FlatOptions& o) {
                                 : std::string("adaptive");
   st.partly_occluded_pairs = M.partial.size();
   st.rays = vis ? vis->rays() : 0;
-  st.solver = o.solver;
+  st.solver = name_of(o.solver);
   st.iterations = rep.iterations;
-  if (o.solver == "southwell") st.shots = rep.shots;
+  if (o.solver == FlatSolver::southwell) st.shots = rep.shots;
   st.residual = rep.residual;
   st.converged = rep.converged;
   st.factorizations = system.factorizations();

@@ -139,12 +139,18 @@ IterationReport FlatSystem::direct(const Channels& E, Channels& B) const {
   return rep;
 }
 
-IterationReport FlatSystem::solve(const std::string& solver, const Channels& E, Channels& B,
-                                  double tol, long max_iterations) const {
-  if (solver == "jacobi") return jacobi(E, B, tol, max_iterations);
-  if (solver == "gauss-seidel") return gauss_seidel(E, B, tol, max_iterations);
-  if (solver == "southwell") return southwell(E, B, tol, max_iterations);
-  HRAD_CHECK(solver == "direct");
+IterationReport FlatSystem::solve(FlatSolver solver, const Channels& E, Channels& B, double tol,
+                                  long max_iterations) const {
+  switch (solver) {
+    case FlatSolver::jacobi:
+      return jacobi(E, B, tol, max_iterations);
+    case FlatSolver::gauss_seidel:
+      return gauss_seidel(E, B, tol, max_iterations);
+    case FlatSolver::southwell:
+      return southwell(E, B, tol, max_iterations);
+    case FlatSolver::direct:
+      break;
+  }
   return direct(E, B);
 }
 

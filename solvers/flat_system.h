@@ -10,8 +10,20 @@
 #include <string>
 
 #include "solvers/form_factor_matrix.h"
+#include "util/names.h"
 
 namespace hrad {
+
+// The flat solvers (--solver with --method flat).
+enum class FlatSolver : uint8_t { jacobi, gauss_seidel, southwell, direct };
+
+template <>
+struct Names<FlatSolver> {
+  static constexpr NameTable<FlatSolver, 4> table = {{{FlatSolver::jacobi, "jacobi"},
+                                                      {FlatSolver::gauss_seidel, "gauss-seidel"},
+                                                      {FlatSolver::southwell, "southwell"},
+                                                      {FlatSolver::direct, "direct"}}};
+};
 
 using Channels = Eigen::Matrix<double, Eigen::Dynamic, 3>;  // one row an element, RGB
 
@@ -36,7 +48,7 @@ class FlatSystem {
   // Direct LU per channel, factorized on first use and kept: a new E costs a back-substitution.
   IterationReport direct(const Channels& E, Channels& B) const;
 
-  IterationReport solve(const std::string& solver, const Channels& E, Channels& B, double tol,
+  IterationReport solve(FlatSolver solver, const Channels& E, Channels& B, double tol,
                         long max_iterations) const;
 
   double residual(const Channels& E, const Channels& B) const;

@@ -7,12 +7,27 @@
 #include <vector>
 
 #include "hierarchy/hierarchy.h"
+#include "util/names.h"
 
 namespace hrad {
 
+// The hierarchical solvers (--solver with --method hierarchical): gather by Jacobi or
+// Gauss-Seidel sweeps over the patches, or shoot in Southwell order.
+enum class HierSolver : uint8_t { gather_jacobi, gather_gs, shoot };
+
+template <>
+struct Names<HierSolver> {
+  static constexpr NameTable<HierSolver, 3> table = {{{HierSolver::gather_jacobi, "gather-jacobi"},
+                                                      {HierSolver::gather_gs, "gather-gs"},
+                                                      {HierSolver::shoot, "shoot"}}};
+};
+
+// Sweeps a solve over the links takes at most, by default (--max-iterations, hierarchical).
+constexpr int kHierMaxIterations = 1000;
+
 struct IterationParams {
   double tol = 1e-8;
-  int max_iterations = 1000;
+  int max_iterations = kHierMaxIterations;
   const RefineBudget* budget = nullptr;  // its time limit stops an iteration too
 };
 

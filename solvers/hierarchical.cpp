@@ -16,6 +16,7 @@
 #include "hierarchy/oracle.h"
 #include "hierarchy/push_pull.h"
 #include "solvers/hier_iterate.h"
+#include "solvers/options.h"
 #include "util/check.h"
 #include "util/output_file.h"
 #include "util/timer.h"
@@ -27,31 +28,9 @@ namespace {
 // The relative change of B that ends a solve a refinement round follows (iterate()).
 constexpr double kRoundSolveTol = 1e-3;
 
-void check_options(const HierarchicalOptions& o) {
-  if (o.solver != "gather-jacobi" && o.solver != "gather-gs" && o.solver != "shoot") {
-    throw input_error(
-        "--solver", 0,
-        "unknown hierarchical solver '" + o.solver + "'; use gather-jacobi, gather-gs or shoot");
-  }
-  if (o.quadrature < 1 || o.quadrature > 64)
-    throw input_error("--quadrature", 0, "points a side must be in 1..64");
-  if (o.rays < 0) throw input_error("--rays", 0, "visibility rays per link must be >= 0");
-  if (!(o.tol > 0)) throw input_error("--tol", 0, "the tolerance must be positive");
-  if (o.max_iterations < 1) throw input_error("--max-iterations", 0, "must be at least 1");
-  if (o.max_refinements < 0) throw input_error("--max-refinements", 0, "must be >= 0");
-  if (!(o.refine_tol >= 0 && o.refine_tol < 1))
-    throw input_error("--refine-tol", 0, "a fraction of the links, in [0, 1)");
-  if (o.cluster_rays < 1 || o.cluster_rays > kMaxClusterRays)
-    throw input_error("--cluster-rays", 0,
-                      "rays a cluster link must be in 1.." + std::to_string(kMaxClusterRays));
-  if (o.gather_rays < 0 || o.gather_rays > kMaxGatherRays)
-    throw input_error("--gather-rays", 0,
-                      "rays a point and link must be in 0.." + std::to_string(kMaxGatherRays));
-  if (!(o.cluster_separation >= 1))
-    throw input_error("--cluster-separation", 0, "must be at least 1 (spheres apart)");
-  if (o.min_area_abs < 0 && !(o.min_area >= 0 && o.min_area < 1))
-    throw input_error("--min-area", 0, "a fraction of the scene's area, in [0, 1)");
-}
+// Every value within the range of its row of the options table (solvers/options.h), the one
+// place that knows them; no check here needs two options at once.
+void check_options(const HierarchicalOptions& o) { check_method_options(o); }
 
 void write_links_obj(const std::string& path, const Hierarchy& h) {
   const Elements& el = h.elements();
@@ -247,21 +226,17 @@ HierarchicalSolver::HierarchicalSolver(const Scene& scene, const HierarchicalOpt
                                        ProgressCallback progress)
     : scene_(scene), options_(options), progress_(std::move(progress)) {
   check_options(options_);
+  // Without visibility every ray count is 0, the hierarchy's way of saying so, and rays is read
+  // as such below.
+  if (!options_.visibility) options_.rays = 0;
   start_ = std::chrono::steady_clock::now();
   oracle_ = make_oracle(options_.oracle);
+  static_cast<RefineSettings&>(params_) = options_;
   params_.oracle = oracle_.get();
   params_.eps = options_.eps >= 0 ? options_.eps : oracle_->default_eps();
   params_.min_area =
       options_.min_area_abs >= 0 ? options_.min_area_abs : options_.min_area * scene.total_area();
-  params_.quadrature = options_.quadrature;
-  params_.rays = options_.rays;
-  params_.seed = options_.seed;
-  params_.clustering = parse_clustering(options_.clustering);
-  params_.cluster_separation = options_.cluster_separation;
-  params_.cluster_rays = options_.cluster_rays;
-  params_.dark_rays = options_.dark_rays;
-  params_.exposure_rays = options_.exposure_rays;
-  params_.leaf_shares = options_.leaf_shares;
+  params_.clustering = options_.clustering;
   // A link the oracle keeps may carry up to eps of transport unrefined (rho_r B_s F <= eps, B_s
   // relative to the scene's radiosity scale), so its factor needs no absolute accuracy beyond
   // a small fraction of eps: kNearAbsPerEps of it. Without that floor a pair touching through
@@ -343,17 +318,18 @@ const IterationResult& HierarchicalSolver::iterate() {
   // against eps (the oracles' defaults are 0.01 to 0.015), and the round changes the links
   // anyway: its B to kRoundSolveTol.
   iteration_.tol = planned_stop.empty() ? std::max(options_.tol, kRoundSolveTol) : options_.tol;
-  last_ = options_.solver == "shoot"
+  last_ = options_.solver == HierSolver::shoot
               ? shoot(h, iteration_, state_)
-              : gather(h, options_.solver == "gather-gs", iteration_, state_);
+              : gather(h, options_.solver == HierSolver::gather_gs, iteration_, state_);
   iterations_ += last_.iterations;
   history_.insert(history_.end(), last_.history.begin(), last_.history.end());
   seconds_solve_ += last_.seconds_solve;
   seconds_push_pull_ += last_.seconds_push_pull;
   if (!last_.converged) {
     std::ostringstream w;
-    w << options_.solver << " stopped by " << last_.stopped_by << " after " << last_.iterations
-      << " iterations in refinement round " << round << ", residual " << last_.residual;
+    w << name_of(options_.solver) << " stopped by " << last_.stopped_by << " after "
+      << last_.iterations << " iterations in refinement round " << round << ", residual "
+      << last_.residual;
     if (!last_.message.empty()) w << ": " << last_.message;
     warnings_.push_back(w.str());
     if (last_.stopped_by == "diverged" || last_.stopped_by == "stalled") {
@@ -481,11 +457,13 @@ void HierarchicalSolver::run() {
 }
 
 Solution solve_hierarchical(const Scene& scene, const HierarchicalOptions& options,
-                            ProgressCallback progress, const SurfacePoints* points) {
-  HierarchicalSolver solver(scene, options, std::move(progress));
-  solver.run();
-  Solution sol = solver.solution();
-  if (points != nullptr) solver.add_point_radiosity(*points, sol);
+                            ProgressCallback progress, const SurfacePoints* points,
+                            std::unique_ptr<HierarchicalSolver>* keep) {
+  auto solver = std::make_unique<HierarchicalSolver>(scene, options, std::move(progress));
+  solver->run();
+  Solution sol = solver->solution();
+  if (points != nullptr) solver->add_point_radiosity(*points, sol);
+  if (keep != nullptr) *keep = std::move(solver);
   return sol;
 }
 
@@ -533,7 +511,7 @@ Solution HierarchicalSolver::solution() const {
   const Elements& el = h.elements();
   const Links& links = h.links();
   Solution sol;
-  sol.method = "hierarchical";
+  sol.method = Method::hierarchical;
   for (uint32_t e = 0; e < el.size(); ++e) {
     if (el.is_leaf(e)) sol.leaves.add(el.poly[e], h.B[e], el.patch[e], el.level[e], e);
   }
@@ -683,7 +661,7 @@ Solution HierarchicalSolver::solution() const {
   sol.extra["hierarchical"] = {{"oracle", oracle_->name()},
                                {"eps", params.eps},
                                {"min_area_abs", params.min_area},
-                               {"solver", options.solver},
+                               {"solver", name_of(options.solver)},
                                {"clustering", clustering_name(params.clustering)},
                                {"cluster_separation", params.cluster_separation},
                                {"cluster_separation_tries", separation_tries_json()},

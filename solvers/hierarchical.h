@@ -11,6 +11,7 @@
 
 #include "hierarchy/hierarchy.h"
 #include "hierarchy/oracle.h"
+#include "scene/cutting.h"
 #include "scene/scene.h"
 #include "solvers/final_gather.h"
 #include "solvers/hier_iterate.h"
@@ -19,27 +20,31 @@
 
 namespace hrad {
 
-struct HierarchicalOptions {
-  std::string oracle = "bf";          // registered oracle name: f, bf, error
+// The hierarchical method's defaults (the options table, solvers/options.h, takes them from
+// here; refinement's own are RefineSettings', hierarchy/hierarchy.h).
+constexpr double kHierTol = 1e-6;    // --tol
+constexpr int kMaxRefinements = 12;  // --max-refinements
+constexpr double kRefineTol = 1e-4;  // --refine-tol
+constexpr HierSolver kHierSolver = HierSolver::gather_gs;
+constexpr Clustering kClustering = Clustering::oriented;
+constexpr const char* kOracle = "bf";
+
+// Besides refinement's settings (RefineSettings: quadrature, rays, seed, cluster separation and
+// rays, dark and exposure rays, leaf shares), which it hands on whole.
+struct HierarchicalOptions : RefineSettings {
+  std::string oracle = kOracle;       // registered oracle name: f, bf, error
   double eps = -1;                    // oracle threshold; < 0: the oracle's default
-  double min_area = 2e-4;             // minimum element area, fraction of the scene's area
+  double min_area = kMinAreaFraction;  // minimum element area, fraction of the scene's area
   double min_area_abs = -1;           // minimum element area in scene units; >= 0 overrides
-  std::string solver = "gather-gs";   // gather-jacobi, gather-gs, shoot
-  int quadrature = 4;                 // receiver points per side for link form factors
-  int rays = 16;                      // visibility rays per link; 0: all pairs unoccluded
-  uint64_t seed = 1;
-  double tol = 1e-6;                  // relative change of B that stops an iteration
-  int max_iterations = 1000;          // per solve
-  int max_refinements = 12;           // multigridding rounds
-  double refine_tol = 1e-4;           // a round refining fewer than this fraction of its
-                                      // links is the last (its solve still runs)
-  std::string clustering = "oriented";  // none, isotropic, oriented (hierarchy/cluster.h)
-  double cluster_separation = 3;      // a cluster link's ends this many radii sums apart
-  int cluster_rays = kClusterRays;    // visibility rays a cluster link (at most rays)
-  int dark_rays = 64;                 // rays a patch finding the dark patches; 0: keep all
-  int gather_rays = kGatherRays;      // final gather at points (solvers/final_gather.h); 0: none
-  int exposure_rays = 16;             // rays a patch measuring its exposure in oriented clusters
-  bool leaf_shares = true;            // hierarchy/leaf_shares.h; false: every leaf the average
+  HierSolver solver = kHierSolver;
+  bool visibility = true;  // false: all pairs unoccluded (as rays 0 for refinement)
+  double tol = kHierTol;   // relative change of B that stops an iteration
+  int max_iterations = kHierMaxIterations;  // per solve
+  int max_refinements = kMaxRefinements;    // multigridding rounds
+  double refine_tol = kRefineTol;           // a round refining fewer than this fraction of its
+                                            // links is the last (its solve still runs)
+  Clustering clustering = kClustering;      // hierarchy/cluster.h
+  int gather_rays = kGatherRays;  // final gather at points (solvers/final_gather.h); 0: none
   // HierarchicalSolver::check_factor_sums and the contraction guard (off without visibility).
   bool factor_check = true;
   std::string dump_links;             // OBJ of link segments, if not empty
@@ -161,7 +166,9 @@ class HierarchicalSolver {
 
 // The whole method: HierarchicalSolver::run, then its solution; with points given, also B at
 // them (Solution::point_B, HierarchicalSolver::radiosity_at) and the cost in stats.final_gather.
+// With keep given, the solver is left there (its hierarchy, for a caller that looks inside).
 Solution solve_hierarchical(const Scene& scene, const HierarchicalOptions& options,
-                            ProgressCallback progress = {}, const SurfacePoints* points = nullptr);
+                            ProgressCallback progress = {}, const SurfacePoints* points = nullptr,
+                            std::unique_ptr<HierarchicalSolver>* keep = nullptr);
 
 }  // namespace hrad

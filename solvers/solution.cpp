@@ -22,14 +22,17 @@ std::vector<RGB> face_averages(const Scene& scene, const LeafMesh& leaves) {
 
 const FlatStats& Solution::flat_stats() const {
   const FlatStats* s = std::get_if<FlatStats>(&stats);
-  if (s == nullptr) check_failed(__FILE__, __LINE__, "flat stats of a " + method + " solution");
+  if (s == nullptr)
+    check_failed(__FILE__, __LINE__,
+                 std::string("flat stats of a ") + name_of(method) + " solution");
   return *s;
 }
 
 const HierarchicalStats& Solution::hierarchical_stats() const {
   const HierarchicalStats* s = std::get_if<HierarchicalStats>(&stats);
   if (s == nullptr) {
-    check_failed(__FILE__, __LINE__, "hierarchical stats of a " + method + " solution");
+    check_failed(__FILE__, __LINE__,
+                 std::string("hierarchical stats of a ") + name_of(method) + " solution");
   }
   return *s;
 }
@@ -57,7 +60,7 @@ nlohmann::json solution_json(const Scene& scene, const Solution& s) {
   nlohmann::json j = {
       {"scene", scene.name},
       {"scene_hash", scene.content_hash},
-      {"method", s.method},
+      {"method", name_of(s.method)},
       {"trusted", s.trusted()},
       {"untrusted_reasons", s.untrusted_reasons},
       {"patches", patches},

@@ -8,8 +8,19 @@
 
 #include "scene/scene.h"
 #include "solvers/stats.h"
+#include "util/names.h"
 
 namespace hrad {
+
+// The two methods (--method): the flat constant-element reference (solvers/flat.h) and the
+// hierarchical method (solvers/hierarchical.h).
+enum class Method : uint8_t { flat, hierarchical };
+
+template <>
+struct Names<Method> {
+  static constexpr NameTable<Method, 2> table = {
+      {{Method::flat, "flat"}, {Method::hierarchical, "hierarchical"}}};
+};
 
 // The leaves of a solution: constant-radiosity polygons tiling every patch.
 struct LeafMesh {
@@ -45,7 +56,7 @@ struct SurfacePoints {
 };
 
 struct Solution {
-  std::string method;
+  Method method = Method::hierarchical;
   std::vector<RGB> face_B;  // area average of B per OBJ face
   Power power;
   // Per OBJ face, its part of power.escaped: the power leaving it that no link or matrix row

@@ -164,7 +164,7 @@ json study_hierarchical(const hrad::Scene& scene, int max_refinements) {
   o.max_refinements = max_refinements;
   // Surface links only: the study recomputes every factor by the surface kernel (the furnace's
   // six faces are too close for any cluster link anyway).
-  o.clustering = "none";
+  o.clustering = hrad::Clustering::none;
   hrad::Stopwatch build;
   hrad::HierarchicalSolver solver(scene, o);
   solver.build();

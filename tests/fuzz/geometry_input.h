@@ -479,7 +479,7 @@ inline std::string check_geometry(const Scene& scene, bool closed,
     }
     // A contraction converges, or (rho within 1e-6 of 1: thousands of sweeps a decade) stops at
     // the iteration budget with a finite error estimate.
-    const bool hierarchical = sol.method == "hierarchical";
+    const bool hierarchical = sol.method == Method::hierarchical;
     const bool honest_stop = hierarchical && sol.hierarchical_stats().stopped_by == "max_iterations" &&
                              std::isfinite(sol.hierarchical_stats().error_estimate);
     if (contraction && !sol.core_stats().converged && !honest_stop)
@@ -496,7 +496,7 @@ inline std::string check_geometry(const Scene& scene, bool closed,
     // multigridding round, so that a near pair's adaptive factors stay affordable under the
     // sanitizers.
     HierarchicalOptions h;
-    h.solver = solver;
+    h.solver = parse_name<HierSolver>(solver, "solver");
     h.max_refinements = 1;
     h.max_links = 5000;
     h.max_elements = 1000;

@@ -60,7 +60,7 @@ TEST(TwoSidedSlow, CornellBoxFrontsAgreeInMonteCarloFlatAndHierarchical) {
   const double mc_mean = sum / weight, mc_error = std::sqrt(variance) / weight;
 
   SolveOptions flat;
-  flat.method = "flat";
+  flat.method = Method::flat;
   set_option(flat, "--flat-subdiv", int64_t{8});
   const double flat_mean = front_mean(scene, solve(scene, flat));
   const double hier_mean = front_mean(scene, solve(scene, SolveOptions{}));

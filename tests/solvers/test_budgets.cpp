@@ -87,7 +87,7 @@ TEST(Budgets, DefaultMemoryBudgetIsSetAndCapped) {
 // root cluster's link to itself, which carries nothing: see the next test).
 TEST(Budgets, TimeLimitStopsRefinementAndIteration) {
   HierarchicalOptions o;
-  o.clustering = "none";
+  o.clustering = Clustering::none;
   o.time_limit = 1e-9;
   const Solution s = solve_hierarchical(cornell_scene(), o);
   const HierarchicalStats& st = s.hierarchical_stats();

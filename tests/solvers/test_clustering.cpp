@@ -35,8 +35,8 @@ double escaped_fraction(const Solution& s) {
 
 HierarchicalOptions options(const std::string& clustering, const std::string& solver = "gather-gs") {
   HierarchicalOptions o;
-  o.clustering = clustering;
-  o.solver = solver;
+  o.clustering = parse_clustering(clustering);
+  o.solver = parse_name<HierSolver>(solver, "solver");
   o.tol = 1e-8;
   return o;
 }
@@ -74,9 +74,9 @@ TEST(Clustering, EverySolverGivesTheSameAnswerOnAClusteredHierarchy) {
     HierarchicalOptions o = options(mode);
     o.max_refinements = 0;
     const Solution gs = solve_hierarchical(scene, o);
-    o.solver = "gather-jacobi";
+    o.solver = HierSolver::gather_jacobi;
     const Solution jacobi = solve_hierarchical(scene, o);
-    o.solver = "shoot";
+    o.solver = HierSolver::shoot;
     const Solution shot = solve_hierarchical(scene, o);
     EXPECT_LT(l1(jacobi, gs, scene), 1e-5) << mode;
     EXPECT_LT(l1(shot, gs, scene), 1e-5) << mode;
@@ -148,10 +148,10 @@ TEST(Clustering, ClusterRaysTraceFewerRaysForTheSameAnswer) {
 TEST(Clustering, CornellClusteredWithinOnePercentOfUnclustered) {
   const Scene scene = load_scene("cornell");
   HierarchicalOptions o;
-  o.clustering = "none";
+  o.clustering = Clustering::none;
   const Solution none = solve_hierarchical(scene, o);
   for (const char* mode : {"isotropic", "oriented"}) {
-    o.clustering = mode;
+    o.clustering = parse_clustering(mode);
     const Solution s = solve_hierarchical(scene, o);
     EXPECT_LT(l1(s, none, scene), 0.01) << mode;
   }

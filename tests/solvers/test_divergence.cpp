@@ -35,8 +35,8 @@ TEST(Divergence, EverySolverNamesTheLeafAndLinkWhereTheGrowthStarts) {
   for (const std::string solver : {"gather-gs", "gather-jacobi", "shoot"}) {
     SCOPED_TRACE(solver);
     HierarchicalOptions o;
-    o.solver = solver;
-    o.rays = 0;  // no visibility: the copies behind are not hidden
+    o.solver = parse_name<HierSolver>(solver, "solver");
+    o.visibility = false;  // the copies behind are not hidden
     const Solution sol = solve_hierarchical(scene, o);
     const HierarchicalStats& st = sol.hierarchical_stats();
     EXPECT_FALSE(st.converged);

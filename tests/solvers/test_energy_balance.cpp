@@ -178,7 +178,7 @@ TEST(EnergyBalance, FacesEscapedAddUpToTheSolutionsEscaped) {
   solutions.push_back(solve_flat(scene, fo));
   for (const char* mode : {"none", "oriented", "isotropic"}) {
     HierarchicalOptions ho;
-    ho.clustering = mode;
+    ho.clustering = parse_clustering(mode);
     ho.eps = 0.05;
     solutions.push_back(solve_hierarchical(scene, ho));
   }
@@ -186,8 +186,10 @@ TEST(EnergyBalance, FacesEscapedAddUpToTheSolutionsEscaped) {
     ASSERT_EQ(s.face_escaped.size(), scene.faces.size());
     RGB sum = RGB::Zero();
     for (const RGB& f : s.face_escaped) sum += f;
-    EXPECT_NEAR(sum.sum(), s.power.escaped.sum(), 1e-9 * s.power.emitted.sum()) << s.method;
-    EXPECT_GT(s.power.escaped.sum(), 0.2 * s.power.emitted.sum()) << s.method;  // the open front
+    EXPECT_NEAR(sum.sum(), s.power.escaped.sum(), 1e-9 * s.power.emitted.sum())
+        << name_of(s.method);
+    EXPECT_GT(s.power.escaped.sum(), 0.2 * s.power.emitted.sum())  // the open front
+        << name_of(s.method);
   }
 }
 
@@ -252,7 +254,7 @@ TEST(EnergyBalance, BlackReceiversAbsorbNoMoreThanReachesThem) {
   const Scene scene = room_with_black_wall_and_hung_lamp();
   for (const char* mode : {"oriented", "none"}) {
     HierarchicalOptions o;
-    o.clustering = mode;
+    o.clustering = parse_clustering(mode);
     const Solution s = solve_hierarchical(scene, o);
     const EnergyBalance b = energy_balance(scene, s);
     EXPECT_EQ(b.geometric.sum(), 0.0) << mode;  // closed

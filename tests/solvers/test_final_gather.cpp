@@ -64,7 +64,7 @@ TEST(FinalGather, IsTheExactPointFactorOverAnUnoccludedEmitter) {
                                 Vec3(-0.49, 0.1, 0), Vec3(1.2, -1.3, 0), Vec3(-1.49, 1.49, 0)};
   for (const char* clustering : {"oriented", "none"}) {
     HierarchicalOptions o;
-    o.clustering = clustering;
+    o.clustering = parse_clustering(clustering);
     HierarchicalSolver solver(scene, o);
     solver.run();
     const SurfacePoints points = floor_points(xs);

@@ -29,7 +29,7 @@ TEST_P(FlatFurnace, BEqualsEOverOneMinusRho) {
   const Scene scene = load_scene(name);
   FlatOptions o;
   o.subdiv = 2;
-  o.solver = solver;
+  o.solver = parse_name<FlatSolver>(solver, "solver");
   o.ff_tol = 1e-9;
   const Solution s = solve_flat(scene, o);
   ASSERT_TRUE(s.core_stats().converged);
@@ -96,7 +96,8 @@ TEST_F(CornellFlat, FourSolversAgree) {
   const double scale = ref.cwiseAbs().maxCoeff();
   for (const std::string solver : {"jacobi", "gauss-seidel", "southwell"}) {
     Channels B = *E_;
-    const IterationReport r = system.solve(solver, *E_, B, 1e-12, 100000);
+    const IterationReport r =
+        system.solve(parse_name<FlatSolver>(solver, "solver"), *E_, B, 1e-12, 100000);
     EXPECT_TRUE(r.converged) << solver;
     EXPECT_LT(r.residual, 1e-12) << solver;
     for (long i = 0; i < B.rows(); ++i) {
@@ -138,7 +139,8 @@ TEST_F(CornellFlat, IterationLimitIsReported) {
   const FlatSystem system(matrix_->F, *rho_, *area_);
   for (const std::string solver : {"jacobi", "gauss-seidel", "southwell"}) {
     Channels B = *E_;
-    const IterationReport r = system.solve(solver, *E_, B, 1e-12, 2);
+    const IterationReport r =
+        system.solve(parse_name<FlatSolver>(solver, "solver"), *E_, B, 1e-12, 2);
     EXPECT_FALSE(r.converged) << solver;
     EXPECT_GT(r.residual, 1e-12) << solver;
   }

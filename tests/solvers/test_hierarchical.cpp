@@ -31,7 +31,7 @@ TEST(Hierarchical, FurnaceEveryOracleEverySolver) {
       for (const char* solver : kSolvers) {
         HierarchicalOptions o;
         o.oracle = oracle;
-        o.solver = solver;
+        o.solver = parse_name<HierSolver>(solver, "solver");
         o.eps = 1e-9;
         o.min_area_abs = 0.05;
         o.tol = 1e-10;
@@ -162,7 +162,7 @@ TEST(ConvergenceMonitor, TellsGeometricGrowthFromAStallAndFromConvergence) {
 Solution cornell(const std::string& solver, const std::string& oracle, double eps, double tol) {
   static const Scene scene = load_scene("cornell");
   HierarchicalOptions o;
-  o.solver = solver;
+  o.solver = parse_name<HierSolver>(solver, "solver");
   o.oracle = oracle;
   o.eps = eps;
   o.tol = tol;
@@ -521,7 +521,7 @@ TEST(HierarchicalCornell, EveryFaceConvergesToTheFlatAnswerWithoutVisibility) {
   fo.visibility = false;
   const Solution flat = solve_flat(scene, fo);
   HierarchicalOptions ho;
-  ho.rays = 0;
+  ho.visibility = false;
   ho.eps = 0.003;
   const Solution hier = solve_hierarchical(scene, ho);
   for (size_t f = 0; f < scene.faces.size(); ++f) {

@@ -35,7 +35,7 @@ Scene reproducer(const std::string& name, bool conform) {
 
 Solution solve_with(const Scene& scene, const std::string& solver) {
   SolveOptions o;
-  o.solver = solver;
+  set_option(o, "solver", solver);
   return solve(scene, o);
 }
 

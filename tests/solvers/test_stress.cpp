@@ -62,7 +62,7 @@ TEST(Stress, EverySolverConvergesOnAGeneratedOffice) {
   std::vector<Solution> hier;
   for (const std::string solver : {"gather-gs", "gather-jacobi", "shoot"}) {
     HierarchicalOptions o;
-    o.solver = solver;
+    o.solver = parse_name<HierSolver>(solver, "solver");
     hier.push_back(solve_hierarchical(scene, o));
     expect_sound(scene, hier.back(), solver);
   }
@@ -73,7 +73,7 @@ TEST(Stress, EverySolverConvergesOnAGeneratedOffice) {
   for (const std::string solver : {"direct", "gauss-seidel"}) {
     FlatOptions o;
     o.subdiv = 1;
-    o.solver = solver;
+    o.solver = parse_name<FlatSolver>(solver, "solver");
     o.ff_tol = 1e-3;
     expect_sound(scene, solve_flat(scene, o), "flat " + solver);
   }
