@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "tests/scene/bad_input_cases.h"
 
@@ -83,6 +85,43 @@ TEST(BadInput, SolveNeedsAnEmitter) {
   EXPECT_NE(r.err.find(obj), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("emit"), std::string::npos) << r.err;
   EXPECT_FALSE(exists(out));
+}
+
+// hrad reference checks the scene as hrad solve does (check_solvable, in the library's entry
+// point make_reference): no emitter is an input error for both kinds, nothing written.
+TEST(BadInput, ReferenceNeedsAnEmitter) {
+  TempDir dir;
+  dir.write("test.mtl", testing::kGoodMtl);
+  const std::string obj = dir.write("test.obj", std::string(testing::kHead) + "f 1 2 3 4\n");
+  const std::string out = dir.file("out.json");
+  for (const char* kind : {"flat", "montecarlo"}) {
+    const HradRun r = run_hrad(dir, std::string("reference '") + obj + "' --kind " + kind +
+                                        " --points 16 --out '" + out + "'");
+    EXPECT_EQ(r.status, 2) << kind << ": " << r.err;
+    EXPECT_NE(r.err.find(obj), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("emit"), std::string::npos) << r.err;
+    EXPECT_FALSE(exists(out)) << kind;
+  }
+}
+
+// Its options are the library's reference table: a value out of range, of the wrong type or for
+// the other kind is refused by the library's message, naming the flag.
+TEST(BadInput, ReferenceOptionsAreCheckedByTheLibrary) {
+  TempDir dir;
+  const std::string out = dir.file("out.json");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"--kind flat --samples 8", "--samples: applies to the montecarlo kind only, not to flat"},
+      {"--kind montecarlo --flat-subdiv 0", "--flat-subdiv: 0 is out of range [1, 256]"},
+      {"--kind exact", "--kind: 'exact' is not one of flat, montecarlo"},
+      {"--kind flat --points abc", "--points: 'abc' is not an integer"},
+      {"--kind flat --ff-tol 2", "--ff-tol: 2 is out of range [1e-14, 1]"},
+  };
+  for (const auto& [args, message] : cases) {
+    const HradRun r = run_hrad(dir, "reference cornell " + args + " --out '" + out + "'");
+    EXPECT_EQ(r.status, 2) << args << ": " << r.err;
+    EXPECT_NE(r.err.find("hrad: error: " + message), std::string::npos) << args << ": " << r.err;
+    EXPECT_FALSE(exists(out)) << args;
+  }
 }
 
 }  // namespace

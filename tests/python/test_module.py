@@ -357,3 +357,88 @@ def test_untrusted_answer_is_flagged_and_strict_raises():
     assert ok.trusted is True and ok.untrusted_reasons == []
     with pytest.raises(ValueError, match="strict"):
         hrad.solve(hall, strict=1)
+
+
+# Bad input never aborts the process: each case below raises hrad.InputError (a ValueError)
+# with the library's message, and the module keeps working after it. A montecarlo reference on a
+# scene without emitters used to reach the estimator's internal check and abort Python (exit
+# 134); the scene check is now the library's, in its entry points solve and make_reference.
+@pytest.fixture(scope="module")
+def dark(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("dark")
+    (folder / "dark.mtl").write_text("newmtl grey\nKd 0.5 0.5 0.5\n")
+    (folder / "dark.obj").write_text("mtllib dark.mtl\nusemtl grey\nv 0 0 0\nv 1 0 0\nv 1 1 0\n"
+                                     "v 0 1 0\nf 1 2 3 4\n")
+    return hrad.load(str(folder / "dark.obj"))
+
+
+def refused(call, match):
+    with pytest.raises(hrad.InputError, match=match):
+        call()
+
+
+def test_montecarlo_reference_without_emitters_raises(dark):
+    refused(lambda: hrad.reference(dark, kind="montecarlo", points=16, samples=4),
+            "the scene has no emitter")
+    refused(lambda: hrad.reference(dark, kind="flat", points=16, flat_subdiv=1),
+            "the scene has no emitter")
+
+
+def test_solve_without_emitters_raises_as_the_cli_refuses(dark, tmp_path):
+    for method in ("flat", "hierarchical"):
+        with pytest.raises(hrad.InputError) as e:
+            hrad.solve(dark, method=method)
+        assert "the scene has no emitter" in str(e.value)
+    cli = subprocess.run([HRAD, "solve", dark.name], capture_output=True, text=True)
+    assert cli.returncode == 2 and f"hrad: error: {e.value}" in cli.stderr
+
+
+def test_solve_refuses_bad_options_one_case_each(cornell):
+    refused(lambda: hrad.solve(cornell, no_such_option=1), "^no_such_option: unknown option$")
+    refused(lambda: hrad.solve(cornell, quadrature=17), r"^quadrature: 17 is out of range \[1, 16\]")
+    refused(lambda: hrad.solve(cornell, min_area="big"), "^min_area: takes a number")
+    refused(lambda: hrad.solve(cornell, rays=1.5), "^rays: takes an integer")
+    refused(lambda: hrad.solve(cornell, tol=None), "^tol: takes a bool, int, float or str")
+    refused(lambda: hrad.solve(cornell, method="flat", oracle="f"),
+            "^oracle: applies to the hierarchical method only, not to flat")
+    refused(lambda: hrad.solve(cornell, flat_subdiv=2),
+            "^flat_subdiv: applies to the flat method only, not to hierarchical")
+    refused(lambda: hrad.solve(cornell, method="flat", solver="gather-gs"),
+            "^solver: 'gather-gs' is not a flat solver")
+    refused(lambda: hrad.solve(cornell, solver="southwell"),
+            "^solver: 'southwell' is not a hierarchical solver")
+    refused(lambda: hrad.solve(cornell, method="exact"), "^method: 'exact' is not one of")
+    refused(lambda: hrad.solve(cornell, clustering="spheres"), "^clustering: 'spheres' is not one of")
+    # The process is alive and the module still works.
+    assert hrad.solve(cornell, method="flat", flat_subdiv=1).trusted
+
+
+def test_reference_refuses_bad_options_one_case_each(cornell):
+    refused(lambda: hrad.reference(cornell, kind="exact"), "^kind: 'exact' is not one of flat, montecarlo")
+    refused(lambda: hrad.reference(cornell, no_such=1), "^no_such: unknown option$")
+    refused(lambda: hrad.reference(cornell, samples=0), r"^samples: 0 is out of range \[1, ")
+    refused(lambda: hrad.reference(cornell, flat_subdiv=300), r"^flat_subdiv: 300 is out of range")
+    refused(lambda: hrad.reference(cornell, points=-1), r"^points: -1 is out of range")
+    refused(lambda: hrad.reference(cornell, points="many"), "^points: takes an integer")
+    refused(lambda: hrad.reference(cornell, kind="flat", samples=8),
+            "^samples: applies to the montecarlo kind only, not to flat")
+    refused(lambda: hrad.reference(cornell, kind="montecarlo", flat_subdiv=2),
+            "^flat_subdiv: applies to the flat kind only, not to montecarlo")
+    ref = hrad.reference(cornell, kind="montecarlo", points=64, min_points=1, samples=4, threads=1)
+    assert ref.kind == "montecarlo" and ref.to_dict()["settings"]["samples"] == 4
+
+
+def test_reference_options_table_has_the_cli_defaults():
+    rows = {r["name"]: r for r in hrad.reference_options()}
+    assert set(rows) == {"kind", "samples", "flat-subdiv", "rays", "ff-tol", "points",
+                         "min-points", "threads", "seed"}
+    assert rows["kind"]["choices"] == ["flat", "montecarlo"] and rows["kind"]["default"] == "flat"
+    assert rows["samples"]["kinds"] == ["montecarlo"] and rows["samples"]["default"] == "256"
+    assert rows["points"]["default"] == "4096" and rows["flat-subdiv"]["max"] == 256
+
+
+def test_flat_solve_progress_reaches_the_callback(cornell):
+    messages = []
+    hrad.solve(cornell, method="flat", flat_subdiv=2, progress=messages.append)
+    assert messages and messages[-1].startswith("flat form-factor matrix, ")
+    assert messages[-1].endswith(": 100%")

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 
 #include "reference/error_metrics.h"
 #include "reference/reference.h"
@@ -213,6 +214,70 @@ TEST_F(CornellMetrics, NoiseFiguresOfAConstantStandardError) {
   EXPECT_TRUE(j.contains("noise"));
   EXPECT_EQ(j["faces"].size(), scene_->faces.size());
   EXPECT_EQ(j["L1"]["luminance"].get<double>(), 0.0);
+}
+
+// `hrad reference`'s options in the library's table (reference_option_table): the struct's
+// defaults are the table's, values out of range and options of the other kind are refused, and
+// the entry points refuse a scene without emitters instead of reaching the Monte Carlo
+// estimator's internal check.
+std::string reference_error(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ReferenceOptionsTable, DefaultsAreTheStructs) {
+  const ReferenceOptions defaults;
+  int rows = 0;
+  for (const auto& r : reference_option_table().rows()) {
+    ASSERT_TRUE(r.default_value.has_value()) << r.name;
+    EXPECT_EQ(r.get(defaults), *r.default_value) << r.name;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 9);
+  EXPECT_EQ(reference_option_table().find("flat_subdiv")->max, kMaxFlatSubdiv);
+  EXPECT_EQ(reference_option_table().find("samples")->default_text, "256");
+}
+
+TEST(ReferenceOptionsTable, RefusesRangeTypeAndTheOtherKind) {
+  ReferenceOptions o;
+  EXPECT_EQ(reference_error([&] { set_reference_option(o, "--samples", int64_t{0}); }),
+            "--samples: 0 is out of range [1, 2147483647]");
+  EXPECT_EQ(reference_error([&] { set_reference_option(o, "flat_subdiv", int64_t{257}); }),
+            "flat_subdiv: 257 is out of range [1, 256]");
+  EXPECT_EQ(reference_error([&] { set_reference_option(o, "kind", std::string("exact")); }),
+            "kind: 'exact' is not one of flat, montecarlo");
+  EXPECT_EQ(reference_error([&] { set_reference_option(o, "ff_tol", std::string("1")); }),
+            "ff_tol: takes a number");
+  EXPECT_EQ(reference_error([&] { set_reference_option(o, "no_such", int64_t{1}); }),
+            "no_such: unknown option");
+  set_reference_option(o, "samples", int64_t{8});
+  EXPECT_EQ(reference_error([&] { check_reference_options(o); }),
+            "samples: applies to the montecarlo kind only, not to flat: add --kind montecarlo "
+            "or leave it out");
+  set_reference_option(o, "kind", std::string("montecarlo"));
+  EXPECT_EQ(reference_error([&] { check_reference_options(o); }), "");
+  EXPECT_EQ(o.kind, ReferenceKind::montecarlo);
+  EXPECT_EQ(o.montecarlo.samples, 8);
+}
+
+TEST(ReferenceOptionsTable, NoEmitterIsAnInputErrorForEveryKind) {
+  Scene dark = load_scene("furnace");
+  for (Patch& p : dark.patches) p.E = RGB::Zero();
+  ASSERT_FALSE(dark.has_emitter());
+  ReferenceOptions o;
+  o.points.total = 0;
+  o.flat_subdiv = 1;
+  for (const ReferenceKind kind : {ReferenceKind::flat, ReferenceKind::montecarlo}) {
+    o.kind = kind;
+    EXPECT_NE(reference_error([&] { make_reference(dark, o); }).find("the scene has no emitter"),
+              std::string::npos)
+        << name_of(kind);
+  }
+  EXPECT_NE(reference_error([&] { make_montecarlo_reference(dark, o); }), "");
 }
 
 }  // namespace
