@@ -43,6 +43,12 @@ Spec row(std::string name, OptionType type, double lo, double hi, std::vector<st
   return s;
 }
 
+// A row whose default's words say more than its value.
+Spec with_words(Spec s, std::string words) {
+  s.default_text = std::move(words);
+  return s;
+}
+
 int64_t as_int(const OptionValue& v) { return std::get<int64_t>(v); }
 double as_real(const OptionValue& v) {
   return std::holds_alternative<int64_t>(v) ? static_cast<double>(std::get<int64_t>(v))
@@ -91,11 +97,12 @@ std::vector<Spec> make_reference_rows() {
           kAllKinds, "evaluation points on a patch at least",
           [](O& o, const OptionValue& v) { o.points.min_per_patch = int(as_int(v)); },
           [](const O& o) -> V { return int64_t{o.points.min_per_patch}; }),
-      row(
-          "threads", OptionType::integer, 0, kMaxThreads, {}, int64_t{0}, kAllKinds,
-          "worker threads; the answer does not depend on their number",
-          [](O& o, const OptionValue& v) { o.threads = int(as_int(v)); },
-          [](const O& o) -> V { return int64_t{o.threads}; }),
+      with_words(row(
+                     "threads", OptionType::integer, 0, kMaxThreads, {}, int64_t{0}, kAllKinds,
+                     "worker threads; the answer does not depend on their number",
+                     [](O& o, const OptionValue& v) { o.threads = int(as_int(v)); },
+                     [](const O& o) -> V { return int64_t{o.threads}; }),
+                 "0 (all cores)"),
       row(
           "seed", OptionType::integer, 0, kMaxOptionCount, {}, static_cast<int64_t>(kDefaultSeed),
           kAllKinds, "seed of the flat visibility rays and the Monte Carlo paths",
