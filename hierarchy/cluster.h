@@ -168,8 +168,12 @@ double cluster_link_factor(const Elements& el, Clustering mode, uint32_t r, uint
 // Rays a cluster link traces at most (cluster_link_samples).
 constexpr int kMaxClusterRays = 64;
 
-// Rays a cluster link traces by default (--cluster-rays): of the 16 pairs it draws for its factor,
-// the first 8.
+// Point pairs a cluster link draws for its factor (its mean inverse square distance); its
+// visibility rays go between the first of the same pairs.
+constexpr int kClusterSamples = 16;
+
+// Rays a cluster link traces by default (--cluster-rays): of the kClusterSamples pairs it draws
+// for its factor, the first 8.
 // A cluster link is far field by construction and each receiver gathers over many, so the noise
 // of one link's V (standard error sqrt(V (1 - V) / 8) at most 0.18) averages out over its
 // receiver's links. Measured at 16 and 8 rays (2 cores, the defaults otherwise): RenderPark's

@@ -21,12 +21,6 @@
 
 namespace hrad {
 
-namespace {
-// Point pairs a cluster link samples for its mean inverse square distance, and at most as many
-// for its visible fraction (the first rays of the same pairs).
-constexpr int kClusterSamples = 16;
-}  // namespace
-
 bool near_pair(const Polygon& r, const Polygon& s) {
   const double d = (r.centroid - s.centroid).norm();
   return d < polygon_size(r) + polygon_size(s) && !(straddles(r, s) && straddles(s, r));

@@ -28,19 +28,8 @@ using Getter = std::optional<OptionValue> (*)(const ReferenceOptions&);
 
 Spec row(std::string name, OptionType type, double lo, double hi, std::vector<std::string> choices,
          OptionValue def, unsigned kinds, std::string help, Setter set, Getter get) {
-  Spec s;
-  s.name = std::move(name);
-  s.type = type;
-  s.min = lo;
-  s.max = hi;
-  s.choices = std::move(choices);
-  s.default_text = default_value_text(def);
-  s.default_value = std::move(def);
-  s.help = std::move(help);
-  s.methods = kinds;
-  s.set = set;
-  s.get = get;
-  return s;
+  return option_row(std::move(name), type, lo, hi, std::move(choices), std::move(def), "", kinds,
+                    std::move(help), set, get);
 }
 
 // A row whose default's words say more than its value.

@@ -72,6 +72,28 @@ std::string option_number_text(double x);
 std::string default_number_text(double x);
 std::string default_value_text(const OptionValue& v);
 
+// A row, its default text made from its typed default unless words are given (def_text).
+template <class Options>
+OptionSpec<Options> option_row(std::string name, OptionType type, double lo, double hi,
+                               std::vector<std::string> choices, std::optional<OptionValue> def,
+                               std::string def_text, unsigned methods, std::string help,
+                               void (*set)(Options&, const OptionValue&),
+                               std::optional<OptionValue> (*get)(const Options&)) {
+  OptionSpec<Options> s;
+  s.name = std::move(name);
+  s.type = type;
+  s.min = lo;
+  s.max = hi;
+  s.choices = std::move(choices);
+  s.default_text = def_text.empty() && def ? default_value_text(*def) : std::move(def_text);
+  s.default_value = std::move(def);
+  s.help = std::move(help);
+  s.methods = methods;
+  s.set = set;
+  s.get = get;
+  return s;
+}
+
 // Throws InputError naming `spelled` unless the value has the row's type, lies in its range
 // and is one of its choices.
 void check_option_value(const OptionRow& row, const std::string& spelled, const OptionValue& v);

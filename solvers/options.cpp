@@ -95,19 +95,8 @@ struct Both {
 Spec row(std::string name, OptionType type, double lo, double hi, std::vector<std::string> choices,
          std::optional<OptionValue> def, std::string def_text, unsigned methods, std::string help,
          Setter set, Getter get) {
-  Spec s;
-  s.name = std::move(name);
-  s.type = type;
-  s.min = lo;
-  s.max = hi;
-  s.choices = std::move(choices);
-  s.default_text = def_text.empty() && def ? default_value_text(*def) : std::move(def_text);
-  s.default_value = std::move(def);
-  s.help = std::move(help);
-  s.methods = methods;
-  s.set = set;
-  s.get = get;
-  return s;
+  return option_row(std::move(name), type, lo, hi, std::move(choices), std::move(def),
+                    std::move(def_text), methods, std::move(help), set, get);
 }
 // Rows whose default is their typed value's text.
 template <class T>
@@ -286,7 +275,8 @@ std::vector<Spec> make_rows() {
            &Hier<&HierarchicalOptions::cluster_separation>::get),
       integer("cluster-rays", 1, kMaxClusterRays, kClusterRays, kHierarchical,
               "visibility rays a link with a cluster at an end traces (at most --rays), between "
-              "the first of the 16 point pairs its factor draws (hierarchy/cluster.h)",
+              "the first of the " + std::to_string(kClusterSamples) +
+                  " point pairs its factor draws (hierarchy/cluster.h)",
               &Hier<&HierarchicalOptions::cluster_rays>::set,
               &Hier<&HierarchicalOptions::cluster_rays>::get),
       integer("gather-rays", 0, kMaxGatherRays, kGatherRays, kHierarchical,
