@@ -21,8 +21,9 @@ def repo(files):
     subprocess.run(git + ["init", "-q"], check=True)
     subprocess.run(git + ["add", "-A"], check=True)
     subprocess.run(git + ["commit", "-qm", "first"], check=True)
-    return d, subprocess.run(git + ["rev-parse", "--short=7", "HEAD"], capture_output=True,
-                             text=True, check=True).stdout.strip()
+    # The whole hash: a short one can be all digits (one in 27), which is not a hash-like word.
+    return d, subprocess.run(git + ["rev-parse", "HEAD"], capture_output=True, text=True,
+                             check=True).stdout.strip()
 
 
 def check(d):
