@@ -1,6 +1,5 @@
 #include "apps/solve_options.h"
 
-#include <tbb/global_control.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -8,6 +7,7 @@
 
 #include "apps/commands.h"
 #include "apps/scene_option.h"
+#include "kernels/thread_limit.h"
 #include "reference/error_metrics.h"
 #include "render/ply.h"
 #include "util/check.h"
@@ -50,11 +50,8 @@ ProgressCallback TerminalProgress::callback() {
 }
 
 void limit_threads(int n) {
-  static std::unique_ptr<tbb::global_control> control;
-  if (n > 0) {
-    control = std::make_unique<tbb::global_control>(
-        tbb::global_control::max_allowed_parallelism, static_cast<size_t>(n));
-  }
+  static std::unique_ptr<tbb::global_control> control;  // for the whole process
+  if (n > 0) control = thread_limit(n);
 }
 
 void print_warnings(const Scene& scene) {

@@ -1,13 +1,12 @@
 #include "reference/reference.h"
 
-#include <tbb/global_control.h>
-
 #include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
 #include <sstream>
 
+#include "kernels/thread_limit.h"
 #include "kernels/visibility.h"
 #include "reference/error_metrics.h"
 #include "solvers/flat.h"
@@ -38,12 +37,6 @@ Spec with_words(Spec s, std::string words) {
   return s;
 }
 
-int64_t as_int(const OptionValue& v) { return std::get<int64_t>(v); }
-double as_real(const OptionValue& v) {
-  return std::holds_alternative<int64_t>(v) ? static_cast<double>(std::get<int64_t>(v))
-                                            : std::get<double>(v);
-}
-
 std::vector<Spec> make_reference_rows() {
   using O = ReferenceOptions;
   using V = std::optional<OptionValue>;
@@ -59,43 +52,43 @@ std::vector<Spec> make_reference_rows() {
       row(
           "samples", OptionType::integer, 1, kMaxCount, {}, int64_t{kMonteCarloSamples},
           kMonteCarloKind, "paths per evaluation point",
-          [](O& o, const OptionValue& v) { o.montecarlo.samples = int(as_int(v)); },
+          [](O& o, const OptionValue& v) { o.montecarlo.samples = int(option_int(v)); },
           [](const O& o) -> V { return int64_t{o.montecarlo.samples}; }),
       row(
           "flat-subdiv", OptionType::integer, 1, kMaxFlatSubdiv, {}, int64_t{kReferenceFlatSubdiv},
           kFlatKind, "n x n elements per patch",
-          [](O& o, const OptionValue& v) { o.flat_subdiv = int(as_int(v)); },
+          [](O& o, const OptionValue& v) { o.flat_subdiv = int(option_int(v)); },
           [](const O& o) -> V { return int64_t{o.flat_subdiv}; }),
       row(
           "rays", OptionType::integer, 1, kMaxRays, {}, int64_t{kVisibilityRays}, kFlatKind,
           "visibility rays per element pair",
-          [](O& o, const OptionValue& v) { o.flat_rays = int(as_int(v)); },
+          [](O& o, const OptionValue& v) { o.flat_rays = int(option_int(v)); },
           [](const O& o) -> V { return int64_t{o.flat_rays}; }),
       row(
           "ff-tol", OptionType::real, kMinFormFactorTolerance, 1, {}, kFormFactorTolerance,
           kFlatKind, "relative tolerance of each element form factor",
-          [](O& o, const OptionValue& v) { o.flat_ff_tol = as_real(v); },
+          [](O& o, const OptionValue& v) { o.flat_ff_tol = option_real(v); },
           [](const O& o) -> V { return o.flat_ff_tol; }),
       row(
           "points", OptionType::integer, 0, kMaxCount, {}, int64_t{kEvaluationPoints}, kAllKinds,
           "evaluation points over the scene, shared out by area",
-          [](O& o, const OptionValue& v) { o.points.total = int(as_int(v)); },
+          [](O& o, const OptionValue& v) { o.points.total = int(option_int(v)); },
           [](const O& o) -> V { return int64_t{o.points.total}; }),
       row(
           "min-points", OptionType::integer, 1, kMaxCount, {}, int64_t{kMinPointsPerPatch},
           kAllKinds, "evaluation points on a patch at least",
-          [](O& o, const OptionValue& v) { o.points.min_per_patch = int(as_int(v)); },
+          [](O& o, const OptionValue& v) { o.points.min_per_patch = int(option_int(v)); },
           [](const O& o) -> V { return int64_t{o.points.min_per_patch}; }),
       with_words(row(
                      "threads", OptionType::integer, 0, kMaxThreads, {}, int64_t{0}, kAllKinds,
                      "worker threads; the answer does not depend on their number",
-                     [](O& o, const OptionValue& v) { o.threads = int(as_int(v)); },
+                     [](O& o, const OptionValue& v) { o.threads = int(option_int(v)); },
                      [](const O& o) -> V { return int64_t{o.threads}; }),
                  "0 (all cores)"),
       row(
           "seed", OptionType::integer, 0, kMaxOptionCount, {}, static_cast<int64_t>(kDefaultSeed),
           kAllKinds, "seed of the flat visibility rays and the Monte Carlo paths",
-          [](O& o, const OptionValue& v) { o.seed = static_cast<uint64_t>(as_int(v)); },
+          [](O& o, const OptionValue& v) { o.seed = static_cast<uint64_t>(option_int(v)); },
           [](const O& o) -> V { return static_cast<int64_t>(o.seed); }),
   };
 }
@@ -107,12 +100,6 @@ size_t kind_index(ReferenceKind k) { return k == ReferenceKind::flat ? 0 : 1; }
 void check_reference_input(const Scene& scene, const ReferenceOptions& o, ReferenceKind kind) {
   reference_option_table().check(o, kind_index(kind));
   check_solvable(scene);
-}
-
-std::unique_ptr<tbb::global_control> thread_limit(int threads) {
-  if (threads <= 0) return nullptr;
-  return std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                               static_cast<size_t>(threads));
 }
 
 constexpr const char* kFormat = "hrad-reference";

@@ -11,12 +11,6 @@ namespace hrad {
 
 namespace {
 
-int64_t as_int(const OptionValue& v) { return std::get<int64_t>(v); }
-double as_real(const OptionValue& v) {
-  return std::holds_alternative<int64_t>(v) ? static_cast<double>(std::get<int64_t>(v))
-                                            : std::get<double>(v);
-}
-
 const char* type_name(OptionType t) {
   switch (t) {
     case OptionType::integer:
@@ -104,17 +98,17 @@ void check_option_value(const OptionRow& row, const std::string& spelled, const 
                        (row.type == OptionType::flag && std::holds_alternative<bool>(v));
   if (!type_ok) throw input_error(spelled, 0, std::string("takes ") + type_name(row.type));
   if (row.type == OptionType::integer || row.type == OptionType::real) {
-    const double x = as_real(v);
+    const double x = option_real(v);
     // Integers compare as integers: near 9e18 a double cannot tell n from n + 1.
     const bool inside =
         row.type == OptionType::integer
-            ? as_int(v) >= static_cast<int64_t>(row.min) &&
-                  (std::isinf(row.max) || as_int(v) <= static_cast<int64_t>(row.max))
+            ? option_int(v) >= static_cast<int64_t>(row.min) &&
+                  (std::isinf(row.max) || option_int(v) <= static_cast<int64_t>(row.max))
             : x >= row.min && x <= row.max;
     if (!inside) {
       throw input_error(
           spelled, 0,
-          (std::holds_alternative<int64_t>(v) ? std::to_string(as_int(v)) : option_number_text(x)) +
+          (std::holds_alternative<int64_t>(v) ? std::to_string(option_int(v)) : option_number_text(x)) +
               " is out of range [" + option_number_text(row.min) + ", " +
               option_number_text(row.max) + "]");
     }

@@ -26,6 +26,14 @@ enum class OptionType { integer, real, text, flag };
 // typed), the Python module its objects' types. An integer is accepted for a real.
 using OptionValue = std::variant<bool, int64_t, double, std::string>;
 
+// A checked value as its row's type holds it: an integer, or a number (an integer is accepted
+// for a real).
+inline int64_t option_int(const OptionValue& v) { return std::get<int64_t>(v); }
+inline double option_real(const OptionValue& v) {
+  return std::holds_alternative<int64_t>(v) ? static_cast<double>(std::get<int64_t>(v))
+                                            : std::get<double>(v);
+}
+
 // The largest count an integer option takes (--seed, --max-links): it fits int64 and uint64.
 constexpr double kMaxOptionCount = 9.0e18;
 

@@ -1,13 +1,12 @@
 #include "solvers/options.h"
 
-#include <tbb/global_control.h>
-
 #include <cmath>
 #include <limits>
 #include <type_traits>
 
 #include "hierarchy/cluster.h"
 #include "hierarchy/oracle.h"
+#include "kernels/thread_limit.h"
 #include "solvers/final_gather.h"
 #include "solvers/trust.h"
 #include "util/check.h"
@@ -21,11 +20,6 @@ using Spec = OptionSpec<SolveOptions>;
 using Setter = void (*)(SolveOptions&, const OptionValue&);
 using Getter = std::optional<OptionValue> (*)(const SolveOptions&);
 
-int64_t as_int(const OptionValue& v) { return std::get<int64_t>(v); }
-double as_real(const OptionValue& v) {
-  return std::holds_alternative<int64_t>(v) ? static_cast<double>(std::get<int64_t>(v))
-                                            : std::get<double>(v);
-}
 const std::string& as_text(const OptionValue& v) { return std::get<std::string>(v); }
 bool as_flag(const OptionValue& v) { return std::get<bool>(v); }
 
@@ -39,9 +33,9 @@ void assign(T& field, const OptionValue& v) {
     HRAD_CHECK(e.has_value());  // the row's choices are the table's names
     field = *e;
   } else if constexpr (std::is_integral_v<T>) {
-    field = static_cast<T>(as_int(v));
+    field = static_cast<T>(option_int(v));
   } else if constexpr (std::is_floating_point_v<T>) {
-    field = as_real(v);
+    field = option_real(v);
   } else {
     field = as_text(v);
   }
@@ -427,11 +421,7 @@ Solution solve(const Scene& scene, const SolveOptions& s, ProgressCallback progr
                const SurfacePoints* points, std::unique_ptr<HierarchicalSolver>* keep) {
   check_solve_options(s);
   check_solvable(scene);
-  std::unique_ptr<tbb::global_control> threads;
-  if (s.threads > 0) {
-    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
-                                                    static_cast<size_t>(s.threads));
-  }
+  const auto threads = thread_limit(s.threads);
   if (keep != nullptr) keep->reset();
   Solution solution;
   if (s.method == Method::flat) {
