@@ -26,7 +26,7 @@ inline void add_scene_argument(CLI::App* cmd, std::string& scene, ImportOptions&
   cmd->add_option("--tessellation", import.tessellation,
                   "MGF sph, cyl, cone, ring, torus: segments of a full circle (default " +
                       std::to_string(ImportOptions{}.tessellation) + ")")
-      ->check(CLI::Range(3, 4096));
+      ->check(CLI::Range(kMinTessellation, kMaxTessellation));
   if (no_conform != nullptr) {
     cmd->add_flag("--no-conform", *no_conform,
                   "the faces as given: no cutting along contacts and crossings, nothing left out "

@@ -53,6 +53,7 @@ LinkEstimate Hierarchy::estimate(const Candidate& c) const {
     l.hidden = false;
   }
   l.rho_B = rho_B(c);
+  l.receiver_area = elements_.area(c.r) / area_scale_;
   l.receiver_splittable = splittable(c.r);
   l.source_splittable = splittable(c.s);
   return l;

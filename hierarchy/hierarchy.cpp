@@ -28,6 +28,7 @@ Hierarchy::Hierarchy(const Scene& scene, const RefineParams& params)
   }
   const double scale = area > 0 ? emitted.maxCoeff() / area : 0;
   B_scale_ = scale > 0 ? scale : 1;
+  area_scale_ = area > 0 ? area : 1;
 }
 
 Hierarchy::~Hierarchy() = default;

@@ -315,6 +315,7 @@ class Hierarchy {
   std::unique_ptr<Visibility> visibility_;
   std::vector<uint8_t> lit_;  // per patch: 0 if no light reaches it (left out of every link)
   double B_scale_ = 1;
+  double area_scale_ = 1;  // the scene's area: LinkEstimate::receiver_area's unit
   // The initial links between link() and refine_initial().
   Candidates initial_;
   // The first round's links that its rays found wholly hidden, where an end can still split:

@@ -18,6 +18,9 @@
 
 namespace hrad {
 
+// The power oracle's unit of area, as a fraction of the scene's (oracle_power.cpp).
+constexpr double kPowerArea = 2e-4;
+
 enum class Refinement : uint8_t { keep, split_receiver, split_source };
 
 // What an oracle sees of a candidate link r <- s.
@@ -32,6 +35,8 @@ struct LinkEstimate {
   // max over channels of rho_r * B_s, B_s relative to the scene's mean emitted radiosity
   // (sum E A / sum A), so that eps is dimensionless and one default fits every scene.
   double rho_B = 0;
+  // The receiver's area over the scene's (a cluster's: its surfaces').
+  double receiver_area = 0;
   bool receiver_splittable = false;
   bool source_splittable = false;
 };

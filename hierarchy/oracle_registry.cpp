@@ -8,7 +8,8 @@
 #define HRAD_ORACLES(X) \
   X(f)                  \
   X(bf)                 \
-  X(error)
+  X(error)              \
+  X(power)
 
 namespace hrad {
 

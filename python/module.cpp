@@ -439,16 +439,25 @@ PYBIND11_MODULE(hrad, m) {
 
   m.def(
       "load",
-      [](const std::string& scene, bool conform) {
+      [](const std::string& scene, bool conform, bool two_sided, bool one_sided,
+         bool keep_duplicates, int tessellation) {
+        hrad::ImportOptions import;
+        import.two_sided = two_sided;
+        import.one_sided = one_sided;
+        import.keep_duplicates = keep_duplicates;
+        import.tessellation = tessellation;
         py::gil_scoped_release release;
-        hrad::Scene loaded = hrad::load_scene(scene);
+        hrad::Scene loaded = hrad::load_scene(scene, import);
         if (conform) hrad::conform_scene(loaded);
         return PyScene{std::make_shared<const hrad::Scene>(std::move(loaded))};
       },
-      py::arg("scene"), py::kw_only(), py::arg("conform") = true,
+      py::arg("scene"), py::kw_only(), py::arg("conform") = true, py::arg("two_sided") = false,
+      py::arg("one_sided") = false, py::arg("keep_duplicates") = false,
+      py::arg("tessellation") = hrad::ImportOptions{}.tessellation,
       "an OBJ or MGF file, or a built-in scene: cornell, cube, furnace[:RHO]; conditioned (cut "
       "along contacts, hidden pieces left out) unless conform=False, as `hrad solve` unless "
-      "--no-conform");
+      "--no-conform; two_sided, one_sided, keep_duplicates and tessellation as --two-sided, "
+      "--one-sided, --keep-duplicates and --tessellation");
   m.def("solve", &solve, py::arg("scene"), py::kw_only(), py::arg("progress") = py::none(),
         "solve; keyword arguments are the options of hrad.options() (min_area for --min-area), "
         "and reference=R: B at R's points by the final gather, which error(result, R) then "

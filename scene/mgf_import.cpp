@@ -67,9 +67,10 @@ std::vector<Statement> statements_of(const FaceBuilder& b, int file, const std::
 
 Reader::Reader(Scene& scene, const IncludeLookup& find, const ImportOptions& options)
     : scene_(scene), b_(scene, options), find_(find), options_(options) {
-  if (options.tessellation < 3) {
+  if (options.tessellation < kMinTessellation || options.tessellation > kMaxTessellation) {
     throw InputError("--tessellation " + std::to_string(options.tessellation) +
-                     ": a circle needs at least 3 segments");
+                     ": segments of a circle must be in " + std::to_string(kMinTessellation) +
+                     ".." + std::to_string(kMaxTessellation));
   }
   xf_.push_back(Affine::Identity());
   if (options.max_faces > 0) entity_budget_ = 100 * options.max_faces;

@@ -56,6 +56,10 @@ struct Group {
   int parent = -1;
 };
 
+// MGF primitives' segments of a full circle, at least and at most (--tessellation's range).
+inline constexpr int kMinTessellation = 3;
+inline constexpr int kMaxTessellation = 4096;
+
 // How a scene file is read (the options every command that takes a SCENE accepts).
 struct ImportOptions {
   bool two_sided = false;        // every face two-sided (for OBJ files with arbitrary orientation)

@@ -20,7 +20,7 @@ LinkEstimate estimate(double F_rs, double F_sr) {
 }
 
 TEST(Oracles, RegistryKnowsEveryNameAndRefusesOthers) {
-  const std::vector<std::string> names = {"f", "bf", "error"};
+  const std::vector<std::string> names = {"f", "bf", "error", "power"};
   EXPECT_EQ(oracle_names(), names);
   for (const auto& n : names) EXPECT_EQ(make_oracle(n)->name(), n);
   EXPECT_THROW(make_oracle("nope"), InputError);
@@ -86,6 +86,30 @@ TEST(Oracles, MeasuresFollowTheirDefinitions) {
   EXPECT_FALSE(f->uses_radiosity());
   EXPECT_TRUE(bf->uses_radiosity());
   EXPECT_TRUE(err->uses_radiosity());
+}
+
+TEST(Oracles, PowerIsTheErrorBoundTimesTheReceiversShareOfArea) {
+  // power = error * A_r / (kPowerArea A): an element of kPowerArea of the scene is judged as the
+  // error oracle judges it, one four times larger four times as strictly; and as the error
+  // oracle, a pair of no spread, fully visible, carries no error at any size.
+  const auto err = make_oracle("error"), power = make_oracle("power");
+  LinkEstimate e = estimate(0.2, 0.05);
+  e.rs.F_min = 0.1;
+  e.rs.F_max = 0.4;
+  e.V = 0.5;
+  e.partial = true;
+  e.rho_B = 3;
+  for (const double share : {kPowerArea, 4 * kPowerArea, kPowerArea / 16, 0.5}) {
+    e.receiver_area = share;
+    EXPECT_NEAR(power->measure(e), err->measure(e) * share / kPowerArea,
+                1e-15 * err->measure(e) * share / kPowerArea);
+  }
+  EXPECT_DOUBLE_EQ(power->measure(e), err->measure(e) * 0.5 / kPowerArea);
+  LinkEstimate flat = estimate(0.2, 0.05);
+  flat.receiver_area = 0.5;
+  EXPECT_DOUBLE_EQ(power->measure(flat), 0);
+  EXPECT_TRUE(power->uses_radiosity());
+  EXPECT_TRUE(power->scales_with_radiosity());
 }
 
 }  // namespace

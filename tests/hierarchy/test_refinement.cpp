@@ -33,7 +33,7 @@ Hierarchy refined(const Scene& scene, const Oracle& oracle, double eps, double m
 // exact row of form factors (reciprocity of the area-weighted average).
 TEST(Refinement, LinksTileEveryPairAndConserveEachRow) {
   const Scene scene = load_scene("furnace:0.9");
-  for (const std::string name : {"f", "bf", "error"}) {
+  for (const std::string name : {"f", "bf", "error", "power"}) {
     const auto oracle = make_oracle(name);
     const Hierarchy h = refined(scene, *oracle, oracle->default_eps() * 10, 1e-4, 10);
     const Elements& el = h.elements();
@@ -118,7 +118,7 @@ class Uncached final : public Oracle {
 // that estimate every link again; a round that refines nothing leaves them as they were.
 TEST(Refinement, KeptLinksGeometryRefinesAsTheFullEstimate) {
   const Scene scene = load_scene("cornell");
-  for (const std::string name : {"bf", "error"}) {
+  for (const std::string name : {"bf", "error", "power"}) {
     for (const Clustering mode : {Clustering::none, Clustering::oriented}) {
       const auto oracle = make_oracle(name);
       ASSERT_TRUE(oracle->scales_with_radiosity());

@@ -69,6 +69,39 @@ def test_load_conditions_unless_told_not_to(tmp_path, cornell):
     assert hrad.solve(uncut, max_links=30000).stats.conform is None
 
 
+def test_load_takes_the_cli_import_options(tmp_path):
+    # two_sided, one_sided, keep_duplicates and tessellation are --two-sided, --one-sided,
+    # --keep-duplicates and --tessellation: the same scene, hash for hash.
+    box = os.path.join(SOURCE, "scenes", "cornell_box.obj")
+    two = hrad.load(box, two_sided=True)
+    assert two.faces == 40 and two.hash == cli_hash_of(tmp_path, box, "--two-sided")
+    assert two.hash != hrad.load(box).hash
+    with pytest.raises(hrad.InputError, match="contradict"):
+        hrad.load(box, two_sided=True, one_sided=True)
+    disc = _mgf_disc(tmp_path)
+    with pytest.raises(hrad.InputError, match="tessellation"):
+        hrad.load(str(disc), tessellation=2)
+    eight = hrad.load(str(disc), tessellation=8)
+    assert eight.hash == cli_hash_of(tmp_path, disc, "--tessellation", "8")
+    assert eight.hash != hrad.load(str(disc)).hash
+
+
+def _mgf_disc(tmp_path):
+    # A lit disc over a square: MGF's ring primitive, which --tessellation divides.
+    path = tmp_path / "disc.mgf"
+    path.write_text("m lamp =\n\ted 100\nv c =\n\tp 0 0 1\n\tn 0 0 -1\nring c 0 0.2\n"
+                    "m grey =\n\tc\n\trd 0.5\nv a =\n\tp -1 -1 0\nv b =\n\tp 1 -1 0\n"
+                    "v d =\n\tp 1 1 0\nv e =\n\tp -1 1 0\nf a b d e\n")
+    return path
+
+
+def cli_hash_of(tmp_path, scene, *flags):
+    out = tmp_path / "info.json"
+    subprocess.run([HRAD, "info", str(scene), *flags, "--json", str(out)], check=True,
+                   capture_output=True)
+    return json.loads(out.read_text())["scene_hash"]
+
+
 def test_bad_scene_is_a_value_error_with_the_cli_text(tmp_path):
     bad = tmp_path / "bad.obj"
     bad.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n")

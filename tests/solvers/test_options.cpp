@@ -120,7 +120,7 @@ TEST(Options, MethodStructsFilledByHandAreCheckedByTheTable) {
   h = HierarchicalOptions{};
   h.oracle = "nope";
   EXPECT_EQ(input_error_of([&] { check_method_options(h); }),
-            "--oracle: 'nope' is not one of f, bf, error");
+            "--oracle: 'nope' is not one of f, bf, error, power");
   h = HierarchicalOptions{};
   h.cluster_separation = 0.5;
   EXPECT_EQ(input_error_of([&] { check_method_options(h); }),
