@@ -12,6 +12,7 @@
 #include "render/image.h"
 #include "render/reconstruction.h"
 #include "render/renderer.h"
+#include "render/view_gather.h"
 #include "util/check.h"
 #include "util/timer.h"
 
@@ -63,8 +64,8 @@ int run_render(SolveSettings& s, const RenderSettings& r) {
   Camera size_only;
   if (!r.size.empty()) parse_size(r.size, size_only);
 
-  const SolveRun run = run_solve(s);
-  write_solve_outputs(s, run, /*to_stdout=*/false);
+  const std::unique_ptr<SolveRun> owned = run_solve(s);
+  SolveRun& run = *owned;
   Camera c = default_camera(run.scene);
   if (from) c.from = *from;
   if (at) c.at = *at;
@@ -76,25 +77,53 @@ int run_render(SolveSettings& s, const RenderSettings& r) {
   }
   const PinholeCamera camera(c);
 
-  Stopwatch watch;
   const Visibility visibility(run.scene);
-  const Reconstruction reconstruction(run.scene, run.solution.leaves);
-  const double reconstruct_s = watch.seconds();
+  Stopwatch watch;
+  if (!run.reconstruction) {
+    run.reconstruction = std::make_unique<Reconstruction>(run.scene, run.solution.leaves);
+    run.reconstruction_seconds = watch.seconds();
+  }
+  const Reconstruction& reconstruction = *run.reconstruction;
+  const double reconstruct_s = run.reconstruction_seconds;
+  watch = Stopwatch();
+  if (run.view_gather == ViewGather::pixels) options.gather = run.gather.get();
   Image image;
+  FinalGatherStats pixels;
   {
     TerminalProgress progress;
     options.progress = progress.callback();
-    image = render(visibility, reconstruction, camera, options);
+    image = render(visibility, reconstruction, camera, options, &pixels);
   }
-  const double render_s = watch.seconds() - reconstruct_s;
+  const double render_s = watch.seconds();
+  if (options.gather) {
+    add_pixel_gather(pixels, run.solution);
+    run.json["stats"] = stats_json(run.solution);
+  }
+  // After the image: the pixels' gather is in the JSON's stats.
+  write_solve_outputs(s, run, /*to_stdout=*/false);
   write_exr(r.exr, image);
   if (!r.png.empty()) write_png_preview(r.png, image, r.exposure);
+  std::string gathered = "leaves' nodal averages";
+  if (run.view_gather != ViewGather::none) {
+    const ViewGatherStats& g = *run.solution.hierarchical_stats().view_gather;
+    char text[256];
+    std::snprintf(text, sizeof text, "vertices gathered: %llu points, %llu rays, %.2f s",
+                  static_cast<unsigned long long>(g.vertices.points),
+                  static_cast<unsigned long long>(g.vertices.rays), g.vertices.seconds);
+    gathered = text;
+    if (g.pixels) {
+      std::snprintf(text, sizeof text, "; samples gathered: %llu points, %llu rays, %.2f s",
+                    static_cast<unsigned long long>(g.pixels->points),
+                    static_cast<unsigned long long>(g.pixels->rays), g.pixels->seconds);
+      gathered += text;
+    }
+  }
   std::printf(
-      "hrad: %s, %s method: %zu leaves, %zu vertices (%zu T-vertices); rendered %dx%d at %d "
-      "spp in %.2f s (reconstruction %.2f s); wrote %s%s%s\n",
+      "hrad: %s, %s method: %zu leaves, %zu vertices (%zu T-vertices; %s); rendered %dx%d at "
+      "%d spp in %.2f s (reconstruction %.2f s); wrote %s%s%s\n",
       run.scene.name.c_str(), name_of(run.solution.method), run.solution.leaves.size(),
-      reconstruction.num_vertices(), reconstruction.num_t_vertices(), c.width, c.height,
-      options.spp, render_s, reconstruct_s, r.exr.c_str(), r.png.empty() ? "" : " and ",
+      reconstruction.num_vertices(), reconstruction.num_t_vertices(), gathered.c_str(), c.width,
+      c.height, options.spp, render_s, reconstruct_s, r.exr.c_str(), r.png.empty() ? "" : " and ",
       r.png.c_str());
   return solve_exit_status(run);
 }
@@ -106,6 +135,7 @@ void add_render(CLI::App& app, Action& action) {
       "render", "solve a scene and render it: radiance B/pi to OpenEXR, a PNG preview");
   auto s = std::make_shared<SolveSettings>();
   auto r = std::make_shared<RenderSettings>();
+  s->renders = true;
   add_solve_options(cmd, *s);
   cmd->add_option("--camera-from", r->from,
                   "eye point x,y,z (default: the scene's camera, or a view across the room found "

@@ -11,9 +11,9 @@ void add_solve(CLI::App& app, Action& action) {
   add_solve_options(cmd, *s);
   cmd->callback([&action, s] {
     action = [s] {
-      const SolveRun run = run_solve(*s);
-      write_solve_outputs(*s, run, /*to_stdout=*/true);
-      return solve_exit_status(run);
+      const std::unique_ptr<SolveRun> run = run_solve(*s);
+      write_solve_outputs(*s, *run, /*to_stdout=*/true);
+      return solve_exit_status(*run);
     };
   });
 }

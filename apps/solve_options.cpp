@@ -11,6 +11,7 @@
 #include "reference/error_metrics.h"
 #include "render/ply.h"
 #include "util/check.h"
+#include "util/timer.h"
 
 namespace hrad::app {
 
@@ -22,6 +23,15 @@ void add_solve_options(CLI::App* cmd, SolveSettings& s) {
   cmd->add_option("--reference", s.reference,
                   "add the error against this reference file (hrad reference) as \"error\"");
   cmd->add_option("--ply", s.ply, "write the leaf mesh with vertex radiosity as PLY");
+  cmd->add_option("--view-gather", s.view_gather,
+                  "what users see by the final gather (hierarchical): vertices (the smooth "
+                  "reconstruction's vertex values, the PLY's colours and each face's "
+                  "radiosity_gathered), " +
+                      std::string(s.renders ? "pixels (also every camera sample's hit point), "
+                                            : "") +
+                      "or none (the leaves' nodal averages) (default " + name_of(kViewGather) +
+                      " where the solve has a final gather: hierarchical, --gather-rays > 0; "
+                      "else none)");
 }
 
 int solve_exit_status(const SolveRun& run) {
@@ -64,10 +74,77 @@ void apply_solve_options(SolveSettings& s) {
   check_solve_options(s.options);
 }
 
-SolveRun run_solve(SolveSettings& s) {
+namespace {
+
+// The view gather the command line asks for, checked against the solve's options: an explicit
+// choice the solve cannot give is refused (InputError); the default is kViewGather where the
+// solve has a final gather, else none.
+ViewGather choose_view_gather(const SolveSettings& s) {
+  const bool has_gather =
+      s.options.method == Method::hierarchical && s.options.hier.gather_rays > 0;
+  if (s.view_gather.empty()) return has_gather ? kViewGather : ViewGather::none;
+  const ViewGather v = parse_name<ViewGather>(s.view_gather, "--view-gather");
+  if (v == ViewGather::none) return v;
+  if (v == ViewGather::pixels && !s.renders) {
+    throw input_error("--view-gather", 0,
+                      "pixels gathers at the camera's samples, which only hrad render has: use "
+                      "vertices or none");
+  }
+  if (s.options.method != Method::hierarchical) {
+    throw input_error("--view-gather", 0,
+                      std::string("the ") + name_of(s.options.method) +
+                          " method has no final gather to take '" + s.view_gather +
+                          "' from: use --method hierarchical, or --view-gather none");
+  }
+  if (s.options.hier.gather_rays == 0) {
+    throw input_error("--view-gather", 0,
+                      "'" + s.view_gather +
+                          "' needs the final gather, which --gather-rays 0 turns off: give "
+                          "--gather-rays N > 0, or --view-gather none");
+  }
+  return v;
+}
+
+// The smooth reconstruction at the reference's points (Reconstruction::find_leaf: a point on
+// a patch without leaves takes 0).
+std::vector<RGB> reconstruction_at(const Reconstruction& rec, const EvaluationPoints& points) {
+  std::vector<RGB> B(points.patch.size(), RGB::Zero());
+  for (size_t k = 0; k < B.size(); ++k) {
+    const int leaf = rec.find_leaf(points.patch[k], points.position[k]);
+    if (leaf >= 0) B[k] = rec.radiosity(leaf, points.position[k], Shading::smooth);
+  }
+  return B;
+}
+
+// "error.view": the figures of what hrad render shows and the PLY holds, the smooth
+// reconstruction, at the reference's points.
+nlohmann::json view_error_json(const SolveRun& run, const Reference& reference) {
+  const ErrorReport view = compare_to_reference(
+      run.scene, reconstruction_at(*run.reconstruction, reference.points), reference);
+  const nlohmann::json all = error_json(view, reference);
+  nlohmann::json j;
+  for (const char* key : {"L1", "L2", "Linf", "noise", "reflected", "faces"}) {
+    if (all.contains(key)) j[key] = all[key];
+  }
+  j["definition"] =
+      std::string("the same figures of the smooth reconstruction (what hrad render shows), ") +
+      (run.view_gather == ViewGather::none
+           ? "its vertex values the leaves' nodal averages"
+           : "its vertex values by the final gather (--view-gather)") +
+      ", interpolated at each point";
+  return j;
+}
+
+}  // namespace
+
+std::unique_ptr<SolveRun> run_solve(SolveSettings& s) {
   apply_solve_options(s);
+  const ViewGather view_gather = choose_view_gather(s);  // before the solve: it may be long
   limit_threads(s.options.threads);
-  SolveRun run{load_input_scene(s.scene, s.import, s.no_conform), {}, {}};
+  auto owned = std::make_unique<SolveRun>();
+  SolveRun& run = *owned;
+  run.scene = load_input_scene(s.scene, s.import, s.no_conform);
+  run.view_gather = view_gather;
   print_warnings(run.scene);
   check_solvable(run.scene);  // before the reference is read: solve() checks it again
   // A wrong reference is refused before the solve, which may be long.
@@ -89,15 +166,26 @@ SolveRun run_solve(SolveSettings& s) {
     TerminalProgress progress;
     // The reference's points, for the method's own B there (the hierarchical final gather).
     const SurfacePoints points = surface_points(reference.points);
-    run.solution =
-        solve(run.scene, s.options, progress.callback(), s.reference.empty() ? nullptr : &points);
+    run.solution = solve(run.scene, s.options, progress.callback(),
+                         s.reference.empty() ? nullptr : &points, &run.solver);
+  }
+  if (view_gather != ViewGather::none || !s.reference.empty() || !s.ply.empty()) {
+    const Stopwatch watch;
+    run.reconstruction = std::make_unique<Reconstruction>(run.scene, run.solution.leaves);
+    run.reconstruction_seconds = watch.seconds();
+  }
+  if (view_gather != ViewGather::none) {
+    run.gather = run.solver->point_gather();
+    HRAD_CHECK(run.gather != nullptr);  // choose_view_gather: gather_rays > 0
+    view_gather_vertices(*run.gather, view_gather, *run.reconstruction, run.solution);
   }
   run.json = solution_json(run.scene, run.solution);
   if (!s.reference.empty()) {
     run.json["error"] = error_json(solution_error(run.scene, run.solution, reference), reference);
     run.json["error"]["reference"]["file"] = s.reference;
+    run.json["error"]["view"] = view_error_json(run, reference);
   }
-  return run;
+  return owned;
 }
 
 void write_solve_outputs(const SolveSettings& s, const SolveRun& run, bool to_stdout) {
@@ -105,7 +193,7 @@ void write_solve_outputs(const SolveSettings& s, const SolveRun& run, bool to_st
   const CoreStats& st = run.solution.core_stats();
   for (const std::string& w : st.warnings) std::fprintf(stderr, "hrad: warning: %s\n", w.c_str());
   if (!s.json.empty() || to_stdout) emit_json(s.json, j);
-  if (!s.ply.empty()) write_ply(s.ply, run.scene, run.solution.leaves);
+  if (!s.ply.empty()) write_ply(s.ply, *run.reconstruction);
   // One screen: what was solved, what it cost, whether power balances.
   const bool flat = std::holds_alternative<FlatStats>(run.solution.stats);
   const auto text = [](const nlohmann::json& value) { return value.dump(); };
@@ -140,6 +228,13 @@ void write_solve_outputs(const SolveSettings& s, const SolveRun& run, bool to_st
                  100 * b.solution_escape_fraction, 100 * b.geometric_escape_fraction,
                  100 * b.back_face_fraction, 100 * b.departure_standard_error);
   }
+  if (!flat && run.solution.hierarchical_stats().view_gather) {
+    const FinalGatherStats& g = run.solution.hierarchical_stats().view_gather->vertices;
+    std::fprintf(stderr,
+                 "hrad: view gather at %llu vertices: %llu rays, %.3f s (--view-gather)\n",
+                 static_cast<unsigned long long>(g.points),
+                 static_cast<unsigned long long>(g.rays), g.seconds);
+  }
   if (j.contains("error")) {
     // Percent to three figures; "null" where the reference has no signal.
     const auto percent = [](const nlohmann::json& v) {
@@ -154,6 +249,9 @@ void write_solve_outputs(const SolveSettings& s, const SolveRun& run, bool to_st
     if (e.contains("leaves")) {
       line += " by the final gather (the leaves' constants: " +
               percent(e["leaves"]["L1"]["luminance"]) + ")";
+    }
+    if (e.contains("view")) {
+      line += "; the smooth reconstruction " + percent(e["view"]["L1"]["luminance"]);
     }
     if (e.contains("noise")) {
       line += "; the reference's noise alone " + percent(e["noise"]["L1"]["luminance"]);

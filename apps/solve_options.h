@@ -8,6 +8,8 @@
 #include <string>
 
 #include "apps/table_flags.h"
+#include "render/reconstruction.h"
+#include "render/view_gather.h"
 #include "scene/scene.h"
 #include "solvers/flat.h"
 #include "solvers/hierarchical.h"
@@ -28,6 +30,10 @@ struct SolveSettings {
   std::string json;       // solve JSON; `solve` prints it to stdout when empty
   std::string reference;  // reference file: adds "error" to the JSON
   std::string ply;        // leaf mesh with vertex radiosity
+  // --view-gather as given (render/view_gather.h); empty: the default, kViewGather where the
+  // solve has a final gather (hierarchical, --gather-rays > 0), else none.
+  std::string view_gather;
+  bool renders = false;  // the command renders an image (hrad render): "pixels" applies
 };
 
 // Adds SCENE, a flag per row of the options table and the outputs to a subcommand.
@@ -38,14 +44,23 @@ void add_solve_options(CLI::App* cmd, SolveSettings& s);
 void apply_solve_options(SolveSettings& s);
 
 // Loads the scene (warnings to stderr), checks it can be solved (check_solvable) and that the
-// reference (if any) is of this scene, runs the method (solve, solvers/options.h). The thread limit
-// stays in force for the rest of the process (so rendering obeys it too).
+// reference (if any) is of this scene, runs the method (solve, solvers/options.h), and with a
+// view gather gathers the reconstruction's vertices (view_gather_vertices). The thread limit
+// stays in force for the rest of the process (so rendering obeys it too). Held by pointer:
+// the solver and the reconstruction refer to the scene and the solution where they are.
 struct SolveRun {
   Scene scene;
   Solution solution;
+  ViewGather view_gather = ViewGather::none;
+  std::unique_ptr<HierarchicalSolver> solver;  // hierarchical: its hierarchy, for the gather
+  std::unique_ptr<PointGather> gather;         // with a view gather
+  // The smooth reconstruction (vertex values gathered with a view gather), when a view gather,
+  // a reference or --ply asked for it.
+  std::unique_ptr<Reconstruction> reconstruction;
+  double reconstruction_seconds = 0;  // building it (not the vertex gather)
   nlohmann::json json;  // solution_json, with "error" when a reference was given
 };
-SolveRun run_solve(SolveSettings& s);
+std::unique_ptr<SolveRun> run_solve(SolveSettings& s);
 
 // Writes the --json and --ply outputs of a run (the JSON to stdout if to_stdout and no --json)
 // and prints a short summary to stderr.

@@ -261,11 +261,13 @@ void Reconstruction::build_vertices() {
           vertex_position_.push_back(poly.v[k]);
           vertex_2d.push_back(q);
           vertex_surface_.push_back(static_cast<int32_t>(si));
+          vertex_leaf_.push_back(l);
           sum_AB.push_back(RGB::Zero());
           sum_A.push_back(0);
           cells[key(i, j)].push_back(found);
         }
         leaf_corner_[l][k] = found;
+        if (poly.area > leaves_.poly[vertex_leaf_[found]].area) vertex_leaf_[found] = l;
         sum_AB[found] += poly.area * leaves_.B[l];
         sum_A[found] += poly.area;
       }
@@ -332,12 +334,28 @@ void Reconstruction::build_vertices() {
   for (const Found& f : edge_points) ++edge_start_[4 * f.leaf + f.edge + 1];
   for (size_t i = 0; i + 1 < edge_start_.size(); ++i) edge_start_[i + 1] += edge_start_[i];
   edge_point_.reserve(edge_points.size());
-  for (const Found& f : edge_points) {
-    const int n = leaves_.poly[f.leaf].n;
-    const RGB& a = vertex_B_[leaf_corner_[f.leaf][f.edge]];
-    const RGB& b = vertex_B_[leaf_corner_[f.leaf][(f.edge + 1) % n]];
-    edge_point_.push_back({f.u, f.vertex, vertex_B_[f.vertex] - ((1 - f.u) * a + f.u * b)});
+  for (const Found& f : edge_points) edge_point_.push_back({f.u, f.vertex, RGB::Zero()});
+  compute_edge_offsets();
+}
+
+void Reconstruction::compute_edge_offsets() {
+  for (size_t l = 0; l < leaves_.size(); ++l) {
+    const int n = leaves_.poly[l].n;
+    for (int k = 0; k < n; ++k) {
+      const RGB& a = vertex_B_[leaf_corner_[l][k]];
+      const RGB& b = vertex_B_[leaf_corner_[l][(k + 1) % n]];
+      for (uint32_t i = edge_start_[4 * l + k]; i < edge_start_[4 * l + k + 1]; ++i) {
+        EdgePoint& e = edge_point_[i];
+        e.offset = vertex_B_[e.vertex] - ((1 - e.u) * a + e.u * b);
+      }
+    }
   }
+}
+
+void Reconstruction::set_vertex_B(std::vector<RGB> B) {
+  HRAD_CHECK_EQ(B.size(), vertex_B_.size());
+  vertex_B_ = std::move(B);
+  compute_edge_offsets();
 }
 
 RGB Reconstruction::edge_offset(int leaf, int edge, double u) const {

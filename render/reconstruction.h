@@ -59,6 +59,13 @@ class Reconstruction {
   int vertex_surface(int v) const { return vertex_surface_[v]; }
   // Vertex index of corner k (k < leaf polygon's n) of a leaf.
   int corner(int leaf, int k) const { return leaf_corner_[leaf][k]; }
+  // The largest leaf that has vertex v as a corner (the first such in leaf order among equals):
+  // the patch a point value at v is taken on (render/view_gather.h).
+  int vertex_leaf(int v) const { return vertex_leaf_[v]; }
+  // Replaces every vertex's value (one per vertex, e.g. gathered at the vertex positions), T-
+  // vertices included: a leaf's boundary then runs piecewise linear through every vertex on
+  // it (the edge offsets are computed again), so the surface stays continuous.
+  void set_vertex_B(std::vector<RGB> B);
 
   size_t num_surfaces() const { return surfaces_.size(); }
   int surface_of_patch(int patch) const { return patch_surface_[patch]; }
@@ -93,6 +100,7 @@ class Reconstruction {
   void build_surfaces();
   void build_grid(Surface& s);
   void build_vertices();
+  void compute_edge_offsets();
 
   const Scene& scene_;
   const LeafMesh& leaves_;
@@ -105,6 +113,7 @@ class Reconstruction {
   std::vector<Vec3> vertex_position_;
   std::vector<RGB> vertex_B_;
   std::vector<int32_t> vertex_surface_;
+  std::vector<int32_t> vertex_leaf_;
   struct EdgePoint {
     double u;  // fraction along the edge
     int32_t vertex;

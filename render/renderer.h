@@ -12,6 +12,7 @@
 #include "render/camera.h"
 #include "render/image.h"
 #include "render/reconstruction.h"
+#include "solvers/final_gather.h"
 #include "util/progress.h"
 
 namespace hrad {
@@ -22,6 +23,9 @@ struct RenderOptions {
   bool layers = false;  // element id, level and patch id at pixel centres
   uint64_t seed = 1;
   ProgressCallback progress;  // the rows' percentage, if set
+  // --view-gather pixels (render/view_gather.h): each sample shows the final gather at its hit
+  // point instead of the reconstruction (shading is then not used); null: the reconstruction.
+  const PointGather* gather = nullptr;
 };
 
 // The sample positions inside pixel (x, y), in pixels: N-rooks (one sample per row and per
@@ -38,7 +42,10 @@ struct Sample {
 Sample trace(const Visibility& visibility, const Reconstruction& reconstruction, const Ray& ray,
              Shading shading);
 
+// With options.gather, what the samples' gather cost goes to *gathered (if given): its points,
+// links, rays and the wall seconds of the gather passes.
 Image render(const Visibility& visibility, const Reconstruction& reconstruction,
-             const PinholeCamera& camera, const RenderOptions& options);
+             const PinholeCamera& camera, const RenderOptions& options,
+             FinalGatherStats* gathered = nullptr);
 
 }  // namespace hrad

@@ -79,16 +79,12 @@ RGB sent_to_point(const Hierarchy& h, uint32_t s, double F_s, const Vec3& x, con
   return sum;
 }
 
-// What one point gathers: its counts go to the point's own slot, so the sums do not depend
-// on the order the points run in.
-struct PointCounts {
-  uint64_t surface = 0, cluster = 0, opened = 0;
-};
+}  // namespace
 
 // The final gather at one point (final_gather.h) with the clusters' hand-down H_in computed.
-class PointGatherer {
+class PointGather::Impl {
  public:
-  PointGatherer(const Hierarchy& h, int rays, uint64_t seed)
+  Impl(const Hierarchy& h, int rays, uint64_t seed)
       : h_(h),
         el_(h.elements()),
         links_(h.links()),
@@ -102,7 +98,7 @@ class PointGatherer {
     gather_clusters(h_, g_, clusters_);
   }
 
-  RGB at(size_t k, uint32_t p, const Vec3& position, PointCounts& count) const {
+  RGB at(uint64_t k, uint32_t p, const Vec3& position, GatherCounts& count) const {
     const Patch& patch = h_.scene().patches[p];
     const Vec3& n = patch.poly.normal;
     const Vec3 x = inset_point(patch.poly, position);
@@ -131,6 +127,7 @@ class PointGatherer {
   }
 
  private:
+  friend class PointGather;
   const Hierarchy& h_;
   const Elements& el_;
   const Links& links_;
@@ -141,7 +138,16 @@ class PointGatherer {
   uint64_t seed_;
 };
 
-}  // namespace
+PointGather::PointGather(const Hierarchy& h, int rays, uint64_t seed)
+    : impl_(std::make_unique<Impl>(h, rays, seed)) {}
+
+PointGather::~PointGather() = default;
+
+RGB PointGather::at(uint64_t key, uint32_t p, const Vec3& x, GatherCounts& count) const {
+  return impl_->at(key, p, x, count);
+}
+
+const Hierarchy& PointGather::hierarchy() const { return impl_->h_; }
 
 PointRadiosity final_gather(const Hierarchy& h, const SurfacePoints& points, int rays,
                             uint64_t seed) {
@@ -154,10 +160,10 @@ PointRadiosity final_gather(const Hierarchy& h, const SurfacePoints& points, int
     }
   }
   const uint64_t rays_before = h.visibility().rays();
-  const PointGatherer gatherer(h, rays, seed);
+  const PointGather gatherer(h, rays, seed);
   PointRadiosity out;
   out.B.assign(points.size(), RGB::Zero());
-  std::vector<PointCounts> count(points.size());
+  std::vector<GatherCounts> count(points.size());
   tbb::parallel_for(tbb::blocked_range<size_t>(0, points.size(), 16),
                     [&](const tbb::blocked_range<size_t>& range) {
                       for (size_t k = range.begin(); k != range.end(); ++k) {
@@ -166,7 +172,7 @@ PointRadiosity final_gather(const Hierarchy& h, const SurfacePoints& points, int
                       }
                     });
   out.stats.points = points.size();
-  for (const PointCounts& c : count) {
+  for (const GatherCounts& c : count) {
     out.stats.surface_links += c.surface;
     out.stats.cluster_links += c.cluster;
     out.stats.sources_opened += c.opened;

@@ -29,6 +29,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "hierarchy/hierarchy.h"
@@ -61,6 +62,41 @@ constexpr double kGatherInset = 1e-6;
 // visibility rays as they are drawn now, 0.623% at 0.25).
 constexpr double kGatherSourceRatio = 0.25;
 
+// What the gather at one point went through: its counts go to the caller's slot, so sums over
+// points do not depend on the order the points run in.
+struct GatherCounts {
+  uint64_t surface = 0;  // surface links gathered by the point's own factor
+  uint64_t cluster = 0;  // cluster links taken at the hierarchy's factor
+  uint64_t opened = 0;   // inner source elements opened to their children
+  GatherCounts& operator+=(const GatherCounts& o) {
+    surface += o.surface;
+    cluster += o.cluster;
+    opened += o.opened;
+    return *this;
+  }
+};
+
+// The final gather point by point, for a caller that gathers at points it finds as it goes
+// (the renderer's camera rays): made once from the radiosity h holds (what the clusters above
+// each patch hand down is computed here), then at() is const and safe from many threads. The
+// rays of the point whose identity is `key` are seeded from (seed, key), so a key names one
+// point's rays whatever thread runs it. h must outlive it.
+class PointGather {
+ public:
+  PointGather(const Hierarchy& h, int rays, uint64_t seed);
+  ~PointGather();
+  PointGather(const PointGather&) = delete;
+  PointGather& operator=(const PointGather&) = delete;
+
+  // B at x on patch p (moved inside the patch by kGatherInset first).
+  RGB at(uint64_t key, uint32_t p, const Vec3& x, GatherCounts& count) const;
+  const Hierarchy& hierarchy() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 struct PointRadiosity {
   std::vector<RGB> B;  // one per point
   FinalGatherStats stats;
@@ -73,7 +109,7 @@ uint32_t leaf_holding(const Hierarchy& h, uint32_t patch, const Vec3& x);
 
 // B at every point by the final gather above, from the radiosity h holds (Hierarchy::B, after
 // a solve), tracing `rays` rays a (point, surface link) pair (0: every link unoccluded).
-// Parallel over points. Throws std::invalid_argument for a point whose patch does not exist.
+// Parallel over points; point k is PointGather's key k. Throws std::invalid_argument for a point whose patch does not exist.
 PointRadiosity final_gather(const Hierarchy& h, const SurfacePoints& points, int rays,
                             uint64_t seed);
 

@@ -522,9 +522,7 @@ void HierarchicalSolver::add_point_radiosity(const SurfacePoints& points, Soluti
 PointRadiosity HierarchicalSolver::radiosity_at(const SurfacePoints& points) const {
   HRAD_CHECK(hierarchy_);
   if (options_.gather_rays > 0) {
-    // With --rays 0 (every pair unoccluded) the points see every source whole as well.
-    return final_gather(*hierarchy_, points, options_.rays > 0 ? options_.gather_rays : 0,
-                        options_.seed);
+    return final_gather(*hierarchy_, points, point_rays(), options_.seed);
   }
   PointRadiosity out;
   out.B.reserve(points.size());
@@ -534,6 +532,12 @@ PointRadiosity HierarchicalSolver::radiosity_at(const SurfacePoints& points) con
   }
   out.stats.points = points.size();
   return out;
+}
+
+std::unique_ptr<PointGather> HierarchicalSolver::point_gather() const {
+  HRAD_CHECK(hierarchy_);
+  if (options_.gather_rays == 0) return nullptr;
+  return std::make_unique<PointGather>(*hierarchy_, point_rays(), options_.seed);
 }
 
 Solution HierarchicalSolver::solution() const {

@@ -153,6 +153,11 @@ class HierarchicalSolver {
   // radiosity_at into a solution of this solver: Solution::point_B and point_at, the cost in
   // stats.final_gather, rays and seconds; nothing with gather_rays 0.
   void add_point_radiosity(const SurfacePoints& points, Solution& sol) const;
+  // The final gather of radiosity_at, point by point (PointGather), for points a caller finds
+  // as it goes (the renderer's, render/view_gather.h): the same rays a point and seed; null
+  // with gather_rays 0, where no point gathers.
+  std::unique_ptr<PointGather> point_gather() const;
+  const HierarchicalOptions& options() const { return options_; }
 
   const Hierarchy& hierarchy() const { return *hierarchy_; }
   const RefineParams& params() const { return params_; }
@@ -182,6 +187,9 @@ class HierarchicalSolver {
     uint64_t unresolved;
   };
   std::vector<SeparationTry> separation_tries_;
+  // Rays a point's final gather traces to a surface link: gather_rays, or 0 (every link
+  // unoccluded) with rays 0.
+  int point_rays() const { return options_.rays > 0 ? options_.gather_rays : 0; }
   nlohmann::json separation_tries_json() const;
   int iterations_ = 0;
   int solves_ = 0;   // iterate() calls so far

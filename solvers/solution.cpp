@@ -56,6 +56,9 @@ nlohmann::json solution_json(const Scene& scene, const Solution& s) {
                        {"radiosity", to_json(s.face_B[f])}});
     // Conditioned: area is the visible pieces'; what was left out of the face, beside it.
     if (scene.conform) patches.back()["area_left_out"] = scene.conform->face_area_dropped[f];
+    if (!s.face_B_gathered.empty()) {
+      patches.back()["radiosity_gathered"] = to_json(s.face_B_gathered[f]);
+    }
   }
   nlohmann::json j = {
       {"scene", scene.name},

@@ -58,6 +58,10 @@ struct SurfacePoints {
 struct Solution {
   Method method = Method::hierarchical;
   std::vector<RGB> face_B;  // area average of B per OBJ face
+  // With --view-gather (render/view_gather.h): per OBJ face, the area average of the smooth
+  // reconstruction whose vertex values the final gather gave; empty otherwise. face_B stays
+  // the leaves' average.
+  std::vector<RGB> face_B_gathered;
   Power power;
   // Per OBJ face, its part of power.escaped: the power leaving it that no link or matrix row
   // carries (empty where a method does not give it).

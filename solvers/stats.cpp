@@ -150,15 +150,33 @@ nlohmann::json to_json(const HierarchicalStats& s) {
   j["power_imbalance"] = s.power_imbalance;
   j["leaf_factor_sums"] = to_json(s.leaf_factor_sums);
   j["factor_sum_check"] = to_json(s.factor_sum_check);
-  if (s.final_gather) {
-    const FinalGatherStats& g = *s.final_gather;
-    j["final_gather"] = {{"points", g.points},
-                         {"surface_links", g.surface_links},
-                         {"cluster_links", g.cluster_links},
-                         {"sources_opened", g.sources_opened},
-                         {"rays", g.rays},
-                         {"seconds", g.seconds}};
+  if (s.final_gather) j["final_gather"] = to_json(*s.final_gather);
+  if (s.view_gather) j["view_gather"] = to_json(*s.view_gather);
+  return j;
+}
+
+nlohmann::json to_json(const FinalGatherStats& g) {
+  return {{"points", g.points},
+          {"surface_links", g.surface_links},
+          {"cluster_links", g.cluster_links},
+          {"sources_opened", g.sources_opened},
+          {"rays", g.rays},
+          {"seconds", g.seconds}};
+}
+
+nlohmann::json to_json(const ViewGatherStats& g) {
+  nlohmann::json j = {{"mode", g.mode}, {"vertices", to_json(g.vertices)}};
+  uint64_t points = g.vertices.points, rays = g.vertices.rays;
+  double seconds = g.vertices.seconds;
+  if (g.pixels) {
+    j["pixels"] = to_json(*g.pixels);
+    points += g.pixels->points;
+    rays += g.pixels->rays;
+    seconds += g.pixels->seconds;
   }
+  j["points"] = points;
+  j["rays"] = rays;
+  j["seconds"] = seconds;
   return j;
 }
 

@@ -91,6 +91,16 @@ struct FinalGatherStats {
   double seconds = 0;
 };
 
+// The final gather at what users see (render/view_gather.h, --view-gather): at the smooth
+// reconstruction's vertices, and in `hrad render` with "pixels" also at every camera sample's
+// hit point. Its rays are in CoreStats::rays too, its time in seconds["view_gather"] and
+// "total".
+struct ViewGatherStats {
+  std::string mode;  // "vertices" or "pixels"
+  FinalGatherStats vertices;
+  std::optional<FinalGatherStats> pixels;  // "pixels" only
+};
+
 // A form-factor sum over the leaves (hierarchical.cpp, leaf_factor_sums).
 struct FactorSumSummary {
   double min = 0;
@@ -169,6 +179,7 @@ struct HierarchicalStats : CoreStats {
   LeafFactorSums leaf_factor_sums;
   FactorSumCheck factor_sum_check;
   std::optional<FinalGatherStats> final_gather;  // absent when no points were asked for
+  std::optional<ViewGatherStats> view_gather;    // absent with --view-gather none
 };
 
 using MethodStats = std::variant<FlatStats, HierarchicalStats>;
@@ -184,6 +195,8 @@ nlohmann::json to_json(const LeafFactorSums& sums);
 nlohmann::json to_json(const FactorSumCheck& check);
 nlohmann::json to_json(const LeafShareStats& shares);
 nlohmann::json to_json(const EnergyBalanceStats& balance);
+nlohmann::json to_json(const FinalGatherStats& gather);
+nlohmann::json to_json(const ViewGatherStats& gather);
 // Scene conditioning's report (scene.h), without the per-face list (solution_json puts each
 // face's left-out area beside the face).
 nlohmann::json to_json(const ConformReport& report);
