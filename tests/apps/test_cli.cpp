@@ -204,6 +204,55 @@ TEST(Cli, UntrustedAnswerExitsWithStatusThree) {
 }
 
 // Same input and seed, same answer with any number of threads (costs aside).
+// --view-gather (render/view_gather.h): by default a hierarchical solve gathers the smooth
+// reconstruction's vertices and reports each face's radiosity_gathered beside its radiosity,
+// which stays the leaves' average; none leaves the JSON as it was; what the solve cannot give
+// is refused (exit status 2).
+TEST(Cli, ViewGatherAddsGatheredFacesBesideTheLeaves) {
+  const std::string on = temp("view_on.json"), off = temp("view_off.json"),
+                    flat = temp("view_flat.json");
+  const CmdResult r = hrad("solve cornell --json " + on);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("hrad: view gather at "), std::string::npos) << r.out;
+  ASSERT_EQ(hrad("solve cornell --view-gather none --json " + off).status, 0);
+  const auto j = read_json(on), k = read_json(off);
+  ASSERT_TRUE(j["stats"].contains("view_gather"));
+  const auto& v = j["stats"]["view_gather"];
+  EXPECT_EQ(v["mode"], "vertices");
+  EXPECT_GT(v["vertices"]["points"].get<double>(), 0);
+  EXPECT_GT(v["vertices"]["rays"].get<double>(), 0);
+  EXPECT_EQ(v["points"], v["vertices"]["points"]);
+  EXPECT_GT(j["stats"]["seconds"]["view_gather"].get<double>(), 0);
+  EXPECT_FALSE(k["stats"].contains("view_gather"));
+  ASSERT_EQ(j["patches"].size(), k["patches"].size());
+  double largest = 0;
+  for (size_t f = 0; f < j["patches"].size(); ++f) {
+    EXPECT_EQ(j["patches"][f]["radiosity"], k["patches"][f]["radiosity"]) << f;
+    EXPECT_FALSE(k["patches"][f].contains("radiosity_gathered"));
+    ASSERT_TRUE(j["patches"][f].contains("radiosity_gathered"));
+    for (int c = 0; c < 3; ++c) {
+      const double a = j["patches"][f]["radiosity"][c], b = j["patches"][f]["radiosity_gathered"][c];
+      largest = std::max(largest, std::abs(a - b) / std::max(a, 1e-12));
+    }
+  }
+  // Close to the leaves' average (the same light), and not it (the gather's own values).
+  EXPECT_GT(largest, 1e-4);
+  EXPECT_LT(largest, 0.1);
+  // The flat method has no gather: its default is none, an explicit choice is refused.
+  ASSERT_EQ(hrad("solve cornell --method flat --flat-subdiv 2 --json " + flat).status, 0);
+  EXPECT_FALSE(read_json(flat)["patches"][0].contains("radiosity_gathered"));
+  for (const std::string bad :
+       {"--method flat --flat-subdiv 2 --view-gather vertices", "--view-gather pixels",
+        "--gather-rays 0 --view-gather vertices", "--view-gather everywhere"}) {
+    const CmdResult e = hrad("solve cornell " + bad + " --json " + temp("refused.json"));
+    EXPECT_EQ(e.status, 2) << bad << ": " << e.out;
+    EXPECT_NE(e.out.find("--view-gather"), std::string::npos) << bad << ": " << e.out;
+  }
+  EXPECT_EQ(hrad("solve cornell --method flat --flat-subdiv 2 --view-gather none --json " + flat)
+                .status,
+            0);
+}
+
 TEST(Cli, ThreadCountDoesNotChangeTheAnswer) {
   for (const std::string method : {"flat --flat-subdiv 3", "hierarchical"}) {
     nlohmann::json results[2];
