@@ -23,15 +23,18 @@ void add_solve_options(CLI::App* cmd, SolveSettings& s) {
   cmd->add_option("--reference", s.reference,
                   "add the error against this reference file (hrad reference) as \"error\"");
   cmd->add_option("--ply", s.ply, "write the leaf mesh with vertex radiosity as PLY");
+  const std::string view_default =
+      s.renders ? std::string(name_of(kRenderViewGather)) +
+                      " where the solve has a final gather (hierarchical, --gather-rays > 0), "
+                      "else none"
+                : "none";
   cmd->add_option("--view-gather", s.view_gather,
                   "what users see by the final gather (hierarchical): vertices (the smooth "
                   "reconstruction's vertex values, the PLY's colours and each face's "
                   "radiosity_gathered), " +
                       std::string(s.renders ? "pixels (also every camera sample's hit point), "
                                             : "") +
-                      "or none (the leaves' nodal averages) (default " + name_of(kViewGather) +
-                      " where the solve has a final gather: hierarchical, --gather-rays > 0; "
-                      "else none)");
+                      "or none (the leaves' nodal averages) (default " + view_default + ")");
 }
 
 int solve_exit_status(const SolveRun& run) {
@@ -77,12 +80,14 @@ void apply_solve_options(SolveSettings& s) {
 namespace {
 
 // The view gather the command line asks for, checked against the solve's options: an explicit
-// choice the solve cannot give is refused (InputError); the default is kViewGather where the
-// solve has a final gather, else none.
+// choice the solve cannot give is refused (InputError); the default is none in `hrad solve`,
+// kRenderViewGather in `hrad render` where the solve has a final gather, else none.
 ViewGather choose_view_gather(const SolveSettings& s) {
   const bool has_gather =
       s.options.method == Method::hierarchical && s.options.hier.gather_rays > 0;
-  if (s.view_gather.empty()) return has_gather ? kViewGather : ViewGather::none;
+  if (s.view_gather.empty()) {
+    return s.renders && has_gather ? kRenderViewGather : ViewGather::none;
+  }
   const ViewGather v = parse_name<ViewGather>(s.view_gather, "--view-gather");
   if (v == ViewGather::none) return v;
   if (v == ViewGather::pixels && !s.renders) {

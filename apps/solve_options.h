@@ -30,8 +30,9 @@ struct SolveSettings {
   std::string json;       // solve JSON; `solve` prints it to stdout when empty
   std::string reference;  // reference file: adds "error" to the JSON
   std::string ply;        // leaf mesh with vertex radiosity
-  // --view-gather as given (render/view_gather.h); empty: the default, kViewGather where the
-  // solve has a final gather (hierarchical, --gather-rays > 0), else none.
+  // --view-gather as given (render/view_gather.h); empty: the default, none in `hrad solve`,
+  // kRenderViewGather in `hrad render` where the solve has a final gather (hierarchical,
+  // --gather-rays > 0), else none.
   std::string view_gather;
   bool renders = false;  // the command renders an image (hrad render): "pixels" applies
 };

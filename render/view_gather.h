@@ -45,8 +45,11 @@ struct Names<ViewGather> {
                                                       {ViewGather::pixels, "pixels"}}};
 };
 
-// --view-gather's default where the solve has a final gather (hierarchical, --gather-rays > 0).
-constexpr ViewGather kViewGather = ViewGather::vertices;
+// --view-gather's default in `hrad render` where the solve has a final gather (hierarchical,
+// --gather-rays > 0): the image at the gather's accuracy for a fraction of the solve's cost
+// (experiments/results/view_gather.md). `hrad solve` takes none unless asked, so its JSON and
+// its cost stay what they were.
+constexpr ViewGather kRenderViewGather = ViewGather::vertices;
 
 // Camera samples' keys have this bit set, vertices' do not.
 constexpr uint64_t kPixelKeyBit = uint64_t(1) << 63;

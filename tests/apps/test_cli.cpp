@@ -204,17 +204,17 @@ TEST(Cli, UntrustedAnswerExitsWithStatusThree) {
 }
 
 // Same input and seed, same answer with any number of threads (costs aside).
-// --view-gather (render/view_gather.h): by default a hierarchical solve gathers the smooth
+// --view-gather vertices (render/view_gather.h): a hierarchical solve gathers the smooth
 // reconstruction's vertices and reports each face's radiosity_gathered beside its radiosity,
-// which stays the leaves' average; none leaves the JSON as it was; what the solve cannot give
-// is refused (exit status 2).
+// which stays the leaves' average; without it (solve's default) the JSON is as it was; what
+// the solve cannot give is refused (exit status 2).
 TEST(Cli, ViewGatherAddsGatheredFacesBesideTheLeaves) {
   const std::string on = temp("view_on.json"), off = temp("view_off.json"),
                     flat = temp("view_flat.json");
-  const CmdResult r = hrad("solve cornell --json " + on);
+  const CmdResult r = hrad("solve cornell --view-gather vertices --json " + on);
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("hrad: view gather at "), std::string::npos) << r.out;
-  ASSERT_EQ(hrad("solve cornell --view-gather none --json " + off).status, 0);
+  ASSERT_EQ(hrad("solve cornell --json " + off).status, 0);
   const auto j = read_json(on), k = read_json(off);
   ASSERT_TRUE(j["stats"].contains("view_gather"));
   const auto& v = j["stats"]["view_gather"];
@@ -238,6 +238,8 @@ TEST(Cli, ViewGatherAddsGatheredFacesBesideTheLeaves) {
   // Close to the leaves' average (the same light), and not it (the gather's own values).
   EXPECT_GT(largest, 1e-4);
   EXPECT_LT(largest, 0.1);
+  ASSERT_EQ(hrad("solve cornell --view-gather none --json " + off).status, 0);
+  EXPECT_EQ(read_json(off)["patches"], k["patches"]);
   // The flat method has no gather: its default is none, an explicit choice is refused.
   ASSERT_EQ(hrad("solve cornell --method flat --flat-subdiv 2 --json " + flat).status, 0);
   EXPECT_FALSE(read_json(flat)["patches"][0].contains("radiosity_gathered"));
@@ -254,7 +256,7 @@ TEST(Cli, ViewGatherAddsGatheredFacesBesideTheLeaves) {
 }
 
 TEST(Cli, ThreadCountDoesNotChangeTheAnswer) {
-  for (const std::string method : {"flat --flat-subdiv 3", "hierarchical"}) {
+  for (const std::string method : {"flat --flat-subdiv 3", "hierarchical --view-gather vertices"}) {
     nlohmann::json results[2];
     for (int t = 1; t <= 2; ++t) {
       const std::string out = temp("threads" + std::to_string(t) + ".json");

@@ -238,7 +238,8 @@ TEST(ViewGather, GatheredPixelsAreTheGatherAtTheHitPoints) {
 }
 
 // hrad render --view-gather pixels: the samples' gather in the JSON's stats beside the
-// vertices', and an image; the flat method refuses it (exit status 2, no image left).
+// vertices', and an image; by default the vertices only; the flat method refuses it (exit
+// status 2, no image left).
 TEST(ViewGather, RenderCommandReportsThePixelsGather) {
   const std::string dir = test::temp_dir();
   const std::string exr = dir + "gathered.exr", json = dir + "gathered.json";
@@ -259,6 +260,17 @@ TEST(ViewGather, RenderCommandReportsThePixelsGather) {
   EXPECT_EQ(v["rays"].get<double>(),
             v["vertices"]["rays"].get<double>() + v["pixels"]["rays"].get<double>());
   EXPECT_EQ(read_exr(exr).width, 12);
+  // render's default gathers the vertices.
+  ASSERT_EQ(test::run_hrad("render cornell --min-area 2e-3 --size 12x8 --spp 1 --exr " + exr +
+                               " --json " + json,
+                           &err),
+            0)
+      << err;
+  std::ifstream g(json);
+  const nlohmann::json d = nlohmann::json::parse(g);
+  EXPECT_EQ(d["stats"]["view_gather"]["mode"], "vertices");
+  EXPECT_FALSE(d["stats"]["view_gather"].contains("pixels"));
+  EXPECT_TRUE(d["patches"][0].contains("radiosity_gathered"));
   std::remove(exr.c_str());
   EXPECT_EQ(test::run_hrad("render cornell --method flat --flat-subdiv 1 --view-gather pixels "
                            "--exr " + exr, &err),
