@@ -141,6 +141,26 @@ bool nodes_face_each_other(const Elements& el, uint32_t a, uint32_t b);
 // lost; 2, 3.1%; 3, 1.9% at 1.6 times the links of 1 (office2: 1.27%, 0.85%, 0.50%).
 // (The default of --cluster-separation.)
 constexpr double kClusterSeparation = 3;
+// Which end a link with a cluster at an end splits when its ends are closer than the
+// separation (--near-split):
+//   larger: the end of the larger bounding sphere (a surface end at the minimum area leaves it
+//     to the other), so that a wall beside a small cluster is refined until its elements are
+//     smaller than the cluster, whatever the light;
+//   cluster: the cluster end (of two clusters the larger), so that the separation opens
+//     clusters down to their patches and no surface is refined but by the oracle. On office2
+//     with ε = 10^6 and min area 5e-5, larger makes 4,664 leaves of the 617 patches, cluster
+//     none (experiments/results/oracle_fronts.md).
+enum class NearSplit : uint8_t { larger, cluster };
+
+template <>
+struct Names<NearSplit> {
+  static constexpr NameTable<NearSplit, 2> table = {
+      {{NearSplit::larger, "larger"}, {NearSplit::cluster, "cluster"}}};
+};
+
+// --near-split's default.
+constexpr NearSplit kNearSplit = NearSplit::larger;
+
 // Where a budget cannot hold the cluster links at a separation, the hierarchy is built again at
 // this times it (3, 2, 1.33, 1: HierarchicalSolver::build).
 constexpr double kSeparationStep = 2.0 / 3.0;

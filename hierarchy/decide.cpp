@@ -155,9 +155,13 @@ OracleAnswer Hierarchy::decide(const Candidate& c, float& G) const {
     if (cluster_link_must_split(elements_, c.r, c.s, params_.cluster_separation)) {
       // Overlapping spheres (or a cluster's link to itself): split the larger node, or the
       // other where the larger is a surface at the minimum area; a cluster always splits.
+      // NearSplit::cluster splits the cluster end of a cluster and a surface.
       OracleAnswer a;
       a.measure = std::numeric_limits<double>::infinity();
-      const bool source_larger = node_radius(elements_, c.s) >= node_radius(elements_, c.r);
+      const bool mixed = elements_.is_cluster(c.r) != elements_.is_cluster(c.s);
+      const bool source_larger = params_.near_split == NearSplit::cluster && mixed
+                                     ? elements_.is_cluster(c.s)
+                                     : node_radius(elements_, c.s) >= node_radius(elements_, c.r);
       const uint32_t first = source_larger ? c.s : c.r;
       const bool split_source = splittable(first) ? source_larger : !source_larger;
       a.action = split_source ? Refinement::split_source : Refinement::split_receiver;

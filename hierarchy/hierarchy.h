@@ -70,6 +70,7 @@ struct RefineSettings {
   int rays = kVisibilityRays;    // visibility rays a candidate link; 0: every pair unoccluded
   uint64_t seed = kDefaultSeed;
   double cluster_separation = kClusterSeparation;  // hierarchy/cluster.h
+  NearSplit near_split = kNearSplit;                // which end a too-close cluster link splits
   int cluster_rays = kClusterRays;  // rays a cluster link traces (at most rays): cluster.h
   // Rays a patch casts to find the patches no light can reach (lit_patches, kernels/
   // sampling.h), which stay out of the clusters and of every link; 0 (or rays 0): every patch

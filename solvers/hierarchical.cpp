@@ -708,6 +708,7 @@ Solution HierarchicalSolver::solution() const {
                                {"solver", name_of(options.solver)},
                                {"clustering", clustering_name(params.clustering)},
                                {"cluster_separation", params.cluster_separation},
+                               {"near_split", name_of(params.near_split)},
                                {"cluster_separation_tries", separation_tries_json()},
                                {"cluster_rays", params.cluster_rays},
                                {"dark_rays", params.dark_rays},

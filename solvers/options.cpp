@@ -267,6 +267,13 @@ std::vector<Spec> make_rows() {
            "the sum of their radii apart (closer: split); lower is cheaper and coarser",
            &Hier<&HierarchicalOptions::cluster_separation>::set,
            &Hier<&HierarchicalOptions::cluster_separation>::get),
+      text("near-split", names_of<NearSplit>(), name_of(kNearSplit), kHierarchical,
+           "which end a link with a cluster at an end splits where its ends are closer than "
+           "--cluster-separation: larger (the larger bounding sphere's; a surface beside a "
+           "small cluster is refined, whatever the light) or cluster (the cluster's: no surface "
+           "is refined but by the oracle)",
+           &Hier<&HierarchicalOptions::near_split>::set,
+           &Hier<&HierarchicalOptions::near_split>::get),
       integer("cluster-rays", 1, kMaxClusterRays, kClusterRays, kHierarchical,
               "visibility rays a link with a cluster at an end traces (at most --rays), between "
               "the first of the " + std::to_string(kClusterSamples) +

@@ -28,6 +28,40 @@ Hierarchy refined(const Scene& scene, const Oracle& oracle, double eps, double m
   return h;
 }
 
+// The separation's splits: with an oracle that keeps every link it judges (eps beyond any
+// measure), whatever is split is split by --cluster-separation alone. NearSplit::larger refines
+// the Cornell Box's walls beside the blocks' clusters; NearSplit::cluster opens the clusters
+// instead, so every leaf is a patch, and every pair of patches is still reached by one link
+// (the rows tile: each patch's factors from the links above it sum as they did).
+TEST(Refinement, NearSplitClusterRefinesNoSurfaceForTheSeparation) {
+  const Scene scene = load_scene("cornell");
+  const auto oracle = make_oracle("bf");
+  std::map<NearSplit, size_t> leaves;
+  for (const NearSplit mode : {NearSplit::larger, NearSplit::cluster}) {
+    RefineParams p;
+    p.oracle = oracle.get();
+    p.eps = 1e30;
+    p.min_area = 1e-4 * scene.total_area();
+    p.clustering = Clustering::oriented;
+    p.near_split = mode;
+    Hierarchy h(scene, p);
+    h.build();
+    const Elements& el = h.elements();
+    size_t n = 0;
+    for (uint32_t e = el.num_clusters(); e < el.size(); ++e) n += el.is_leaf(e) ? 1 : 0;
+    leaves[mode] = n;
+    // Every link joins ends apart by the separation, or two surfaces.
+    for (size_t i = 0; i < h.links().size(); ++i) {
+      const uint32_t r = h.links().receiver[i], s = h.links().source[i];
+      if (el.is_cluster(r) || el.is_cluster(s)) {
+        EXPECT_FALSE(cluster_link_must_split(el, r, s, p.cluster_separation));
+      }
+    }
+  }
+  EXPECT_EQ(leaves[NearSplit::cluster], scene.patches.size());
+  EXPECT_GT(leaves[NearSplit::larger], scene.patches.size());
+}
+
 // Every link is one receiver-source block of patch pairs; together, the blocks over a leaf
 // and its ancestors must tile every other patch, and the links must carry each patch's
 // exact row of form factors (reciprocity of the area-weighted average).
