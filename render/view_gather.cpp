@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 
 #include <array>
+#include <string>
 
 #include "util/check.h"
 #include "util/timer.h"
@@ -122,6 +123,56 @@ void add_pixel_gather(const FinalGatherStats& pixels, Solution& solution) {
   HRAD_CHECK(st.view_gather.has_value());
   st.view_gather->pixels = pixels;
   add_cost(pixels, st);
+}
+
+ViewGather choose_view_gather(Method method, int gather_rays, ViewUse use,
+                              std::optional<ViewGather> requested, const std::string& option) {
+  const bool has_gather = method == Method::hierarchical && gather_rays > 0;
+  if (!requested) {
+    return use == ViewUse::render && has_gather ? kRenderViewGather : ViewGather::none;
+  }
+  const ViewGather v = *requested;
+  const std::string name = name_of(v);
+  if (v == ViewGather::none) return v;
+  if (v == ViewGather::pixels && use != ViewUse::render) {
+    throw input_error(option, 0,
+                      "pixels gathers at the camera's samples, which only hrad render has: use "
+                      "vertices or none");
+  }
+  if (method != Method::hierarchical) {
+    throw input_error(option, 0,
+                      std::string("the ") + name_of(method) +
+                          " method has no final gather to take '" + name +
+                          "' from: use --method hierarchical, or --view-gather none");
+  }
+  if (gather_rays == 0) {
+    throw input_error(option, 0,
+                      "'" + name +
+                          "' needs the final gather, which --gather-rays 0 turns off: give "
+                          "--gather-rays N > 0, or --view-gather none");
+  }
+  return v;
+}
+
+SolutionView view_solution(const Scene& scene, Solution& solution,
+                           const HierarchicalSolver* solver, ViewUse use,
+                           std::optional<ViewGather> requested, bool reconstruct,
+                           const std::string& option) {
+  HRAD_CHECK(solution.method != Method::hierarchical || solver != nullptr);
+  SolutionView view;
+  view.mode = choose_view_gather(solution.method, solver ? solver->options().gather_rays : 0,
+                                 use, requested, option);
+  if (view.mode != ViewGather::none || reconstruct) {
+    const Stopwatch watch;
+    view.reconstruction = std::make_unique<Reconstruction>(scene, solution.leaves);
+    view.reconstruction_seconds = watch.seconds();
+  }
+  if (view.mode != ViewGather::none) {
+    view.gather = solver->point_gather();
+    HRAD_CHECK(view.gather != nullptr);  // choose_view_gather: gather_rays > 0
+    view_gather_vertices(*view.gather, view.mode, *view.reconstruction, solution);
+  }
+  return view;
 }
 
 }  // namespace hrad

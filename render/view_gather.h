@@ -26,11 +26,14 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "render/reconstruction.h"
 #include "solvers/final_gather.h"
+#include "solvers/hierarchical.h"
 #include "solvers/solution.h"
 #include "util/names.h"
 
@@ -73,5 +76,39 @@ void view_gather_vertices(const PointGather& gather, ViewGather mode,
 
 // The camera samples' gather (renderer.h, RenderOptions::gather) into the solution's stats.
 void add_pixel_gather(const FinalGatherStats& pixels, Solution& solution);
+
+// What a view is for: `hrad solve`'s JSON and PLY, or an image (`hrad render`, hrad.render).
+// The default view gather differs (kRenderViewGather), and only an image has "pixels".
+enum class ViewUse : uint8_t { solve, render };
+
+// The view gather asked for (unset: the default) checked against the solve, by its method and
+// final gather's rays (HierarchicalOptions::gather_rays): the default is none for ViewUse::solve,
+// kRenderViewGather for ViewUse::render where the solve has a final gather (hierarchical,
+// gather_rays > 0), else none. An explicit choice the solve cannot give (pixels outside an
+// image, the flat method, gather_rays 0) is an InputError naming `option`. Cheap: callers check
+// before the solve, which may be long.
+ViewGather choose_view_gather(Method method, int gather_rays, ViewUse use,
+                              std::optional<ViewGather> requested,
+                              const std::string& option = "--view-gather");
+
+// What users see of a solution: the smooth reconstruction, its vertex values by the final
+// gather with a view gather.
+struct SolutionView {
+  ViewGather mode = ViewGather::none;
+  std::unique_ptr<PointGather> gather;  // with a view gather: the pixels' (RenderOptions::gather)
+  // With a view gather or where asked for; it refers to the solution's leaves.
+  std::unique_ptr<Reconstruction> reconstruction;
+  double reconstruction_seconds = 0;  // building it (not the vertex gather)
+};
+
+// The view of a solved scene: choose_view_gather against the solution's method and the kept
+// solver's options (null for the flat method: solve's `keep`), the reconstruction where a view
+// gather or `reconstruct` asks for it, and with a view gather its vertices gathered into the
+// solution (view_gather_vertices: face_B_gathered and stats). The solver and the solution
+// must outlive the view.
+SolutionView view_solution(const Scene& scene, Solution& solution,
+                           const HierarchicalSolver* solver, ViewUse use,
+                           std::optional<ViewGather> requested, bool reconstruct,
+                           const std::string& option = "--view-gather");
 
 }  // namespace hrad

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
 
 #include "kernels/random.h"
 #include "render/camera.h"
@@ -40,6 +42,36 @@ struct Solved {
 // leaves' own error at most, plus rounding: the bound below is that, not a tuned number. The
 // cube's edges and corners are vertices too, where half or three quarters of the view is the
 // neighbouring faces, seen from kGatherInset inside.
+TEST(ViewGather, ChoiceDefaultsAndRefusals) {
+  const auto choose = [](Method m, int rays, ViewUse use, std::optional<ViewGather> v) {
+    return choose_view_gather(m, rays, use, v);
+  };
+  const Method hier = Method::hierarchical;
+  EXPECT_EQ(choose(hier, 8, ViewUse::render, std::nullopt), kRenderViewGather);
+  EXPECT_EQ(choose(hier, 8, ViewUse::solve, std::nullopt), ViewGather::none);
+  EXPECT_EQ(choose(hier, 0, ViewUse::render, std::nullopt), ViewGather::none);
+  EXPECT_EQ(choose(Method::flat, 8, ViewUse::render, std::nullopt), ViewGather::none);
+  EXPECT_EQ(choose(Method::flat, 0, ViewUse::solve, ViewGather::none), ViewGather::none);
+  EXPECT_EQ(choose(hier, 8, ViewUse::render, ViewGather::pixels), ViewGather::pixels);
+  EXPECT_EQ(choose(hier, 8, ViewUse::solve, ViewGather::vertices), ViewGather::vertices);
+  const auto refusal = [&](Method m, int rays, ViewUse use, ViewGather v) {
+    try {
+      choose(m, rays, use, v);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(refusal(hier, 8, ViewUse::solve, ViewGather::pixels).find("only hrad render has"),
+            std::string::npos);
+  EXPECT_NE(refusal(Method::flat, 8, ViewUse::render, ViewGather::vertices)
+                .find("the flat method has no final gather to take 'vertices'"),
+            std::string::npos);
+  EXPECT_NE(refusal(hier, 0, ViewUse::render, ViewGather::pixels)
+                .find("'pixels' needs the final gather, which --gather-rays 0 turns off"),
+            std::string::npos);
+}
+
 TEST(ViewGather, FurnaceVerticesAreTheExactAnswer) {
   for (const double rho : {0.5, 0.9}) {
     const std::string name = "furnace:" + std::to_string(rho).substr(0, 3);
