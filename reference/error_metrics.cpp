@@ -306,4 +306,30 @@ nlohmann::json error_json(const ErrorReport& report, const Reference& ref) {
   return j;
 }
 
+std::vector<RGB> reconstruction_at(const Reconstruction& rec, const EvaluationPoints& points) {
+  std::vector<RGB> B(points.patch.size(), RGB::Zero());
+  for (size_t k = 0; k < B.size(); ++k) {
+    const int leaf = rec.find_leaf(points.patch[k], points.position[k]);
+    if (leaf >= 0) B[k] = rec.radiosity(leaf, points.position[k], Shading::smooth);
+  }
+  return B;
+}
+
+nlohmann::json view_error_json(const Scene& scene, const Reconstruction& reconstruction,
+                               ViewGather view_gather, const Reference& reference) {
+  const ErrorReport view =
+      compare_to_reference(scene, reconstruction_at(reconstruction, reference.points), reference);
+  const nlohmann::json all = error_json(view, reference);
+  nlohmann::json j;
+  for (const char* key : {"L1", "L2", "Linf", "noise", "reflected", "faces"}) {
+    if (all.contains(key)) j[key] = all[key];
+  }
+  j["definition"] =
+      std::string("the same figures of the smooth reconstruction (what hrad render shows), ") +
+      (view_gather == ViewGather::none ? "its vertex values the leaves' nodal averages"
+                                       : "its vertex values by the final gather (--view-gather)") +
+      ", interpolated at each point";
+  return j;
+}
+
 }  // namespace hrad

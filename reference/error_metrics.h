@@ -26,6 +26,8 @@
 
 #include "reference/evaluation_points.h"
 #include "reference/reference.h"
+#include "render/reconstruction.h"
+#include "render/view_gather.h"
 #include "scene/scene.h"
 #include "solvers/solution.h"
 
@@ -102,5 +104,17 @@ SurfacePoints surface_points(const EvaluationPoints& points);
 // {"reference": {kind, file...}, "L1": {"rgb": [..], "luminance": x}, "L2", "Linf",
 //  "noise": {...} (Monte Carlo), "faces": [{"index", "L1", ...}], "points", "points_outside"}.
 nlohmann::json error_json(const ErrorReport& report, const Reference& reference);
+
+// The smooth reconstruction at the points (Reconstruction::find_leaf: a point on a patch
+// without leaves takes 0).
+std::vector<RGB> reconstruction_at(const Reconstruction& reconstruction,
+                                   const EvaluationPoints& points);
+
+// "error.view": error_json's L1, L2, Linf, noise, reflected and faces of what hrad render shows
+// and the PLY holds, the smooth reconstruction, at the reference's points, and a "definition"
+// saying whether its vertex values are the leaves' nodal averages (view_gather none) or by the
+// final gather.
+nlohmann::json view_error_json(const Scene& scene, const Reconstruction& reconstruction,
+                               ViewGather view_gather, const Reference& reference);
 
 }  // namespace hrad
