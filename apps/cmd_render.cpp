@@ -79,14 +79,14 @@ int run_render(SolveSettings& s, const RenderSettings& r) {
 
   const Visibility visibility(run.scene);
   Stopwatch watch;
-  if (!run.reconstruction) {
-    run.reconstruction = std::make_unique<Reconstruction>(run.scene, run.solution.leaves);
-    run.reconstruction_seconds = watch.seconds();
+  if (!run.view.reconstruction) {
+    run.view.reconstruction = std::make_unique<Reconstruction>(run.scene, run.solution.leaves);
+    run.view.reconstruction_seconds = watch.seconds();
   }
-  const Reconstruction& reconstruction = *run.reconstruction;
-  const double reconstruct_s = run.reconstruction_seconds;
+  const Reconstruction& reconstruction = *run.view.reconstruction;
+  const double reconstruct_s = run.view.reconstruction_seconds;
   watch = Stopwatch();
-  if (run.view_gather == ViewGather::pixels) options.gather = run.gather.get();
+  if (run.view.mode == ViewGather::pixels) options.gather = run.view.gather.get();
   Image image;
   FinalGatherStats pixels;
   {
@@ -104,7 +104,7 @@ int run_render(SolveSettings& s, const RenderSettings& r) {
   write_exr(r.exr, image);
   if (!r.png.empty()) write_png_preview(r.png, image, r.exposure);
   std::string gathered = "leaves' nodal averages";
-  if (run.view_gather != ViewGather::none) {
+  if (run.view.mode != ViewGather::none) {
     const ViewGatherStats& g = *run.solution.hierarchical_stats().view_gather;
     char text[256];
     std::snprintf(text, sizeof text, "vertices gathered: %llu points, %llu rays, %.2f s",

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include "apps/commands.h"
@@ -10,8 +11,6 @@
 #include "kernels/thread_limit.h"
 #include "reference/error_metrics.h"
 #include "render/ply.h"
-#include "util/check.h"
-#include "util/timer.h"
 
 namespace hrad::app {
 
@@ -77,79 +76,17 @@ void apply_solve_options(SolveSettings& s) {
   check_solve_options(s.options);
 }
 
-namespace {
-
-// The view gather the command line asks for, checked against the solve's options: an explicit
-// choice the solve cannot give is refused (InputError); the default is none in `hrad solve`,
-// kRenderViewGather in `hrad render` where the solve has a final gather, else none.
-ViewGather choose_view_gather(const SolveSettings& s) {
-  const bool has_gather =
-      s.options.method == Method::hierarchical && s.options.hier.gather_rays > 0;
-  if (s.view_gather.empty()) {
-    return s.renders && has_gather ? kRenderViewGather : ViewGather::none;
-  }
-  const ViewGather v = parse_name<ViewGather>(s.view_gather, "--view-gather");
-  if (v == ViewGather::none) return v;
-  if (v == ViewGather::pixels && !s.renders) {
-    throw input_error("--view-gather", 0,
-                      "pixels gathers at the camera's samples, which only hrad render has: use "
-                      "vertices or none");
-  }
-  if (s.options.method != Method::hierarchical) {
-    throw input_error("--view-gather", 0,
-                      std::string("the ") + name_of(s.options.method) +
-                          " method has no final gather to take '" + s.view_gather +
-                          "' from: use --method hierarchical, or --view-gather none");
-  }
-  if (s.options.hier.gather_rays == 0) {
-    throw input_error("--view-gather", 0,
-                      "'" + s.view_gather +
-                          "' needs the final gather, which --gather-rays 0 turns off: give "
-                          "--gather-rays N > 0, or --view-gather none");
-  }
-  return v;
-}
-
-// The smooth reconstruction at the reference's points (Reconstruction::find_leaf: a point on
-// a patch without leaves takes 0).
-std::vector<RGB> reconstruction_at(const Reconstruction& rec, const EvaluationPoints& points) {
-  std::vector<RGB> B(points.patch.size(), RGB::Zero());
-  for (size_t k = 0; k < B.size(); ++k) {
-    const int leaf = rec.find_leaf(points.patch[k], points.position[k]);
-    if (leaf >= 0) B[k] = rec.radiosity(leaf, points.position[k], Shading::smooth);
-  }
-  return B;
-}
-
-// "error.view": the figures of what hrad render shows and the PLY holds, the smooth
-// reconstruction, at the reference's points.
-nlohmann::json view_error_json(const SolveRun& run, const Reference& reference) {
-  const ErrorReport view = compare_to_reference(
-      run.scene, reconstruction_at(*run.reconstruction, reference.points), reference);
-  const nlohmann::json all = error_json(view, reference);
-  nlohmann::json j;
-  for (const char* key : {"L1", "L2", "Linf", "noise", "reflected", "faces"}) {
-    if (all.contains(key)) j[key] = all[key];
-  }
-  j["definition"] =
-      std::string("the same figures of the smooth reconstruction (what hrad render shows), ") +
-      (run.view_gather == ViewGather::none
-           ? "its vertex values the leaves' nodal averages"
-           : "its vertex values by the final gather (--view-gather)") +
-      ", interpolated at each point";
-  return j;
-}
-
-}  // namespace
-
 std::unique_ptr<SolveRun> run_solve(SolveSettings& s) {
   apply_solve_options(s);
-  const ViewGather view_gather = choose_view_gather(s);  // before the solve: it may be long
+  const ViewUse use = s.renders ? ViewUse::render : ViewUse::solve;
+  std::optional<ViewGather> requested;
+  if (!s.view_gather.empty()) requested = parse_name<ViewGather>(s.view_gather, "--view-gather");
+  // Before the solve, which may be long; view_solution checks it again.
+  choose_view_gather(s.options.method, s.options.hier.gather_rays, use, requested);
   limit_threads(s.options.threads);
   auto owned = std::make_unique<SolveRun>();
   SolveRun& run = *owned;
   run.scene = load_input_scene(s.scene, s.import, s.no_conform);
-  run.view_gather = view_gather;
   print_warnings(run.scene);
   check_solvable(run.scene);  // before the reference is read: solve() checks it again
   // A wrong reference is refused before the solve, which may be long.
@@ -174,21 +111,14 @@ std::unique_ptr<SolveRun> run_solve(SolveSettings& s) {
     run.solution = solve(run.scene, s.options, progress.callback(),
                          s.reference.empty() ? nullptr : &points, &run.solver);
   }
-  if (view_gather != ViewGather::none || !s.reference.empty() || !s.ply.empty()) {
-    const Stopwatch watch;
-    run.reconstruction = std::make_unique<Reconstruction>(run.scene, run.solution.leaves);
-    run.reconstruction_seconds = watch.seconds();
-  }
-  if (view_gather != ViewGather::none) {
-    run.gather = run.solver->point_gather();
-    HRAD_CHECK(run.gather != nullptr);  // choose_view_gather: gather_rays > 0
-    view_gather_vertices(*run.gather, view_gather, *run.reconstruction, run.solution);
-  }
+  run.view = view_solution(run.scene, run.solution, run.solver.get(), use, requested,
+                           /*reconstruct=*/!s.reference.empty() || !s.ply.empty());
   run.json = solution_json(run.scene, run.solution);
   if (!s.reference.empty()) {
     run.json["error"] = error_json(solution_error(run.scene, run.solution, reference), reference);
     run.json["error"]["reference"]["file"] = s.reference;
-    run.json["error"]["view"] = view_error_json(run, reference);
+    run.json["error"]["view"] =
+        view_error_json(run.scene, *run.view.reconstruction, run.view.mode, reference);
   }
   return owned;
 }
@@ -198,7 +128,7 @@ void write_solve_outputs(const SolveSettings& s, const SolveRun& run, bool to_st
   const CoreStats& st = run.solution.core_stats();
   for (const std::string& w : st.warnings) std::fprintf(stderr, "hrad: warning: %s\n", w.c_str());
   if (!s.json.empty() || to_stdout) emit_json(s.json, j);
-  if (!s.ply.empty()) write_ply(s.ply, *run.reconstruction);
+  if (!s.ply.empty()) write_ply(s.ply, *run.view.reconstruction);
   // One screen: what was solved, what it cost, whether power balances.
   const bool flat = std::holds_alternative<FlatStats>(run.solution.stats);
   const auto text = [](const nlohmann::json& value) { return value.dump(); };

@@ -46,19 +46,16 @@ void apply_solve_options(SolveSettings& s);
 
 // Loads the scene (warnings to stderr), checks it can be solved (check_solvable) and that the
 // reference (if any) is of this scene, runs the method (solve, solvers/options.h), and with a
-// view gather gathers the reconstruction's vertices (view_gather_vertices). The thread limit
+// view gather gathers the reconstruction's vertices (view_solution). The thread limit
 // stays in force for the rest of the process (so rendering obeys it too). Held by pointer:
 // the solver and the reconstruction refer to the scene and the solution where they are.
 struct SolveRun {
   Scene scene;
   Solution solution;
-  ViewGather view_gather = ViewGather::none;
   std::unique_ptr<HierarchicalSolver> solver;  // hierarchical: its hierarchy, for the gather
-  std::unique_ptr<PointGather> gather;         // with a view gather
   // The smooth reconstruction (vertex values gathered with a view gather), when a view gather,
-  // a reference or --ply asked for it.
-  std::unique_ptr<Reconstruction> reconstruction;
-  double reconstruction_seconds = 0;  // building it (not the vertex gather)
+  // a reference or --ply asked for it, and the view gather's mode and PointGather.
+  SolutionView view;
   nlohmann::json json;  // solution_json, with "error" when a reference was given
 };
 std::unique_ptr<SolveRun> run_solve(SolveSettings& s);
