@@ -21,6 +21,7 @@
 #include "render/camera.h"
 #include "render/reconstruction.h"
 #include "render/renderer.h"
+#include "render/view_gather.h"
 #include "solvers/hierarchical.h"
 #include "solvers/options.h"
 #include "solvers/solution.h"
@@ -79,6 +80,8 @@ py::dict polygons(const std::vector<hrad::Polygon>& polys) {
 struct Result {
   std::shared_ptr<const hrad::Scene> scene;
   hrad::Solution solution;
+  // The hierarchical method's solver, kept for the view gather (hrad.render); null for flat.
+  std::shared_ptr<const hrad::HierarchicalSolver> solver;
   py::object patches, leaves, links, tree;
 };
 
@@ -221,6 +224,7 @@ Result solve(const PyScene& s, py::object progress, const py::kwargs& kwargs) {
     tree["cluster_children"] = array_of<int64_t>(cluster_children);
     r.tree = namespace_of(tree);
   }
+  r.solver = std::move(solver);
   return r;
 }
 
@@ -228,7 +232,7 @@ py::array_t<float> render(const Result& r, std::optional<std::pair<int, int>> si
                           const std::string& shading, std::optional<std::vector<double>> from,
                           std::optional<std::vector<double>> at,
                           std::optional<std::vector<double>> up, std::optional<double> fov,
-                          uint64_t seed) {
+                          uint64_t seed, std::optional<std::string> view_gather) {
   hrad::Camera c = hrad::default_camera(*r.scene);
   const auto vec = [](const char* name, const std::vector<double>& v) {
     if (v.size() != 3) throw hrad::input_error(name, 0, "takes three numbers x, y, z");
@@ -247,13 +251,20 @@ py::array_t<float> render(const Result& r, std::optional<std::pair<int, int>> si
   options.spp = spp;
   options.shading = hrad::parse_shading(shading);
   options.seed = seed;
+  std::optional<hrad::ViewGather> requested;
+  if (view_gather) requested = hrad::parse_name<hrad::ViewGather>(*view_gather, "view_gather");
   const hrad::PinholeCamera camera(c);
   hrad::Image image;
   {
     py::gil_scoped_release release;
+    // A copy: the view gather's stats go into it, not into the result.
+    hrad::Solution solution = r.solution;
+    const hrad::SolutionView view =
+        hrad::view_solution(*r.scene, solution, r.solver.get(), hrad::ViewUse::render, requested,
+                            /*reconstruct=*/true, "view_gather");
+    if (view.mode == hrad::ViewGather::pixels) options.gather = view.gather.get();
     const hrad::Visibility visibility(*r.scene);
-    const hrad::Reconstruction reconstruction(*r.scene, r.solution.leaves);
-    image = hrad::render(visibility, reconstruction, camera, options);
+    image = hrad::render(visibility, *view.reconstruction, camera, options);
   }
   py::array_t<float> a({py::ssize_t(image.height), py::ssize_t(image.width), py::ssize_t(3)});
   std::copy(image.rgb.begin(), image.rgb.end(), a.mutable_data());
@@ -495,6 +506,8 @@ PYBIND11_MODULE(hrad, m) {
   m.def("render", &render, py::arg("result"), py::kw_only(), py::arg("size") = py::none(),
         py::arg("spp") = 16, py::arg("shading") = "smooth", py::arg("camera_from") = py::none(),
         py::arg("camera_at") = py::none(), py::arg("camera_up") = py::none(),
-        py::arg("fov") = py::none(), py::arg("seed") = 1,
-        "radiance B/pi as a (height, width, 3) float32 image");
+        py::arg("fov") = py::none(), py::arg("seed") = 1, py::arg("view_gather") = py::none(),
+        "radiance B/pi as a (height, width, 3) float32 image; view_gather as `hrad render "
+        "--view-gather` (\"none\", \"vertices\" or \"pixels\"; default vertices where the "
+        "solve has a final gather, else none)");
 }

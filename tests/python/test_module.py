@@ -364,6 +364,29 @@ def test_render(solved):
         hrad.render(solved, spp=0)
 
 
+def test_render_view_gather_as_hrad_render(cornell, solved):
+    # The same choice as `hrad render --view-gather`, by the same library call: vertices by
+    # default where the solve has a final gather, and the same refusals.
+    small = dict(size=(24, 16), spp=1)
+    default = hrad.render(solved, **small)
+    assert np.array_equal(default, hrad.render(solved, view_gather="vertices", **small))
+    none = hrad.render(solved, view_gather="none", **small)
+    assert not np.array_equal(default, none)
+    assert not np.array_equal(hrad.render(solved, view_gather="pixels", **small), default)
+    # The result is left as it was: rendering again gives the same image.
+    assert np.array_equal(default, hrad.render(solved, **small))
+    flat = hrad.solve(cornell, method="flat", flat_subdiv=2)
+    with pytest.raises(hrad.InputError, match="view_gather: the flat method has no final gather"):
+        hrad.render(flat, view_gather="vertices", **small)
+    flat_default = hrad.render(flat, **small)
+    assert np.array_equal(flat_default, hrad.render(flat, view_gather="none", **small))
+    no_gather = hrad.solve(cornell, max_links=30000, gather_rays=0)
+    with pytest.raises(hrad.InputError, match="--gather-rays 0 turns off"):
+        hrad.render(no_gather, view_gather="vertices", **small)
+    with pytest.raises(hrad.InputError, match="'bogus' is not one of none, vertices or pixels"):
+        hrad.render(solved, view_gather="bogus", **small)
+
+
 def test_peak_memory_is_hrad_own_not_its_parents(tmp_path):
     # Linux keeps getrusage's ru_maxrss across exec: an hrad started by a 300 MB process used to
     # report at least 300 MB. stats.peak_memory_bytes is hrad's own high-water mark (VmHWM).
