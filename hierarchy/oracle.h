@@ -56,6 +56,10 @@ class Oracle {
   virtual bool scales_with_radiosity() const { return false; }
 };
 
+// The error oracle's measure (oracle_error.cpp): rho_r B_s (V dF + dV F + dV dF), the bound on
+// the transport error of the receiver's radiosity, which the power oracle weighs by area.
+double transport_error_bound(const LinkEstimate& link);
+
 struct OracleAnswer {
   Refinement action = Refinement::keep;
   double measure = 0;

@@ -11,6 +11,14 @@
 
 namespace hrad {
 
+double transport_error_bound(const LinkEstimate& l) {
+  const double dF = std::max(l.rs.F_max - l.rs.F_min, 0.0);
+  const double dV = l.hidden ? l.V : l.partial ? 2 * std::min(l.V, 1 - l.V) : 0.0;
+  const double V = l.hidden ? 0.0 : l.V;
+  const double F = l.rs.F;
+  return l.rho_B * (V * dF + dV * F + dV * dF);
+}
+
 namespace {
 class ErrorOracle final : public Oracle {
  public:
@@ -18,13 +26,7 @@ class ErrorOracle final : public Oracle {
   double default_eps() const override { return 0.01; }
   bool uses_radiosity() const override { return true; }
   bool scales_with_radiosity() const override { return true; }
-  double measure(const LinkEstimate& l) const override {
-    const double dF = std::max(l.rs.F_max - l.rs.F_min, 0.0);
-    const double dV = l.hidden ? l.V : l.partial ? 2 * std::min(l.V, 1 - l.V) : 0.0;
-    const double V = l.hidden ? 0.0 : l.V;
-    const double F = l.rs.F;
-    return l.rho_B * (V * dF + dV * F + dV * dF);
-  }
+  double measure(const LinkEstimate& l) const override { return transport_error_bound(l); }
 };
 }  // namespace
 

@@ -12,8 +12,6 @@
 // A small bright emitter makes every receiver in its view exceed a radiosity criterion at
 // any size: the brightness-weighted oracles refine all of them down to the minimum area, where
 // the light's gradient needs small elements near the lamp and none across a far wall.
-#include <algorithm>
-
 #include "hierarchy/oracle.h"
 
 namespace hrad {
@@ -26,11 +24,7 @@ class PowerOracle final : public Oracle {
   bool uses_radiosity() const override { return true; }
   bool scales_with_radiosity() const override { return true; }
   double measure(const LinkEstimate& l) const override {
-    const double dF = std::max(l.rs.F_max - l.rs.F_min, 0.0);
-    const double dV = l.hidden ? l.V : l.partial ? 2 * std::min(l.V, 1 - l.V) : 0.0;
-    const double V = l.hidden ? 0.0 : l.V;
-    const double F = l.rs.F;
-    return l.rho_B * (V * dF + dV * F + dV * dF) * l.receiver_area / kPowerArea;
+    return transport_error_bound(l) * l.receiver_area / kPowerArea;
   }
 };
 }  // namespace
