@@ -396,10 +396,6 @@ AreaFF area_form_factor(const Polygon& r, const Polygon& s, double rel_tol, doub
 namespace {
 
 // Gauss-Legendre nodes and weights on [0, 1] (Newton on the three-term recurrence).
-struct GaussRule {
-  std::vector<double> node, weight;
-};
-
 GaussRule compute_gauss_legendre(int n) {
   GaussRule g;
   g.node.resize(n);
@@ -425,6 +421,8 @@ GaussRule compute_gauss_legendre(int n) {
   return g;
 }
 
+}  // namespace
+
 const GaussRule& gauss_legendre(int n) {
   constexpr int kCached = kCachedGaussRules;
   static const std::vector<GaussRule> cache = [] {
@@ -437,8 +435,6 @@ const GaussRule& gauss_legendre(int n) {
   if (static_cast<int>(big.node.size()) != n) big = compute_gauss_legendre(n);
   return big;
 }
-
-}  // namespace
 
 namespace {
 

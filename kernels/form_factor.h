@@ -13,6 +13,7 @@
 #pragma once
 
 #include <array>
+#include <vector>
 
 #include "scene/geometry.h"
 
@@ -85,6 +86,14 @@ double average_point_ff(const Polygon& r, const Polygon& s, int n);
 constexpr int kMaxQuadrature = 16;
 constexpr int kCachedGaussRules = 32;
 static_assert(kMaxQuadrature <= kCachedGaussRules, "every rule the options allow is cached");
+
+// The n-point Gauss-Legendre rule on [0, 1] (nodes ascending, weights summing to 1), the one
+// average_point_ff uses; thread-safe, the reference valid until the thread asks for another n
+// above kCachedGaussRules.
+struct GaussRule {
+  std::vector<double> node, weight;
+};
+const GaussRule& gauss_legendre(int n);
 
 // Point-to-disc estimate: the factor from the differential area at x (normal nx) to a disc of
 // area `area` at y with normal ny facing it: area cos_x cos_y / (pi d^2 + area).

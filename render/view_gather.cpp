@@ -3,9 +3,9 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include <array>
 #include <string>
 
+#include "kernels/form_factor.h"
 #include "util/check.h"
 #include "util/timer.h"
 
@@ -51,9 +51,9 @@ FinalGatherStats gather_vertices(const PointGather& gather, Reconstruction& rec)
 std::vector<RGB> reconstructed_face_averages(const Reconstruction& rec) {
   const Scene& scene = rec.scene();
   const LeafMesh& leaves = rec.leaves();
-  // Gauss-Legendre, 3 points on [0, 1].
-  constexpr std::array<double, 3> node = {0.11270166537925831, 0.5, 0.88729833462074169};
-  constexpr std::array<double, 3> weight = {5.0 / 18, 8.0 / 18, 5.0 / 18};
+  const GaussRule& g = gauss_legendre(3);
+  const std::vector<double>& node = g.node;
+  const std::vector<double>& weight = g.weight;
   std::vector<RGB> leaf_integral(leaves.size(), RGB::Zero());
   std::vector<double> leaf_area(leaves.size(), 0.0);
   tbb::parallel_for(size_t(0), leaves.size(), [&](size_t l) {
